@@ -1,0 +1,1 @@
+# Placeholder until apps/ has the fixlag program.

@@ -1,0 +1,1 @@
+# Placeholder: install rules and the package config come with the foundation work.

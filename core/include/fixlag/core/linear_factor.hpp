@@ -1,0 +1,51 @@
+// A Gaussian factor frozen at a linearization point: what marginalization
+// leaves behind. In information form it is ½ δᵀHδ − gᵀδ with
+// δ = local(θ_lin, θ) stacked over its keys, so its Jacobian never changes
+// (first-estimate Jacobians keep the window consistent).
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "fixlag/core/factor.hpp"
+#include "fixlag/core/manifold.hpp"
+
+namespace fixlag {
+
+class LinearFactor final : public Factor {
+ public:
+  /// `H` (symmetric, positive semi-definite) and `g` over the stacked tangent
+  /// spaces of `keys`, around the ambient values `linearization_point`.
+  LinearFactor(std::vector<Key> keys, std::vector<VariableType> types,
+               std::vector<Eigen::VectorXd> linearization_point, Eigen::MatrixXd H,
+               Eigen::VectorXd g);
+
+  const Eigen::MatrixXd& information() const { return H_; }
+  const Eigen::VectorXd& informationVector() const { return g_; }
+  const std::vector<Eigen::VectorXd>& linearizationPoint() const { return lin_; }
+  const std::vector<VariableType>& types() const { return types_; }
+  /// Offsets of each key's block in H.
+  const std::vector<int>& offsets() const { return offsets_; }
+  int totalDim() const { return static_cast<int>(H_.rows()); }
+
+  /// Residual A δ − b with AᵀA = H and Aᵀb = g (A from an eigendecomposition,
+  /// so singular H is fine).
+  bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
+                std::span<Eigen::MatrixXd> jacobians) const override;
+  bool isLinear() const override { return true; }
+
+  /// Stacked δ = local(θ_lin, x) for the given ambient values.
+  Eigen::VectorXd delta(std::span<const double* const> x) const;
+
+ private:
+  static NoiseModelPtr unitNoise(const Eigen::MatrixXd& H);
+  std::vector<VariableType> types_;
+  std::vector<Eigen::VectorXd> lin_;
+  std::vector<int> offsets_;
+  Eigen::MatrixXd H_;
+  Eigen::VectorXd g_;
+  Eigen::MatrixXd A_;
+  Eigen::VectorXd b_;
+};
+
+}  // namespace fixlag

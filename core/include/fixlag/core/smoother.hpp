@@ -1,0 +1,193 @@
+// The fixed-lag smoother interface, shared by the incremental (Bayes tree)
+// and the batch implementation. One update per epoch: new variables with
+// their initial values, new factors; every variable whose time is older than
+// (newest time − lag) is then marginalized out into a linear prior.
+//
+// Real-time contract: update() never throws. A bad request or a degenerate
+// system is reported in the returned status and leaves the smoother as it was
+// before the call, so the next update works.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fixlag/core/factor_graph.hpp"
+#include "fixlag/core/key.hpp"
+#include "fixlag/core/linear_factor.hpp"
+#include "fixlag/core/manifold.hpp"
+#include "fixlag/core/values.hpp"
+
+namespace fixlag {
+
+/// What to do when a clique is rank deficient (a variable with too few
+/// measurements and no prior).
+enum class DegeneracyPolicy {
+  kError,    ///< refuse the update (status kRankDeficient), state unchanged
+  kDamping,  ///< add SmootherOptions::damping to the deficient clique and go on
+  kReset,    ///< refuse the update, then restart the window from the newest
+             ///< marginal: the newest surviving variables keep their estimate
+             ///< and covariance as a prior, everything else is dropped
+};
+
+struct SmootherOptions {
+  /// Window length in the variables' time unit (s). Variables with
+  /// time < newest − lag are marginalized after each update.
+  double lag = 10.0;
+  /// Fluid relinearization: a variable is relinearized when the largest
+  /// component of its update step exceeds this (tangent units).
+  double relinearize_threshold = 0.1;
+  /// A robust factor is relinearized when its kernel weight at the current
+  /// estimate moved by more than this from the weight it was linearized with.
+  double reweight_threshold = 0.05;
+  /// Partial back-substitution: stop descending where the solution changed
+  /// by less than this. 0 = always solve the whole window.
+  double wildfire_threshold = 1e-3;
+  /// Gauss-Newton iterations per update (relinearize, re-eliminate, solve).
+  int iterations = 1;
+  /// Cap on variables relinearized per update (largest steps first), 0 = none.
+  int max_relinearized_variables = 0;
+  DegeneracyPolicy degeneracy_policy = DegeneracyPolicy::kError;
+  /// Diagonal damping added under DegeneracyPolicy::kDamping (relative to the
+  /// clique's largest diagonal entry, with an absolute floor of the same value).
+  double damping = 1e-6;
+  /// A Cholesky pivot below rank_tolerance × (largest diagonal) is rank deficient.
+  double rank_tolerance = 1e-12;
+};
+
+/// A variable added by an update.
+struct NewVariable {
+  Key key = 0;
+  VariableType type;
+  Eigen::VectorXd initial;  ///< ambient numbers
+  double time = 0;          ///< when it was observed; ignored for statics
+  bool is_static = false;   ///< never marginalized (an inter-system bias, say)
+};
+
+/// Everything one epoch brings.
+struct UpdateRequest {
+  std::vector<NewVariable> variables;
+  std::vector<FactorPtr> factors;
+
+  void addVariable(Key key, VariableType type, Eigen::VectorXd initial, double time) {
+    variables.push_back({key, type, std::move(initial), time, false});
+  }
+  void addVector(Key key, Eigen::VectorXd initial, double time) {
+    const int n = static_cast<int>(initial.size());
+    addVariable(key, VariableType::vector(n), std::move(initial), time);
+  }
+  void addStatic(Key key, VariableType type, Eigen::VectorXd initial) {
+    variables.push_back({key, type, std::move(initial), 0.0, true});
+  }
+  void addFactor(FactorPtr factor) { factors.push_back(std::move(factor)); }
+};
+
+enum class UpdateStatus {
+  kOk,
+  kInvalidRequest,    ///< duplicate or unknown key, size mismatch, null factor
+  kMarginalizedKey,   ///< a factor names a variable that has left the window
+  kNonFinite,         ///< a factor's residual or Jacobian is not finite
+  kRankDeficient,     ///< the system is singular at the variables listed
+  kInternalError,     ///< an unexpected failure (reported, state unchanged)
+};
+const char* toString(UpdateStatus status);
+
+using FactorId = std::uint64_t;
+
+/// Where the time of one update went, and how much work it did.
+struct UpdateStats {
+  double total_us = 0;
+  double linearize_us = 0;
+  double eliminate_us = 0;
+  double backsubstitute_us = 0;
+  double marginalize_us = 0;
+  int iterations = 0;
+  int cliques_reeliminated = 0;
+  int factors_relinearized = 0;
+  int variables_relinearized = 0;
+  int factors_reweighted = 0;
+  int variables_in_window = 0;
+  int factors_in_window = 0;
+  int cliques_in_tree = 0;
+  int variables_marginalized = 0;
+  bool damped = false;
+  bool full_rebuild = false;  ///< the tree was rebuilt whole (rare fallback)
+};
+
+/// A factor's state at the current estimate.
+struct FactorState {
+  double whitened_norm = 0;  ///< |W r|
+  double weight = 1;         ///< kernel weight (1 without a kernel)
+};
+
+struct MarginalizedVariable {
+  Key key = 0;
+  double time = 0;
+  Eigen::VectorXd value;  ///< the smoothed estimate as it leaves the window
+};
+
+struct MarginalizedFactor {
+  FactorId id = 0;
+  FactorState state;  ///< at the estimate when it left the window
+};
+
+struct UpdateResult {
+  UpdateStatus status = UpdateStatus::kOk;
+  std::string message;        ///< what went wrong and what to do
+  std::vector<Key> involved;  ///< variables the message is about
+  std::vector<FactorId> factor_ids;  ///< one per request factor, same order
+  UpdateStats stats;
+
+  /// The newest variable of the update (largest time among the request's
+  /// non-static variables) with its estimate and marginal covariance.
+  std::optional<Key> newest;
+  Eigen::VectorXd newest_estimate;
+  Eigen::MatrixXd newest_covariance;
+
+  std::vector<MarginalizedVariable> marginalized_variables;
+  std::vector<MarginalizedFactor> marginalized_factors;
+
+  bool ok() const { return status == UpdateStatus::kOk; }
+};
+
+class Smoother {
+ public:
+  virtual ~Smoother() = default;
+
+  /// Adds one epoch and re-solves. Never throws.
+  virtual UpdateResult update(const UpdateRequest& request) noexcept = 0;
+
+  /// Current estimate (ambient numbers) of a variable in the window.
+  virtual std::optional<Eigen::VectorXd> estimate(Key key) const = 0;
+  virtual bool contains(Key key) const = 0;
+  /// Marginal covariance of a variable in the window (tangent space). The
+  /// newest variable's comes with every UpdateResult; this is for the others.
+  virtual std::optional<Eigen::MatrixXd> marginalCovariance(Key key) const = 0;
+  /// The state of a factor still in the window.
+  virtual std::optional<FactorState> factorState(FactorId id) const = 0;
+
+  /// All estimates in the window (copies: not for the real-time path).
+  virtual Values estimates() const = 0;
+  /// The linearization points of the window's variables.
+  virtual Values linearizationPoint() const = 0;
+  /// The factors in the window, marginal priors included (what a batch solve
+  /// of the window would use).
+  virtual FactorGraph windowGraph() const = 0;
+  /// The linear factors left by marginalization, for inspection.
+  virtual std::vector<std::shared_ptr<const LinearFactor>> marginalPriors() const = 0;
+
+  virtual std::size_t numVariables() const = 0;
+  virtual std::size_t numFactors() const = 0;
+  virtual const SmootherOptions& options() const = 0;
+};
+
+/// The incremental Bayes-tree smoother (iSAM2-like).
+std::unique_ptr<Smoother> makeIncrementalSmoother(const SmootherOptions& options = {});
+/// Re-solves the whole window each update with the batch solver; the oracle
+/// and the `--solver batch` option.
+std::unique_ptr<Smoother> makeBatchSmoother(const SmootherOptions& options = {});
+
+}  // namespace fixlag

@@ -1,0 +1,63 @@
+#include "fixlag/core/linear_factor.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <stdexcept>
+
+namespace fixlag {
+
+NoiseModelPtr LinearFactor::unitNoise(const Eigen::MatrixXd& H) {
+  return NoiseModel::isotropic(static_cast<int>(std::max<Eigen::Index>(H.rows(), 1)), 1.0);
+}
+
+LinearFactor::LinearFactor(std::vector<Key> keys, std::vector<VariableType> types,
+                           std::vector<Eigen::VectorXd> linearization_point, Eigen::MatrixXd H,
+                           Eigen::VectorXd g)
+    : Factor(keys, unitNoise(H)),
+      types_(std::move(types)),
+      lin_(std::move(linearization_point)),
+      H_(std::move(H)),
+      g_(std::move(g)) {
+  if (types_.size() != keys.size() || lin_.size() != keys.size())
+    throw std::invalid_argument("LinearFactor: one type and one linearization value per key");
+  int n = 0;
+  for (const auto& t : types_) {
+    offsets_.push_back(n);
+    n += t.dim;
+  }
+  if (H_.rows() != n || H_.cols() != n || g_.size() != n)
+    throw std::invalid_argument("LinearFactor: H and g must match the keys' tangent dimensions");
+  // A = Λ^½ Vᵀ and b = Λ^-½ Vᵀ g: AᵀA = H, Aᵀb = g on the range of H.
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (H_ + H_.transpose()));
+  const Eigen::VectorXd lambda = es.eigenvalues();
+  const double tol = 1e-12 * std::max(1.0, lambda.cwiseAbs().maxCoeff());
+  A_ = Eigen::MatrixXd::Zero(n, n);
+  b_ = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < n; ++i) {
+    if (lambda[i] <= tol) continue;
+    const double s = std::sqrt(lambda[i]);
+    A_.row(i) = s * es.eigenvectors().col(i).transpose();
+    b_[i] = es.eigenvectors().col(i).dot(g_) / s;
+  }
+}
+
+Eigen::VectorXd LinearFactor::delta(std::span<const double* const> x) const {
+  Eigen::VectorXd d(H_.rows());
+  for (std::size_t i = 0; i < types_.size(); ++i)
+    manifold::local(types_[i], lin_[i].data(), x[i], d.data() + offsets_[i]);
+  return d;
+}
+
+bool LinearFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
+                            std::span<Eigen::MatrixXd> jacobians) const {
+  residual = A_ * delta(x) - b_;
+  if (!jacobians.empty()) {
+    for (std::size_t i = 0; i < types_.size(); ++i) {
+      const int d = types_[i].dim;
+      jacobians[i] = A_.middleCols(offsets_[i], d) *
+                     manifold::localJacobianWrtY(types_[i], lin_[i].data(), x[i]);
+    }
+  }
+  return residual.allFinite();
+}
+
+}  // namespace fixlag

@@ -1,0 +1,40 @@
+#include "fixlag/core/values.hpp"
+
+#include <stdexcept>
+
+namespace fixlag {
+
+void Values::insert(Key key, VariableType type, Eigen::VectorXd value) {
+  map_[key] = Entry{type, std::move(value)};
+}
+
+const Values::Entry* Values::find(Key key) const {
+  auto it = map_.find(key);
+  return it == map_.end() ? nullptr : &it->second;
+}
+
+Values::Entry* Values::find(Key key) {
+  auto it = map_.find(key);
+  return it == map_.end() ? nullptr : &it->second;
+}
+
+const Eigen::VectorXd& Values::at(Key key) const {
+  const Entry* e = find(key);
+  if (!e) throw std::out_of_range("Values: no variable " + keyToString(key));
+  return e->value;
+}
+
+const VariableType& Values::type(Key key) const {
+  const Entry* e = find(key);
+  if (!e) throw std::out_of_range("Values: no variable " + keyToString(key));
+  return e->type;
+}
+
+std::vector<Key> Values::keys() const {
+  std::vector<Key> out;
+  out.reserve(map_.size());
+  for (const auto& [k, v] : map_) out.push_back(k);
+  return out;
+}
+
+}  // namespace fixlag
