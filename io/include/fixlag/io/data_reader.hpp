@@ -1,0 +1,105 @@
+// Streaming reader of the text format: yields records, or whole epochs, on
+// demand so that a real-time loop can process data as it is read. Never
+// throws; problems come back as Issues and a status.
+#pragma once
+
+#include <fstream>
+#include <istream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fixlag/io/issue.hpp"
+#include "fixlag/io/line_parser.hpp"
+#include "fixlag/io/records.hpp"
+
+namespace fixlag::io {
+
+enum class ReadStatus {
+  kOk,          ///< a record / an epoch was produced
+  kEndOfInput,  ///< nothing more (lenient mode may have skipped bad lines)
+  kError,       ///< unreadable input, or the first problem in strict mode
+};
+
+/// Counts of what the reader has seen so far.
+struct ReaderStats {
+  long lines = 0;            ///< lines read, all kinds
+  long pseudoranges = 0;     ///< valid records yielded, per type
+  long odometry = 0;
+  long imu = 0;
+  long points = 0;
+  long unknown_lines = 0;    ///< lines of unknown type (skipped)
+  std::map<std::string, long> unknown_types;  ///< per unknown type word
+  long invalid_lines = 0;    ///< lines skipped because of an issue
+  long issues = 0;           ///< all issues, also those not stored
+  // Epoch assembly (nextEpoch only):
+  long epochs = 0;
+  long late_records = 0;      ///< odometry/IMU at or before an already emitted epoch
+  long trailing_records = 0;  ///< odometry/IMU after the last epoch
+  long points_ignored = 0;    ///< point3 lines in a measurement file
+};
+
+class DataReader {
+ public:
+  /// Reads from a file; check ok() / error() for whether it opened.
+  explicit DataReader(const std::string& path, ReaderOptions options = {});
+  /// Reads from a caller-owned stream that must outlive the reader.
+  DataReader(std::istream& in, std::string name, ReaderOptions options = {});
+
+  DataReader(const DataReader&) = delete;
+  DataReader& operator=(const DataReader&) = delete;
+  DataReader(DataReader&&) noexcept;
+  DataReader& operator=(DataReader&&) noexcept;
+  ~DataReader();
+
+  /// The next valid record of any type, in file order. Use either next() or
+  /// nextEpoch() on one reader, not both.
+  ReadStatus next(Record& out) noexcept;
+
+  /// The next epoch: all pseudoranges of the next timestamp, plus the
+  /// odometry/IMU records with time in (previous epoch, this epoch]. An epoch
+  /// is complete as soon as a record with a later time (of any type) or the
+  /// end of input is read, so it is delivered without waiting for the next
+  /// epoch's pseudoranges.
+  ReadStatus nextEpoch(Epoch& out) noexcept;
+
+  /// False once the reader hit an error (unopenable file, strict-mode issue).
+  bool ok() const { return !error_.has_value(); }
+  /// The problem that stopped the reader.
+  const std::optional<Issue>& error() const { return error_; }
+  /// Problems found so far (lenient mode: the skipped lines), at most
+  /// ReaderOptions::max_stored_issues of them.
+  const std::vector<Issue>& issues() const { return issues_; }
+  const ReaderStats& stats() const { return stats_; }
+  const std::string& name() const { return name_; }
+
+ private:
+  /// Records the issue; in strict mode it becomes the error. Returns true if
+  /// reading may go on.
+  bool report(Issue issue);
+  bool checkTimeOrder(const Record& record, const std::string& type, int line);
+
+  std::unique_ptr<std::ifstream> owned_;
+  std::istream* in_ = nullptr;
+  std::string name_;
+  ReaderOptions options_;
+  std::optional<Issue> error_;
+  std::vector<Issue> issues_;
+  ReaderStats stats_;
+  int line_number_ = 0;
+  std::string buffer_;
+
+  // Last time per record type, to detect time going backwards.
+  std::map<std::string, double> last_time_;
+
+  // Epoch assembly state.
+  std::optional<Record> lookahead_;
+  std::vector<OdometryRecord> pending_odometry_;
+  std::vector<ImuRecord> pending_imu_;
+  double last_epoch_time_ = -std::numeric_limits<double>::infinity();
+};
+
+}  // namespace fixlag::io

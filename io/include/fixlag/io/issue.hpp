@@ -1,0 +1,30 @@
+// Problems found in input files, and how the readers react to them.
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+namespace fixlag::io {
+
+/// One problem in an input file: where it is and what is wrong.
+struct Issue {
+  std::string file;    ///< the name the reader was given
+  int line = 0;        ///< 1-based; 0 when not about a line (file unreadable)
+  std::string field;   ///< field name, empty when not about one field
+  int column = 0;      ///< 1-based column (the type word is column 1), 0 if none
+  std::string message;
+
+  /// "data.txt:12: field 'variance' (column 4): negative value -3"
+  std::string toString() const;
+};
+
+struct ReaderOptions {
+  /// strict: stop at the first problem (the reader reports an error and
+  /// yields nothing more). lenient: skip the bad line, record the issue, go on.
+  bool strict = false;
+  /// At most this many issues are kept (all are counted), so that a garbage
+  /// file of a million lines cannot exhaust memory.
+  std::size_t max_stored_issues = 1000;
+};
+
+}  // namespace fixlag::io

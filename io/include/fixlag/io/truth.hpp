@@ -1,0 +1,41 @@
+// Ground truth (`point3` files) with nearest-in-time lookup.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fixlag/io/issue.hpp"
+#include "fixlag/io/records.hpp"
+
+namespace fixlag::io {
+
+class Truth {
+ public:
+  Truth() = default;
+  /// Points in any order; they are sorted by time.
+  explicit Truth(std::vector<PointRecord> points);
+
+  /// The point nearest in time to t if it lies within `tolerance` seconds.
+  const PointRecord* nearest(double t, double tolerance = 1e-3) const;
+
+  std::size_t size() const { return points_.size(); }
+  bool empty() const { return points_.empty(); }
+  const std::vector<PointRecord>& points() const { return points_; }
+
+ private:
+  std::vector<PointRecord> points_;
+};
+
+struct TruthResult {
+  bool ok = false;
+  Truth truth;
+  std::vector<Issue> issues;
+  std::optional<Issue> error;
+  long other_records = 0;  ///< non-point3 records found in the file (ignored)
+};
+
+/// Reads the `point3` lines of a file. Never throws.
+TruthResult loadTruth(const std::string& path, const ReaderOptions& options = {});
+
+}  // namespace fixlag::io
