@@ -2,16 +2,18 @@
 
 namespace fixlag::io {
 
+// Built with append() only: `"literal" + std::string` trips a false
+// -Wrestrict in GCC 12 at -O2.
 std::string Issue::toString() const {
   std::string text = file.empty() ? std::string("<input>") : file;
-  if (line > 0) text += ":" + std::to_string(line);
-  text += ": ";
+  if (line > 0) text.append(":").append(std::to_string(line));
+  text.append(": ");
   if (!field.empty()) {
-    text += "field '" + field + "'";
-    if (column > 0) text += " (column " + std::to_string(column) + ")";
-    text += ": ";
+    text.append("field '").append(field).append("'");
+    if (column > 0) text.append(" (column ").append(std::to_string(column)).append(")");
+    text.append(": ");
   }
-  text += message;
+  text.append(message);
   return text;
 }
 
