@@ -1,0 +1,67 @@
+#include "fixlag/kernels/switchable_factor.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace fixlag {
+namespace {
+
+std::vector<Key> appendKey(const FactorPtr& inner, Key switch_key) {
+  if (!inner) throw std::invalid_argument("SwitchableFactor: the inner factor is null");
+  if (inner->kernel())
+    throw std::invalid_argument("SwitchableFactor: the inner factor has the robust kernel '" +
+                                inner->kernel()->name() +
+                                "'; build it without one, the switch is its robustness");
+  std::vector<Key> keys = inner->keys();
+  if (std::find(keys.begin(), keys.end(), switch_key) != keys.end())
+    throw std::invalid_argument("SwitchableFactor: the switch key " + keyToString(switch_key) +
+                                " is one of the inner factor's keys");
+  keys.push_back(switch_key);
+  return keys;
+}
+
+}  // namespace
+
+double switchScale(double s) { return std::clamp(s, 0.0, 1.0); }
+double switchScaleDerivative(double s) { return (s >= 0.0 && s <= 1.0) ? 1.0 : 0.0; }
+
+SwitchableFactor::SwitchableFactor(FactorPtr inner, Key switch_key)
+    : Factor(appendKey(inner, switch_key), NoiseModel::isotropic(inner->residualDim(), 1.0)),
+      inner_(std::move(inner)) {}
+
+bool SwitchableFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
+                                std::span<Eigen::MatrixXd> jacobians) const {
+  const std::size_t n = inner_->keys().size();
+  if (x.size() != n + 1) return false;
+  const std::span<Eigen::MatrixXd> inner_jacobians =
+      jacobians.empty() ? std::span<Eigen::MatrixXd>{} : jacobians.first(n);
+  if (!inner_->whitened(x.first(n), residual, inner_jacobians)) return false;
+  const double s = x[n][0];
+  const double psi = switchScale(s);
+  if (!jacobians.empty()) {
+    jacobians[n].col(0) = switchScaleDerivative(s) * residual;
+    for (auto& J : inner_jacobians) J *= psi;
+  }
+  residual *= psi;
+  return true;
+}
+
+SwitchPriorFactor::SwitchPriorFactor(Key switch_key, const SwitchParameters& parameters)
+    : Factor({switch_key}, NoiseModel::isotropic(1, parameters.sigma)), gamma_(parameters.gamma) {}
+
+bool SwitchPriorFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
+                                 std::span<Eigen::MatrixXd> jacobians) const {
+  if (x.size() != 1) return false;
+  residual[0] = x[0][0] - gamma_;
+  if (!jacobians.empty()) jacobians[0](0, 0) = 1.0;
+  return true;
+}
+
+void addSwitchableFactor(UpdateRequest& request, FactorPtr inner, Key switch_key, double time,
+                         const SwitchParameters& parameters) {
+  request.addVector(switch_key, Eigen::VectorXd::Constant(1, parameters.gamma), time);
+  request.addFactor(std::make_shared<SwitchableFactor>(std::move(inner), switch_key));
+  request.addFactor(std::make_shared<SwitchPriorFactor>(switch_key, parameters));
+}
+
+}  // namespace fixlag
