@@ -1,0 +1,4 @@
+# Core tests: one concept a file.
+foreach(t manifold noise_model linear_factor)
+  fixlag_add_test(test_${t} SOURCES test_${t}.cpp LIBS fixlag::core)
+endforeach()
