@@ -1,0 +1,1367 @@
+// The incremental fixed-lag smoother: an iSAM2-like Bayes tree (see
+// docs/core.md for the algorithm; the steps below follow its numbering).
+//
+// Representation. Every factor keeps its linearization at the variables'
+// linearization point θ: whitened, kernel-weighted Jacobian A and right-hand
+// side b (so that the factor's linear cost is ½|Aδ − b|²), or, for the linear
+// priors left by marginalization, information H and vector g. Each clique
+// holds a square-root conditional R δ_F + S δ_S = d over its frontal and
+// separator variables, and caches the information form (H, g) it passed up
+// to its parent. Re-eliminating a clique needs only the factors assigned to it
+// (those whose first-eliminated variable is one of its frontals) and the
+// caches of its children, so an update re-eliminates just the top of the
+// tree that its new and relinearized factors touch.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+#include <unordered_set>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+
+#include "fixlag/core/smoother.hpp"
+#include "ordering.hpp"
+#include "slot_pool.hpp"
+
+namespace fixlag {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double microsecondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+}
+
+struct Variable {
+  bool alive = false;
+  Key key = 0;
+  VariableType type;
+  bool is_static = false;
+  double time = 0;
+  Eigen::VectorXd theta;  // linearization point (ambient)
+  Eigen::VectorXd delta;  // current solution of the linear system (tangent)
+  std::vector<int> factors;
+  int clique = -1;          // the clique where it is frontal
+  std::uint64_t order = 0;  // elimination position; only comparisons matter
+  // Per-update scratch, valid when the matching stamp equals the current one.
+  std::uint64_t mark_stamp = 0;
+  std::uint64_t changed_stamp = 0;
+  std::uint64_t queued_stamp = 0;
+  std::uint64_t seen_stamp = 0;
+  bool relin_queued = false;
+  int local = -1;
+
+  void reset() {
+    factors.clear();
+    clique = -1;
+    relin_queued = false;
+  }
+};
+
+struct FactorSlot {
+  bool alive = false;
+  FactorPtr factor;
+  const LinearFactor* linear = nullptr;  // set for marginal priors
+  FactorId id = 0;
+  std::vector<int> vars;
+  std::vector<int> offsets;  // column offset of each variable in A
+  int total_dim = 0;
+  Eigen::MatrixXd A;  // nonlinear: √w W J; linear: information H
+  Eigen::VectorXd b;  // nonlinear: −√w W r; linear: g − H local(θ_lin, θ)
+  double weight = 1;
+  bool dirty = true;  // linearization out of date
+  bool reweight_queued = false;
+  int clique = -1;  // clique it is assigned to
+  std::uint64_t stamp = 0;
+
+  void reset() {
+    factor.reset();
+    linear = nullptr;
+    vars.clear();
+    offsets.clear();
+    clique = -1;
+    dirty = true;
+    reweight_queued = false;
+  }
+};
+
+struct Clique {
+  bool alive = false;
+  std::vector<int> frontals;
+  std::vector<int> separator;
+  std::vector<int> factors;
+  std::vector<int> children;
+  int parent = -1;
+  int frontal_dim = 0;
+  int sep_dim = 0;
+  Eigen::MatrixXd R;  // upper triangular, frontal × frontal
+  Eigen::MatrixXd S;  // frontal × separator
+  Eigen::VectorXd d;
+  Eigen::MatrixXd cache_H;  // information passed up, on the separator
+  Eigen::VectorXd cache_g;
+  std::uint64_t stamp = 0;  // detached or created in the current pass
+
+  void reset() {
+    frontals.clear();
+    separator.clear();
+    factors.clear();
+    children.clear();
+    parent = -1;
+  }
+};
+
+// One entry per change to undo if an update fails.
+struct Journal {
+  struct ThetaChange {
+    int var;
+    Eigen::VectorXd theta, delta;
+    bool queued;
+  };
+  struct FactorChange {
+    int factor;
+    Eigen::MatrixXd A;
+    Eigen::VectorXd b;
+    double weight;
+    bool dirty;
+  };
+  std::vector<int> added_vars;
+  std::vector<int> added_factors;
+  std::vector<ThetaChange> thetas;
+  std::vector<FactorChange> factors;
+  std::vector<int> relin_queue;
+  std::vector<int> reweight_queue;
+};
+
+class Failure {
+ public:
+  UpdateStatus status;
+  std::string message;
+  std::vector<Key> involved;
+};
+
+// Sorted-vector set operations on small separators.
+void mergeInto(std::vector<int>& into, const std::vector<int>& from) {
+  std::vector<int> out;
+  out.reserve(into.size() + from.size());
+  std::set_union(into.begin(), into.end(), from.begin(), from.end(), std::back_inserter(out));
+  into.swap(out);
+}
+
+class BayesTreeSmoother final : public Smoother {
+ public:
+  explicit BayesTreeSmoother(const SmootherOptions& options) : options_(options) {}
+
+  UpdateResult update(const UpdateRequest& request) noexcept override {
+    UpdateResult result;
+    const auto t0 = Clock::now();
+    try {
+      journal_ = Journal{};
+      journal_.relin_queue = relin_queue_;
+      journal_.reweight_queue = reweight_queue_;
+      if (auto failure = validate(request)) {
+        fail(result, *failure);
+      } else if (auto failure2 = run(request, result)) {
+        rollbackAll();
+        fail(result, *failure2);
+        if (failure2->status == UpdateStatus::kRankDeficient &&
+            options_.degeneracy_policy == DegeneracyPolicy::kReset) {
+          resetFromNewestMarginal();
+          result.message += " The window was reset from the newest marginal.";
+        }
+      }
+    } catch (const std::exception& e) {
+      safeRollback();
+      fail(result, {UpdateStatus::kInternalError, std::string("internal error: ") + e.what(), {}});
+    } catch (...) {
+      safeRollback();
+      fail(result, {UpdateStatus::kInternalError, "internal error (unknown exception)", {}});
+    }
+    if (!result.ok()) result.factor_ids.clear();
+    result.stats.total_us = microsecondsSince(t0);
+    result.stats.variables_in_window = vars_.live();
+    result.stats.factors_in_window = factors_.live();
+    result.stats.cliques_in_tree = cliques_.live();
+    return result;
+  }
+
+  std::optional<Eigen::VectorXd> estimate(Key key) const override {
+    const int v = find(key);
+    if (v < 0) return std::nullopt;
+    return estimateOf(v);
+  }
+
+  bool contains(Key key) const override { return find(key) >= 0; }
+
+  std::optional<Eigen::MatrixXd> marginalCovariance(Key key) const override {
+    const int v = find(key);
+    if (v < 0 || vars_[v].clique < 0) return std::nullopt;
+    return covarianceOf(v);
+  }
+
+  std::optional<FactorState> factorState(FactorId id) const override {
+    auto it = factor_by_id_.find(id);
+    if (it == factor_by_id_.end()) return std::nullopt;
+    FactorState s;
+    if (!stateAtEstimate(it->second, s)) return std::nullopt;
+    return s;
+  }
+
+  Values estimates() const override {
+    Values out;
+    for (int v = 0; v < vars_.capacity(); ++v)
+      if (vars_[v].alive) out.insert(vars_[v].key, vars_[v].type, estimateOf(v));
+    return out;
+  }
+
+  Values linearizationPoint() const override {
+    Values out;
+    for (int v = 0; v < vars_.capacity(); ++v)
+      if (vars_[v].alive) out.insert(vars_[v].key, vars_[v].type, vars_[v].theta);
+    return out;
+  }
+
+  FactorGraph windowGraph() const override {
+    FactorGraph g;
+    for (int f = 0; f < factors_.capacity(); ++f)
+      if (factors_[f].alive) g.push_back(factors_[f].factor);
+    return g;
+  }
+
+  std::vector<std::shared_ptr<const LinearFactor>> marginalPriors() const override {
+    std::vector<std::shared_ptr<const LinearFactor>> out;
+    for (int f = 0; f < factors_.capacity(); ++f)
+      if (factors_[f].alive && factors_[f].linear)
+        out.push_back(std::static_pointer_cast<const LinearFactor>(factors_[f].factor));
+    return out;
+  }
+
+  std::size_t numVariables() const override { return static_cast<std::size_t>(vars_.live()); }
+  std::size_t numFactors() const override { return static_cast<std::size_t>(factors_.live()); }
+  const SmootherOptions& options() const override { return options_; }
+
+ private:
+  // ---------------------------------------------------------------- lookup
+  int find(Key key) const {
+    auto it = var_by_key_.find(key);
+    return it == var_by_key_.end() ? -1 : it->second;
+  }
+
+  Eigen::VectorXd estimateOf(int v) const {
+    const Variable& x = vars_[v];
+    Eigen::VectorXd out(x.type.ambientDim());
+    manifold::retract(x.type, x.theta.data(), x.delta.data(), out.data());
+    return out;
+  }
+
+  static void fail(UpdateResult& result, const Failure& f) {
+    result.status = f.status;
+    result.message = f.message;
+    result.involved = f.involved;
+  }
+
+  // ---------------------------------------------------------- validation
+  std::optional<Failure> validate(const UpdateRequest& request) const {
+    std::unordered_set<Key> fresh;
+    for (const NewVariable& nv : request.variables) {
+      const std::string name = keyToString(nv.key);
+      if (find(nv.key) >= 0 || !fresh.insert(nv.key).second)
+        return Failure{UpdateStatus::kInvalidRequest,
+                       "variable " + name + " already exists; keys must be unique", {nv.key}};
+      if (nv.type.dim <= 0 || (nv.type.kind == ManifoldKind::kSO3 && nv.type.dim != 3))
+        return Failure{UpdateStatus::kInvalidRequest, "variable " + name + " has an invalid type",
+                       {nv.key}};
+      if (nv.initial.size() != nv.type.ambientDim())
+        return Failure{UpdateStatus::kInvalidRequest,
+                       "variable " + name + ": initial value has " +
+                           std::to_string(nv.initial.size()) + " numbers, its type needs " +
+                           std::to_string(nv.type.ambientDim()),
+                       {nv.key}};
+      if (!manifold::isValid(nv.type, nv.initial.data()) || (!nv.is_static && !std::isfinite(nv.time)))
+        return Failure{UpdateStatus::kNonFinite,
+                       "variable " + name + ": initial value or time is not finite (or not a unit "
+                       "quaternion)",
+                       {nv.key}};
+    }
+    for (std::size_t i = 0; i < request.factors.size(); ++i) {
+      const FactorPtr& f = request.factors[i];
+      if (!f)
+        return Failure{UpdateStatus::kInvalidRequest,
+                       "factor " + std::to_string(i) + " of the request is null", {}};
+      std::unordered_set<Key> seen;
+      for (Key k : f->keys()) {
+        if (!seen.insert(k).second)
+          return Failure{UpdateStatus::kInvalidRequest,
+                         "factor " + std::to_string(i) + " names variable " + keyToString(k) +
+                             " twice",
+                         {k}};
+        if (find(k) >= 0 || fresh.count(k)) continue;
+        if (std::find(recently_marginalized_.begin(), recently_marginalized_.end(), k) !=
+            recently_marginalized_.end())
+          return Failure{UpdateStatus::kMarginalizedKey,
+                         "factor " + std::to_string(i) + " names variable " + keyToString(k) +
+                             ", which has left the window (marginalized); a late measurement "
+                             "must arrive within the lag",
+                         {k}};
+        return Failure{UpdateStatus::kInvalidRequest,
+                       "factor " + std::to_string(i) + " names variable " + keyToString(k) +
+                           ", which is not in the window (never added, or marginalized long ago)",
+                       {k}};
+      }
+    }
+    return std::nullopt;
+  }
+
+  // ------------------------------------------------------------ the update
+  std::optional<Failure> run(const UpdateRequest& request, UpdateResult& result) {
+    ++pass_;
+    // 1. Add the new variables, their initial values and the new factors.
+    double newest_time = -std::numeric_limits<double>::infinity();
+    int newest_var = -1;
+    for (const NewVariable& nv : request.variables) {
+      const int v = vars_.acquire();
+      Variable& x = vars_[v];
+      x.key = nv.key;
+      x.type = nv.type;
+      x.is_static = nv.is_static;
+      x.time = nv.is_static ? std::numeric_limits<double>::infinity() : nv.time;
+      x.theta = nv.initial;
+      x.delta = Eigen::VectorXd::Zero(nv.type.dim);
+      x.clique = -1;
+      x.order = 0;
+      x.mark_stamp = pass_;
+      var_by_key_[nv.key] = v;
+      if (!nv.is_static) {
+        by_time_.insert({x.time, v});
+        if (nv.time > newest_time) {
+          newest_time = nv.time;
+          newest_var = v;
+        }
+      }
+      journal_.added_vars.push_back(v);
+    }
+    result.factor_ids.reserve(request.factors.size());
+    for (const FactorPtr& f : request.factors) {
+      const int fi = addFactor(f);
+      journal_.added_factors.push_back(fi);
+      result.factor_ids.push_back(factors_[fi].id);
+    }
+
+    for (int it = 0; it < std::max(1, options_.iterations); ++it) {
+      // 2. Mark: relinearize variables whose step exceeded the threshold, and
+      // robust factors whose weight moved.
+      const bool more = applyRelinearization(result.stats) | applyReweighting(result.stats);
+      if (it > 0 && !more) break;
+      // A later iteration that fails is undone alone: the update keeps
+      // what the earlier iterations reached.
+      const auto t_lin = Clock::now();
+      if (auto failure = linearizeDirty(result.stats)) {
+        if (it == 0) return failure;
+        rollbackIteration();
+        break;
+      }
+      result.stats.linearize_us += microsecondsSince(t_lin);
+      // 3-4. Detach the affected top of the tree and re-eliminate it.
+      const auto t_elim = Clock::now();
+      if (auto failure = reeliminate(result.stats)) {
+        if (it == 0) return failure;
+        rollbackIteration();
+        break;
+      }
+      result.stats.eliminate_us += microsecondsSince(t_elim);
+      // 5. Back-substitute, wildfire-limited.
+      const auto t_bs = Clock::now();
+      backSubstitute();
+      result.stats.backsubstitute_us += microsecondsSince(t_bs);
+      ++result.stats.iterations;
+      ++pass_;
+      journal_.thetas.clear();
+      journal_.factors.clear();
+    }
+
+    if (newest_var >= 0) {
+      result.newest = vars_[newest_var].key;
+      result.newest_estimate = estimateOf(newest_var);
+      result.newest_covariance = covarianceOf(newest_var);
+    }
+    if (std::isfinite(newest_time)) newest_time_ = std::max(newest_time_, newest_time);
+    // Marginalization cannot fail in a way that needs rollback: the new state
+    // is committed from here on.
+    const auto t_marg = Clock::now();
+    marginalize(result);
+    result.stats.marginalize_us = microsecondsSince(t_marg);
+    return std::nullopt;
+  }
+
+  int addFactor(const FactorPtr& f) {
+    const int fi = factors_.acquire();
+    FactorSlot& s = factors_[fi];
+    s.factor = f;
+    s.linear = f->isLinear() ? dynamic_cast<const LinearFactor*>(f.get()) : nullptr;
+    s.id = next_factor_id_++;
+    s.dirty = true;
+    s.clique = -1;
+    s.weight = 1;
+    s.total_dim = 0;
+    for (Key k : f->keys()) {
+      const int v = find(k);
+      s.vars.push_back(v);
+      s.offsets.push_back(s.total_dim);
+      s.total_dim += vars_[v].type.dim;
+      vars_[v].factors.push_back(fi);
+      vars_[v].mark_stamp = pass_;
+    }
+    factor_by_id_[s.id] = fi;
+    unassigned_.push_back(fi);
+    return fi;
+  }
+
+  void removeFactor(int fi) {
+    FactorSlot& s = factors_[fi];
+    for (int v : s.vars) {
+      auto& list = vars_[v].factors;
+      auto it = std::find(list.begin(), list.end(), fi);
+      if (it != list.end()) {
+        *it = list.back();
+        list.pop_back();
+      }
+    }
+    factor_by_id_.erase(s.id);
+    factors_.release(fi);
+  }
+
+  void markFactorVariables(int fi) {
+    for (int v : factors_[fi].vars) vars_[v].mark_stamp = pass_;
+  }
+
+  void journalFactor(int fi) {
+    const FactorSlot& s = factors_[fi];
+    journal_.factors.push_back({fi, s.A, s.b, s.weight, s.dirty});
+  }
+
+  bool applyRelinearization(UpdateStats& stats) {
+    if (relin_queue_.empty()) return false;
+    std::vector<int> queue;
+    queue.swap(relin_queue_);
+    auto magnitude = [&](int v) { return vars_[v].delta.cwiseAbs().maxCoeff(); };
+    std::vector<int> take;
+    for (int v : queue) {
+      if (!vars_[v].alive || !vars_[v].relin_queued) continue;
+      vars_[v].relin_queued = false;
+      if (magnitude(v) > options_.relinearize_threshold) take.push_back(v);
+    }
+    if (options_.max_relinearized_variables > 0 &&
+        static_cast<int>(take.size()) > options_.max_relinearized_variables) {
+      std::nth_element(take.begin(), take.begin() + options_.max_relinearized_variables, take.end(),
+                       [&](int a, int b) { return magnitude(a) > magnitude(b); });
+      for (std::size_t i = options_.max_relinearized_variables; i < take.size(); ++i) {
+        vars_[take[i]].relin_queued = true;  // wait for a later update
+        relin_queue_.push_back(take[i]);
+      }
+      take.resize(options_.max_relinearized_variables);
+    }
+    for (int v : take) {
+      Variable& x = vars_[v];
+      journal_.thetas.push_back({v, x.theta, x.delta, false});
+      Eigen::VectorXd moved(x.type.ambientDim());
+      manifold::retract(x.type, x.theta.data(), x.delta.data(), moved.data());
+      x.theta = moved;
+      x.delta.setZero();
+      x.mark_stamp = pass_;
+      for (int fi : x.factors) {
+        if (!factors_[fi].dirty) {
+          journalFactor(fi);
+          factors_[fi].dirty = true;
+        }
+        markFactorVariables(fi);
+      }
+      ++stats.variables_relinearized;
+    }
+    return !take.empty();
+  }
+
+  bool applyReweighting(UpdateStats& stats) {
+    if (reweight_queue_.empty()) return false;
+    std::vector<int> queue;
+    queue.swap(reweight_queue_);
+    bool any = false;
+    for (int fi : queue) {
+      if (!factors_[fi].alive || !factors_[fi].reweight_queued) continue;
+      factors_[fi].reweight_queued = false;
+      if (!factors_[fi].dirty) {
+        journalFactor(fi);
+        factors_[fi].dirty = true;
+      }
+      markFactorVariables(fi);
+      ++stats.factors_reweighted;
+      any = true;
+    }
+    return any;
+  }
+
+  // Fills A and b of every dirty factor at θ (the kernel weight at the
+  // current estimate θ ⊕ δ, which is what IRLS needs).
+  std::optional<Failure> linearizeDirty(UpdateStats& stats) {
+    // Only factors touching marked variables can be dirty; collect them
+    // from the marked variables to avoid walking the whole factor list.
+    for (int fi : dirtyFactors()) {
+      if (auto failure = linearize(fi)) return failure;
+      ++stats.factors_relinearized;
+    }
+    return std::nullopt;
+  }
+
+  std::vector<int> dirtyFactors() {
+    std::vector<int> out;
+    ++scratch_stamp_;
+    auto consider = [&](int fi) {
+      FactorSlot& s = factors_[fi];
+      if (s.dirty && s.stamp != scratch_stamp_) {
+        s.stamp = scratch_stamp_;
+        out.push_back(fi);
+      }
+    };
+    for (int fi : unassigned_) consider(fi);
+    for (const auto& t : journal_.factors) consider(t.factor);
+    return out;
+  }
+
+  std::optional<Failure> linearize(int fi) {
+    FactorSlot& s = factors_[fi];
+    const int m = s.factor->residualDim();
+    if (s.linear) {
+      // ½δᵀHδ − gᵀδ around θ_lin, re-expressed around θ: H stays, g moves.
+      const LinearFactor& lf = *s.linear;
+      x_ptrs_.clear();
+      for (int v : s.vars) x_ptrs_.push_back(vars_[v].theta.data());
+      s.A = lf.information();
+      s.b = lf.informationVector() - lf.information() * lf.delta(x_ptrs_);
+      s.weight = 1;
+      s.dirty = false;
+      return std::nullopt;
+    }
+    x_ptrs_.clear();
+    jacobians_.resize(s.vars.size());
+    for (std::size_t i = 0; i < s.vars.size(); ++i) {
+      const Variable& x = vars_[s.vars[i]];
+      x_ptrs_.push_back(x.theta.data());
+      jacobians_[i].setZero(m, x.type.dim);
+    }
+    residual_.setZero(m);
+    if (!s.factor->whitened(x_ptrs_, residual_, jacobians_) || !residual_.allFinite())
+      return nonFinite(fi, "residual");
+    for (const auto& J : jacobians_)
+      if (!J.allFinite()) return nonFinite(fi, "Jacobian");
+    double w = 1;
+    if (const RobustKernel* kernel = s.factor->kernel()) {
+      double e = residual_.norm();
+      if (anyDelta(s)) {
+        if (!whitenedAtEstimate(s, estimate_residual_)) return nonFinite(fi, "residual");
+        e = estimate_residual_.norm();
+      }
+      w = kernel->weight(e);
+      if (!std::isfinite(w) || w < 0) return nonFinite(fi, "kernel weight");
+    }
+    const double sw = std::sqrt(w);
+    s.A.resize(m, s.total_dim);
+    for (std::size_t i = 0; i < s.vars.size(); ++i)
+      s.A.middleCols(s.offsets[i], jacobians_[i].cols()) = sw * jacobians_[i];
+    s.b = -sw * residual_;
+    s.weight = w;
+    s.dirty = false;
+    return std::nullopt;
+  }
+
+  Failure nonFinite(int fi, const char* what) const {
+    std::vector<Key> keys(factors_[fi].factor->keys());
+    std::string names;
+    for (Key k : keys) names += (names.empty() ? "" : ", ") + keyToString(k);
+    return Failure{UpdateStatus::kNonFinite,
+                   std::string("factor on ") + names + ": " + what +
+                       " is not finite; the factor was refused and the smoother is unchanged",
+                   keys};
+  }
+
+  bool anyDelta(const FactorSlot& s) const {
+    for (int v : s.vars)
+      if (!vars_[v].delta.isZero(0.0)) return true;
+    return false;
+  }
+
+  bool whitenedAtEstimate(const FactorSlot& s, Eigen::VectorXd& e) {
+    estimate_values_.resize(s.vars.size());
+    est_ptrs_.clear();
+    for (std::size_t i = 0; i < s.vars.size(); ++i) {
+      const Variable& x = vars_[s.vars[i]];
+      estimate_values_[i].resize(x.type.ambientDim());
+      manifold::retract(x.type, x.theta.data(), x.delta.data(), estimate_values_[i].data());
+      est_ptrs_.push_back(estimate_values_[i].data());
+    }
+    e.setZero(s.factor->residualDim());
+    return s.factor->whitened(est_ptrs_, e, {}) && e.allFinite();
+  }
+
+  bool stateAtEstimate(int fi, FactorState& state) const {
+    auto* self = const_cast<BayesTreeSmoother*>(this);  // scratch buffers only
+    const FactorSlot& s = factors_[fi];
+    Eigen::VectorXd e;
+    if (!self->whitenedAtEstimate(s, e)) return false;
+    state.whitened_norm = e.norm();
+    state.weight = s.factor->kernel() ? s.factor->kernel()->weight(state.whitened_norm) : 1.0;
+    return true;
+  }
+
+  // --------------------------------------------------------- elimination
+  struct Staged {
+    std::vector<int> detached;  // old cliques replaced
+    std::vector<int> created;   // new cliques, children before parents
+    std::vector<int> orphans;
+    std::vector<int> vars;      // the re-eliminated variables (T)
+    std::vector<int> roots;
+  };
+
+  std::optional<Failure> reeliminate(UpdateStats& stats) {
+    Staged st;
+    collectDetached(st);
+    if (st.vars.empty()) return std::nullopt;
+    if (auto failure = eliminate(st, stats)) {
+      for (int c : st.created) cliques_.release(c);
+      return failure;
+    }
+    commit(st);
+    stats.cliques_reeliminated += static_cast<int>(st.created.size());
+    return std::nullopt;
+  }
+
+  // The marked variables' cliques and every clique on their paths to the
+  // root, plus the new variables (no clique yet).
+  void collectDetached(Staged& st) {
+    ++scratch_stamp_;
+    auto addVar = [&](int v) {
+      if (vars_[v].queued_stamp == scratch_stamp_) return;
+      vars_[v].queued_stamp = scratch_stamp_;
+      st.vars.push_back(v);
+    };
+    auto detachPath = [&](int c) {
+      while (c >= 0 && cliques_[c].stamp != pass_) {
+        cliques_[c].stamp = pass_;
+        st.detached.push_back(c);
+        for (int v : cliques_[c].frontals) addVar(v);
+        c = cliques_[c].parent;
+      }
+    };
+    for (int v : markedVariables()) {
+      if (vars_[v].clique < 0)
+        addVar(v);
+      else
+        detachPath(vars_[v].clique);
+    }
+    for (int c : st.detached)
+      for (int child : cliques_[c].children)
+        if (cliques_[child].stamp != pass_) st.orphans.push_back(child);
+  }
+
+  // Marked variables are found through what marks them: new variables, the
+  // variables of dirty factors (new, relinearized, reweighted).
+  std::vector<int> markedVariables() {
+    std::vector<int> out;
+    ++scratch_stamp_;
+    auto take = [&](int v) {
+      if (vars_[v].mark_stamp == pass_ && vars_[v].seen_stamp != scratch_stamp_) {
+        vars_[v].seen_stamp = scratch_stamp_;
+        out.push_back(v);
+      }
+    };
+    for (int v : journal_.added_vars)
+      if (vars_[v].alive) take(v);
+    for (int fi : unassigned_)
+      for (int v : factors_[fi].vars) take(v);
+    for (const auto& t : journal_.thetas) take(t.var);
+    for (const auto& t : journal_.factors)
+      for (int v : factors_[t.factor].vars) take(v);
+    for (int v : extra_marked_) take(v);
+    return out;
+  }
+
+  std::optional<Failure> eliminate(Staged& st, UpdateStats& stats) {
+    const int m = static_cast<int>(st.vars.size());
+    for (int i = 0; i < m; ++i) vars_[st.vars[i]].local = i;
+
+    // Factors to eliminate: those assigned to detached cliques, plus new ones.
+    gathered_.clear();
+    for (int c : st.detached)
+      for (int fi : cliques_[c].factors) gathered_.push_back(fi);
+    for (int fi : unassigned_) gathered_.push_back(fi);
+
+    std::vector<std::vector<int>> structures;
+    structures.reserve(gathered_.size() + st.orphans.size());
+    for (int fi : gathered_) {
+      std::vector<int> s;
+      for (int v : factors_[fi].vars) s.push_back(vars_[v].local);
+      structures.push_back(std::move(s));
+    }
+    for (int o : st.orphans) {
+      std::vector<int> s;
+      for (int v : cliques_[o].separator) s.push_back(vars_[v].local);
+      structures.push_back(std::move(s));
+    }
+
+    // Constrained ordering: by time, statics just before the newest epoch.
+    std::vector<double> times;
+    double newest = -std::numeric_limits<double>::infinity();
+    for (int v : st.vars)
+      if (!vars_[v].is_static) newest = std::max(newest, vars_[v].time);
+    for (int v : st.vars)
+      if (!vars_[v].is_static) times.push_back(vars_[v].time);
+    std::sort(times.begin(), times.end());
+    times.erase(std::unique(times.begin(), times.end()), times.end());
+    // Group 2·rank for an epoch, statics one below the newest epoch's group.
+    (void)newest;
+    std::vector<int> groups(m);
+    const int ntimes = static_cast<int>(times.size());
+    for (int i = 0; i < m; ++i) {
+      const Variable& x = vars_[st.vars[i]];
+      if (x.is_static) {
+        groups[i] = 2 * (ntimes - 1) - 1;
+      } else {
+        const auto rank = std::lower_bound(times.begin(), times.end(), x.time) - times.begin();
+        groups[i] = 2 * static_cast<int>(rank);
+      }
+    }
+    const std::vector<int> order = detail::constrainedOrdering(m, structures, groups);
+    std::vector<int> position(m);
+    for (int k = 0; k < m; ++k) position[order[k]] = k;
+
+    // Symbolic elimination: separators and elimination-tree parents.
+    std::vector<std::vector<int>> adjacency(m);
+    for (const auto& s : structures)
+      for (int a : s)
+        for (int b : s)
+          if (position[b] > position[a]) adjacency[a].push_back(position[b]);
+    std::vector<std::vector<int>> sep(m);  // by position, holds positions
+    for (int k = 0; k < m; ++k) {
+      auto& adj = adjacency[order[k]];
+      std::sort(adj.begin(), adj.end());
+      adj.erase(std::unique(adj.begin(), adj.end()), adj.end());
+      mergeInto(sep[k], adj);
+      if (!sep[k].empty()) {
+        const int p = sep[k].front();
+        std::vector<int> rest(sep[k].begin() + 1, sep[k].end());
+        mergeInto(sep[p], rest);
+      }
+    }
+
+    // Cliques, from the root down: a variable joins its parent's clique when
+    // it has the same time and its separator is the parent plus the parent's
+    // separator (a supernode), so that every clique holds one epoch.
+    std::vector<int> clique_of(m, -1);
+    std::vector<int> first_of_clique;  // position of the earliest frontal
+    for (int k = m - 1; k >= 0; --k) {
+      const int v = st.vars[order[k]];
+      int c = -1;
+      if (!sep[k].empty()) {
+        const int p = sep[k].front();
+        const int pc = clique_of[p];
+        const Variable& pv = vars_[st.vars[order[p]]];
+        const bool same_time = pv.is_static == vars_[v].is_static && pv.time == vars_[v].time;
+        if (same_time && cliques_[pc].frontals.front() == st.vars[order[p]] &&
+            sep[k].size() == sep[p].size() + 1 &&
+            std::equal(sep[p].begin(), sep[p].end(), sep[k].begin() + 1))
+          c = pc;
+      }
+      if (c < 0) {
+        c = cliques_.acquire();
+        Clique& q = cliques_[c];
+        q.stamp = pass_;
+        st.created.push_back(c);
+        q.separator.clear();
+        for (int s : sep[k]) q.separator.push_back(st.vars[order[s]]);
+        q.parent = sep[k].empty() ? -1 : clique_of[sep[k].front()];
+      }
+      cliques_[c].frontals.insert(cliques_[c].frontals.begin(), v);
+      clique_of[k] = c;
+    }
+    // Created in root-first order; eliminate children first.
+    std::reverse(st.created.begin(), st.created.end());
+
+    // Elimination positions: after everything that exists (orphans come first).
+    pending_order_.resize(m);
+    for (int k = 0; k < m; ++k) pending_order_[order[k]] = order_counter_ + 1 + k;
+
+    // Assign factors to the clique of their first-eliminated variable.
+    for (int c : st.created) cliques_[c].factors.clear();
+    for (int fi : gathered_) {
+      int best = -1;
+      std::uint64_t best_order = std::numeric_limits<std::uint64_t>::max();
+      for (int v : factors_[fi].vars) {
+        const std::uint64_t o = pending_order_[vars_[v].local];
+        if (o < best_order) {
+          best_order = o;
+          best = vars_[v].local;
+        }
+      }
+      cliques_[clique_of[position[best]]].factors.push_back(fi);
+    }
+    // Children of each new clique: new cliques and orphans.
+    for (int c : st.created) cliques_[c].children.clear();
+    for (int c : st.created)
+      if (cliques_[c].parent >= 0) cliques_[cliques_[c].parent].children.push_back(c);
+    orphan_parent_.assign(st.orphans.size(), -1);
+    for (std::size_t i = 0; i < st.orphans.size(); ++i) {
+      int best = -1;
+      for (int v : cliques_[st.orphans[i]].separator) {
+        const int k = position[vars_[v].local];
+        if (best < 0 || k < best) best = k;
+      }
+      const int pc = clique_of[best];
+      orphan_parent_[i] = pc;
+      cliques_[pc].children.push_back(st.orphans[i]);
+    }
+    for (int c : st.created)
+      if (cliques_[c].parent < 0) st.roots.push_back(c);
+
+    // Numeric elimination, children before parents.
+    for (int c : st.created)
+      if (auto failure = eliminateClique(c, stats)) return failure;
+    return std::nullopt;
+  }
+
+  // Dense partial Cholesky of one clique: gather its factors and its
+  // children's caches into H, g over [frontals, separator]; factor the frontal
+  // block; pass the Schur complement up.
+  std::optional<Failure> eliminateClique(int c, UpdateStats& stats) {
+    Clique& q = cliques_[c];
+    int n = 0;
+    for (int v : q.frontals) {
+      vars_[v].local = n;
+      n += vars_[v].type.dim;
+    }
+    q.frontal_dim = n;
+    for (int v : q.separator) {
+      vars_[v].local = n;
+      n += vars_[v].type.dim;
+    }
+    q.sep_dim = n - q.frontal_dim;
+    H_.setZero(n, n);
+    g_.setZero(n);
+    for (int fi : q.factors) {
+      const FactorSlot& s = factors_[fi];
+      for (std::size_t i = 0; i < s.vars.size(); ++i) {
+        const int oi = vars_[s.vars[i]].local, di = vars_[s.vars[i]].type.dim;
+        if (s.linear) {
+          g_.segment(oi, di) += s.b.segment(s.offsets[i], di);
+          for (std::size_t j = 0; j < s.vars.size(); ++j) {
+            const int oj = vars_[s.vars[j]].local, dj = vars_[s.vars[j]].type.dim;
+            H_.block(oi, oj, di, dj) += s.A.block(s.offsets[i], s.offsets[j], di, dj);
+          }
+        } else {
+          const auto Ai = s.A.middleCols(s.offsets[i], di);
+          g_.segment(oi, di).noalias() += Ai.transpose() * s.b;
+          for (std::size_t j = 0; j < s.vars.size(); ++j) {
+            const int oj = vars_[s.vars[j]].local, dj = vars_[s.vars[j]].type.dim;
+            H_.block(oi, oj, di, dj).noalias() +=
+                Ai.transpose() * s.A.middleCols(s.offsets[j], dj);
+          }
+        }
+      }
+    }
+    for (int child : q.children) {
+      const Clique& k = cliques_[child];
+      int oi_child = 0;
+      for (int vi : k.separator) {
+        const int di = vars_[vi].type.dim, oi = vars_[vi].local;
+        g_.segment(oi, di) += k.cache_g.segment(oi_child, di);
+        int oj_child = 0;
+        for (int vj : k.separator) {
+          const int dj = vars_[vj].type.dim;
+          H_.block(oi, vars_[vj].local, di, dj) += k.cache_H.block(oi_child, oj_child, di, dj);
+          oj_child += dj;
+        }
+        oi_child += di;
+      }
+    }
+
+    const int nf = q.frontal_dim, ns = q.sep_dim;
+    const double max_diag = std::max(H_.diagonal().head(nf).cwiseAbs().maxCoeff(), 1e-300);
+    Hff_ = H_.topLeftCorner(nf, nf);
+    Eigen::LLT<Eigen::MatrixXd> llt;
+    bool ok = factorPD(llt, max_diag);
+    if (!ok) {
+      if (options_.degeneracy_policy != DegeneracyPolicy::kDamping || !H_.allFinite())
+        return rankDeficient(q, llt);
+      const double lambda = options_.damping * std::max(1.0, max_diag);
+      Hff_.diagonal().array() += lambda;
+      H_.topLeftCorner(nf, nf) = Hff_;
+      ok = factorPD(llt, max_diag);
+      if (!ok) return rankDeficient(q, llt);
+      stats.damped = true;
+    }
+    q.R = llt.matrixU();
+    const auto L = llt.matrixL();
+    q.S = H_.topRightCorner(nf, ns);
+    L.solveInPlace(q.S);
+    q.d = g_.head(nf);
+    L.solveInPlace(q.d);
+    q.cache_H = H_.bottomRightCorner(ns, ns);
+    q.cache_H.noalias() -= q.S.transpose() * q.S;
+    q.cache_g = g_.tail(ns);
+    q.cache_g.noalias() -= q.S.transpose() * q.d;
+    return std::nullopt;
+  }
+
+  bool factorPD(Eigen::LLT<Eigen::MatrixXd>& llt, double max_diag) {
+    llt.compute(Hff_);
+    if (llt.info() != Eigen::Success) return false;
+    const Eigen::MatrixXd& L = llt.matrixLLT();
+    for (int i = 0; i < L.rows(); ++i) {
+      const double p = L(i, i);
+      if (!std::isfinite(p) || p * p <= options_.rank_tolerance * max_diag) return false;
+    }
+    return true;
+  }
+
+  Failure rankDeficient(const Clique& q, const Eigen::LLT<Eigen::MatrixXd>&) {
+    // Name the variables whose own information block is singular; if each
+    // alone is fine, the clique's frontals together are the culprit.
+    std::vector<Key> keys;
+    for (int v : q.frontals) {
+      const int o = vars_[v].local, d = vars_[v].type.dim;
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hff_.block(o, o, d, d));
+      const double top = std::max(es.eigenvalues().cwiseAbs().maxCoeff(), 1e-300);
+      if (!(es.eigenvalues().minCoeff() > options_.rank_tolerance * top) ||
+          !Hff_.block(o, o, d, d).allFinite())
+        keys.push_back(vars_[v].key);
+    }
+    if (keys.empty())
+      for (int v : q.frontals) keys.push_back(vars_[v].key);
+    std::string names;
+    for (Key k : keys) names += (names.empty() ? "" : ", ") + keyToString(k);
+    return Failure{UpdateStatus::kRankDeficient,
+                   "the system is singular at " + names +
+                       ": too few measurements and no prior constrain it. Add a prior or more "
+                       "measurements, or choose DegeneracyPolicy::kDamping; the smoother is "
+                       "unchanged",
+                   keys};
+  }
+
+  void commit(Staged& st) {
+    for (int c : st.detached) cliques_.release(c);
+    for (std::size_t i = 0; i < st.orphans.size(); ++i)
+      cliques_[st.orphans[i]].parent = orphan_parent_[i];
+    for (std::size_t i = 0; i < st.vars.size(); ++i) vars_[st.vars[i]].order = pending_order_[i];
+    for (int c : st.created) {
+      for (int v : cliques_[c].frontals) vars_[v].clique = c;
+      for (int fi : cliques_[c].factors) factors_[fi].clique = c;
+    }
+    order_counter_ += st.vars.size() + 1;
+    // Roots: drop the detached ones, add the new ones.
+    roots_.erase(std::remove_if(roots_.begin(), roots_.end(),
+                                [&](int c) { return !cliques_[c].alive || cliques_[c].parent >= 0; }),
+                 roots_.end());
+    for (int r : st.roots) roots_.push_back(r);
+    unassigned_.clear();
+    extra_marked_.clear();
+  }
+
+  // ---------------------------------------------------- back-substitution
+  void backSubstitute() {
+    const std::uint64_t stamp = ++scratch_stamp_;
+    const double wildfire = options_.wildfire_threshold;
+    std::vector<int> stack(roots_.begin(), roots_.end());
+    ++scratch_stamp_;
+    const std::uint64_t checked = scratch_stamp_;
+    while (!stack.empty()) {
+      const int c = stack.back();
+      stack.pop_back();
+      Clique& q = cliques_[c];
+      bool recompute = q.stamp == pass_;
+      if (!recompute)
+        for (int v : q.separator)
+          if (vars_[v].changed_stamp == stamp) {
+            recompute = true;
+            break;
+          }
+      if (!recompute) continue;
+      rhs_ = q.d;
+      int o = 0;
+      for (int v : q.separator) {
+        const int dv = vars_[v].type.dim;
+        rhs_.noalias() -= q.S.middleCols(o, dv) * vars_[v].delta;
+        o += dv;
+      }
+      q.R.triangularView<Eigen::Upper>().solveInPlace(rhs_);
+      o = 0;
+      for (int v : q.frontals) {
+        Variable& x = vars_[v];
+        const int dv = x.type.dim;
+        const double change = (rhs_.segment(o, dv) - x.delta).cwiseAbs().maxCoeff();
+        x.delta = rhs_.segment(o, dv);
+        o += dv;
+        // wildfire_threshold <= 0 solves the whole window every update.
+        const bool changed = wildfire <= 0 || change > wildfire;
+        if (changed) x.changed_stamp = stamp;
+        if (changed || q.stamp == pass_) afterDeltaChange(v, checked);
+      }
+      for (int child : q.children) stack.push_back(child);
+    }
+  }
+
+  // Queue the variable for relinearization and its robust factors for
+  // re-weighting when they moved far enough.
+  void afterDeltaChange(int v, std::uint64_t checked) {
+    Variable& x = vars_[v];
+    if (!x.relin_queued && x.delta.size() > 0 &&
+        x.delta.cwiseAbs().maxCoeff() > options_.relinearize_threshold) {
+      x.relin_queued = true;
+      relin_queue_.push_back(v);
+    }
+    for (int fi : x.factors) {
+      FactorSlot& s = factors_[fi];
+      if (s.linear || !s.factor->kernel() || s.reweight_queued || s.stamp == checked) continue;
+      s.stamp = checked;
+      if (!whitenedAtEstimate(s, estimate_residual_)) continue;
+      const double w = s.factor->kernel()->weight(estimate_residual_.norm());
+      if (std::isfinite(w) && std::abs(w - s.weight) > options_.reweight_threshold) {
+        s.reweight_queued = true;
+        reweight_queue_.push_back(fi);
+      }
+    }
+  }
+
+  // ------------------------------------------------------- covariances
+  // Marginal covariance of a variable: from the root clique down the path,
+  // Σ_F = R⁻¹R⁻ᵀ + (R⁻¹S) Σ_S (R⁻¹S)ᵀ. The newest variable sits in a root,
+  // so its covariance costs one small triangular inverse.
+  Eigen::MatrixXd covarianceOf(int v) const {
+    std::vector<int> path;
+    for (int c = vars_[v].clique; c >= 0; c = cliques_[c].parent) path.push_back(c);
+    // Joint covariance of the current clique's [frontals, separator].
+    std::vector<int> joint_vars;
+    Eigen::MatrixXd joint;
+    for (auto it = path.rbegin(); it != path.rend(); ++it) {
+      const Clique& q = cliques_[*it];
+      const int nf = q.frontal_dim, ns = q.sep_dim;
+      const Eigen::MatrixXd Rinv =
+          q.R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(nf, nf));
+      Eigen::MatrixXd Sigma_S(ns, ns);
+      if (ns > 0) {
+        // Pick the separator's block out of the parent's joint covariance.
+        std::vector<std::pair<int, int>> where;  // offset in joint, dim
+        for (int sv : q.separator) {
+          int o = 0;
+          for (int jv : joint_vars) {
+            if (jv == sv) break;
+            o += vars_[jv].type.dim;
+          }
+          where.push_back({o, vars_[sv].type.dim});
+        }
+        int oi = 0;
+        for (auto [ai, di] : where) {
+          int oj = 0;
+          for (auto [aj, dj] : where) {
+            Sigma_S.block(oi, oj, di, dj) = joint.block(ai, aj, di, dj);
+            oj += dj;
+          }
+          oi += di;
+        }
+      }
+      Eigen::MatrixXd next(nf + ns, nf + ns);
+      if (ns > 0) {
+        const Eigen::MatrixXd K = Rinv * q.S;  // δ_F = R⁻¹d − K δ_S
+        next.topLeftCorner(nf, nf) = Rinv * Rinv.transpose() + K * Sigma_S * K.transpose();
+        next.topRightCorner(nf, ns) = -K * Sigma_S;
+        next.bottomLeftCorner(ns, nf) = next.topRightCorner(nf, ns).transpose();
+        next.bottomRightCorner(ns, ns) = Sigma_S;
+      } else {
+        next = Rinv * Rinv.transpose();
+      }
+      joint.swap(next);
+      joint_vars.assign(q.frontals.begin(), q.frontals.end());
+      joint_vars.insert(joint_vars.end(), q.separator.begin(), q.separator.end());
+    }
+    int o = 0;
+    for (int jv : joint_vars) {
+      if (jv == v) break;
+      o += vars_[jv].type.dim;
+    }
+    const int d = vars_[v].type.dim;
+    return joint.block(o, o, d, d);
+  }
+
+  // ---------------------------------------------------- marginalization
+  void marginalize(UpdateResult& result) {
+    if (!std::isfinite(newest_time_)) return;
+    const double cutoff = newest_time_ - options_.lag;
+    std::vector<int> old;
+    for (auto it = by_time_.begin(); it != by_time_.end() && it->first < cutoff; ++it)
+      old.push_back(it->second);
+    if (old.empty()) return;
+    if (!marginalizable(old)) {
+      rebuildWholeTree();
+      result.stats.full_rebuild = true;
+      if (!marginalizable(old)) return;  // keep them; try again next update
+    }
+    ++scratch_stamp_;
+    const std::uint64_t gone = scratch_stamp_;
+    std::vector<int> old_cliques;
+    for (int v : old) {
+      const int c = vars_[v].clique;
+      if (cliques_[c].stamp != gone) {
+        cliques_[c].stamp = gone;
+        old_cliques.push_back(c);
+      }
+    }
+    // The tops of the marginalized region leave their caches behind as
+    // linear factors on their separators, assigned to the parent clique: the
+    // parent's elimination is unchanged, so nothing is re-eliminated.
+    for (int c : old_cliques) {
+      Clique& q = cliques_[c];
+      if (q.parent >= 0 && cliques_[q.parent].stamp != gone) {
+        std::vector<Key> keys;
+        std::vector<VariableType> types;
+        std::vector<Eigen::VectorXd> lin;
+        for (int v : q.separator) {
+          keys.push_back(vars_[v].key);
+          types.push_back(vars_[v].type);
+          lin.push_back(vars_[v].theta);
+        }
+        auto prior = std::make_shared<LinearFactor>(keys, types, lin, q.cache_H, q.cache_g);
+        const int fi = factors_.acquire();
+        FactorSlot& s = factors_[fi];
+        s.factor = prior;
+        s.linear = prior.get();
+        s.id = next_factor_id_++;
+        s.total_dim = 0;
+        for (int v : q.separator) {
+          s.vars.push_back(v);
+          s.offsets.push_back(s.total_dim);
+          s.total_dim += vars_[v].type.dim;
+          vars_[v].factors.push_back(fi);
+        }
+        s.A = q.cache_H;
+        s.b = q.cache_g;
+        s.dirty = false;
+        s.clique = q.parent;
+        factor_by_id_[s.id] = fi;
+        Clique& parent = cliques_[q.parent];
+        parent.factors.push_back(fi);
+        parent.children.erase(std::find(parent.children.begin(), parent.children.end(), c));
+      } else if (q.parent < 0) {
+        roots_.erase(std::remove(roots_.begin(), roots_.end(), c), roots_.end());
+      }
+    }
+    for (int c : old_cliques) {
+      for (int fi : cliques_[c].factors) {
+        const FactorSlot& s = factors_[fi];
+        if (!s.linear) {
+          MarginalizedFactor mf;
+          mf.id = s.id;
+          stateAtEstimate(fi, mf.state);
+          result.marginalized_factors.push_back(mf);
+        }
+        removeFactor(fi);
+      }
+    }
+    for (int v : old) {
+      Variable& x = vars_[v];
+      result.marginalized_variables.push_back({x.key, x.time, estimateOf(v)});
+      by_time_.erase({x.time, v});
+      var_by_key_.erase(x.key);
+      recently_marginalized_.push_back(x.key);
+      if (recently_marginalized_.size() > kRememberMarginalized) recently_marginalized_.pop_front();
+      vars_.release(v);
+    }
+    for (int c : old_cliques) cliques_.release(c);
+    result.stats.variables_marginalized = static_cast<int>(old.size());
+  }
+
+  // The variables can leave by dropping whole leaf subtrees: every clique
+  // holding one holds only such variables, and so do all cliques below it.
+  bool marginalizable(const std::vector<int>& old) {
+    ++scratch_stamp_;
+    const std::uint64_t s = scratch_stamp_;
+    for (int v : old) vars_[v].queued_stamp = s;
+    for (int v : old) {
+      const int c = vars_[v].clique;
+      if (c < 0) return false;
+      for (int f : cliques_[c].frontals)
+        if (vars_[f].queued_stamp != s) return false;
+      for (int child : cliques_[c].children)
+        for (int f : cliques_[child].frontals)
+          if (vars_[f].queued_stamp != s) return false;
+    }
+    return true;
+  }
+
+  // Rare fallback: re-eliminate the whole window with the time-constrained
+  // ordering (used when a late factor left an old variable above newer ones).
+  void rebuildWholeTree() {
+    ++pass_;
+    for (int v = 0; v < vars_.capacity(); ++v)
+      if (vars_[v].alive) vars_[v].mark_stamp = pass_;
+    extra_marked_.clear();
+    for (int v = 0; v < vars_.capacity(); ++v)
+      if (vars_[v].alive) extra_marked_.push_back(v);
+    UpdateStats ignored;
+    Journal saved = journal_;
+    journal_ = Journal{};
+    if (!reeliminate(ignored)) backSubstitute();
+    journal_ = saved;
+    extra_marked_.clear();
+    ++pass_;
+  }
+
+  // --------------------------------------------------------- rollback
+  void rollbackIteration() {
+    for (auto it = journal_.factors.rbegin(); it != journal_.factors.rend(); ++it) {
+      FactorSlot& s = factors_[it->factor];
+      s.A = it->A;
+      s.b = it->b;
+      s.weight = it->weight;
+      s.dirty = it->dirty;
+    }
+    for (auto it = journal_.thetas.rbegin(); it != journal_.thetas.rend(); ++it) {
+      vars_[it->var].theta = it->theta;
+      vars_[it->var].delta = it->delta;
+    }
+    journal_.factors.clear();
+    journal_.thetas.clear();
+  }
+
+  void rollbackAll() {
+    rollbackIteration();
+    for (int fi : journal_.added_factors)
+      if (factors_[fi].alive) removeFactor(fi);
+    for (int v : journal_.added_vars) {
+      if (!vars_[v].alive) continue;
+      by_time_.erase({vars_[v].time, v});
+      var_by_key_.erase(vars_[v].key);
+      vars_.release(v);
+    }
+    unassigned_.clear();
+    extra_marked_.clear();
+    relin_queue_ = journal_.relin_queue;
+    reweight_queue_ = journal_.reweight_queue;
+    for (int v : relin_queue_)
+      if (vars_[v].alive) vars_[v].relin_queued = true;
+    for (int fi : reweight_queue_)
+      if (factors_[fi].alive) factors_[fi].reweight_queued = true;
+    ++pass_;
+  }
+
+  void safeRollback() noexcept {
+    try {
+      rollbackAll();
+    } catch (...) {
+    }
+  }
+
+  // DegeneracyPolicy::kReset: keep the newest epoch's variables (and the
+  // statics) with their current marginal as a prior; drop the rest.
+  void resetFromNewestMarginal() {
+    if (by_time_.empty()) return;
+    const double newest = by_time_.rbegin()->first;
+    std::vector<int> keep;
+    for (int v = 0; v < vars_.capacity(); ++v)
+      if (vars_[v].alive && (vars_[v].is_static || vars_[v].time == newest)) keep.push_back(v);
+    std::vector<std::shared_ptr<LinearFactor>> priors;
+    for (int v : keep) {
+      const Variable& x = vars_[v];
+      if (x.clique < 0) continue;
+      const Eigen::MatrixXd cov = covarianceOf(v);
+      const Eigen::MatrixXd info = cov.inverse();
+      if (!info.allFinite()) continue;
+      priors.push_back(std::make_shared<LinearFactor>(
+          std::vector<Key>{x.key}, std::vector<VariableType>{x.type},
+          std::vector<Eigen::VectorXd>{estimateOf(v)}, 0.5 * (info + info.transpose()),
+          Eigen::VectorXd::Zero(x.type.dim)));
+    }
+    std::vector<NewVariable> survivors;
+    for (int v : keep) {
+      const Variable& x = vars_[v];
+      survivors.push_back({x.key, x.type, estimateOf(v), x.time, x.is_static});
+    }
+    clearAll();
+    ++pass_;
+    for (const NewVariable& nv : survivors) {
+      const int v = vars_.acquire();
+      Variable& x = vars_[v];
+      x.key = nv.key;
+      x.type = nv.type;
+      x.is_static = nv.is_static;
+      x.time = nv.time;
+      x.theta = nv.initial;
+      x.delta = Eigen::VectorXd::Zero(nv.type.dim);
+      x.mark_stamp = pass_;
+      var_by_key_[nv.key] = v;
+      if (!nv.is_static) by_time_.insert({x.time, v});
+      extra_marked_.push_back(v);
+    }
+    for (const auto& p : priors) addFactor(p);
+    journal_ = Journal{};
+    UpdateStats ignored;
+    if (auto failure = linearizeDirty(ignored)) return;
+    if (!reeliminate(ignored)) backSubstitute();
+    unassigned_.clear();
+    ++pass_;
+  }
+
+  void clearAll() {
+    vars_.clear();
+    factors_.clear();
+    cliques_.clear();
+    var_by_key_.clear();
+    factor_by_id_.clear();
+    by_time_.clear();
+    roots_.clear();
+    unassigned_.clear();
+    extra_marked_.clear();
+    relin_queue_.clear();
+    reweight_queue_.clear();
+  }
+
+  static constexpr std::size_t kRememberMarginalized = 4096;
+
+  SmootherOptions options_;
+  detail::SlotPool<Variable> vars_;
+  detail::SlotPool<FactorSlot> factors_;
+  detail::SlotPool<Clique> cliques_;
+  std::unordered_map<Key, int> var_by_key_;
+  std::unordered_map<FactorId, int> factor_by_id_;
+  std::set<std::pair<double, int>> by_time_;
+  std::deque<Key> recently_marginalized_;
+  std::vector<int> roots_;
+  std::vector<int> unassigned_;  // factors added this update, not yet in a clique
+  std::vector<int> extra_marked_;
+  std::vector<int> relin_queue_;
+  std::vector<int> reweight_queue_;
+  std::vector<int> gathered_;
+  std::vector<int> orphan_parent_;
+  std::vector<std::uint64_t> pending_order_;
+  Journal journal_;
+  FactorId next_factor_id_ = 1;
+  std::uint64_t pass_ = 1;
+  std::uint64_t scratch_stamp_ = 1;
+  std::uint64_t order_counter_ = 0;
+  double newest_time_ = -std::numeric_limits<double>::infinity();
+
+  // Scratch buffers reused by every update (no allocation once warm).
+  std::vector<const double*> x_ptrs_, est_ptrs_;
+  std::vector<Eigen::MatrixXd> jacobians_;
+  std::vector<Eigen::VectorXd> estimate_values_;
+  Eigen::VectorXd residual_, estimate_residual_, rhs_, g_;
+  Eigen::MatrixXd H_, Hff_;
+};
+
+}  // namespace
+
+std::unique_ptr<Smoother> makeIncrementalSmoother(const SmootherOptions& options) {
+  return std::make_unique<BayesTreeSmoother>(options);
+}
+
+}  // namespace fixlag
