@@ -1,0 +1,89 @@
+#include "fixlag/factors/pseudorange_factor.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "factor_checks.hpp"
+#include "fixlag/factors/pseudorange_model.hpp"
+
+namespace fixlag {
+
+namespace {
+NoiseModelPtr pseudorangeNoise(double variance) {
+  if (!(variance > 0) || !std::isfinite(variance))
+    throw std::invalid_argument("PseudorangeFactor: variance must be positive and finite");
+  return NoiseModel::isotropic(1, std::sqrt(variance));
+}
+
+void checkCommon(const GnssStateLayout& layout, const Eigen::Vector3d& satellite, double rho) {
+  if (!layout.valid()) throw std::invalid_argument("PseudorangeFactor: invalid state layout");
+  if (!satellite.allFinite() || !std::isfinite(rho))
+    throw std::invalid_argument("PseudorangeFactor: non-finite measurement");
+}
+}  // namespace
+
+PseudorangeFactor::PseudorangeFactor(Key state, const GnssStateLayout& layout,
+                                     const Eigen::Vector3d& satellite, double pseudorange,
+                                     double variance, int isb_index, RobustKernelPtr kernel)
+    : Factor({state}, pseudorangeNoise(variance), std::move(kernel)),
+      layout_(layout),
+      satellite_(satellite),
+      pseudorange_(pseudorange),
+      isb_index_(isb_index) {
+  checkCommon(layout, satellite, pseudorange);
+  if (isb_index < -1 || (isb_index >= 0 && (!layout.isbInState() || isb_index >= layout.n_isb)))
+    throw std::invalid_argument("PseudorangeFactor: ISB index not inside the epoch state");
+}
+
+PseudorangeFactor::PseudorangeFactor(Key state, Key isb_key, const GnssStateLayout& layout,
+                                     const Eigen::Vector3d& satellite, double pseudorange,
+                                     double variance, int isb_index, RobustKernelPtr kernel)
+    : Factor({state, isb_key}, pseudorangeNoise(variance), std::move(kernel)),
+      layout_(layout),
+      satellite_(satellite),
+      pseudorange_(pseudorange),
+      isb_index_(isb_index) {
+  checkCommon(layout, satellite, pseudorange);
+  if (isb_index < 0 || isb_index >= layout.n_isb)
+    throw std::invalid_argument("PseudorangeFactor: ISB index outside the ISB variable");
+  if (state == isb_key) throw std::invalid_argument("PseudorangeFactor: state and ISB keys coincide");
+}
+
+bool PseudorangeFactor::evaluate(std::span<const double* const> x,
+                                 Eigen::Ref<Eigen::VectorXd> residual,
+                                 std::span<Eigen::MatrixXd> jacobians) const {
+  const bool separate = hasIsbKey();
+  const bool ok = separate ? detail::shapesMatch(x, residual, jacobians, 1, {layout_.dim, layout_.n_isb})
+                           : detail::shapesMatch(x, residual, jacobians, 1, {layout_.dim});
+  if (!ok) return false;
+  const double* s = x[0];
+  const Eigen::Vector3d p(s[layout_.position], s[layout_.position + 1], s[layout_.position + 2]);
+  const double clock = s[layout_.clock];
+  double isb = 0;
+  if (separate)
+    isb = x[1][isb_index_];
+  else if (isb_index_ >= 0)
+    isb = s[layout_.isb + isb_index_];
+  if (!p.allFinite() || !std::isfinite(clock) || !std::isfinite(isb)) return false;
+
+  Eigen::Vector3d grad;
+  const double range = sagnacRange(satellite_, p, jacobians.empty() ? nullptr : &grad);
+  if (!std::isfinite(range)) return false;
+  residual[0] = range + clock + isb - pseudorange_;
+
+  if (!jacobians.empty()) {
+    Eigen::MatrixXd& J = jacobians[0];
+    J.setZero();
+    J.block<1, 3>(0, layout_.position) = grad.transpose();
+    J(0, layout_.clock) = 1.0;
+    if (separate) {
+      jacobians[1].setZero();
+      jacobians[1](0, isb_index_) = 1.0;
+    } else if (isb_index_ >= 0) {
+      J(0, layout_.isb + isb_index_) = 1.0;
+    }
+  }
+  return true;
+}
+
+}  // namespace fixlag

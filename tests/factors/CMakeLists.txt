@@ -1,0 +1,10 @@
+fixlag_add_test(fixlag_factors_tests
+  SOURCES
+    pseudorange_factor_test.cpp
+    motion_factors_test.cpp
+    odometry_factors_test.cpp
+    prior_factor_test.cpp
+    local_frame_test.cpp
+    single_epoch_fix_test.cpp
+    berlin_data_test.cpp
+  LIBS fixlag::factors)
