@@ -1,4 +1,4 @@
 # Core tests: one concept a file.
-foreach(t manifold noise_model linear_factor)
+foreach(t manifold noise_model linear_factor batch_solver)
   fixlag_add_test(test_${t} SOURCES test_${t}.cpp LIBS fixlag::core)
 endforeach()

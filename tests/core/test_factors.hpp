@@ -9,6 +9,7 @@
 #include <memory>
 #include <span>
 #include <stdexcept>
+#include <vector>
 
 #include "fixlag/core/factor.hpp"
 #include "fixlag/core/noise_model.hpp"
@@ -78,8 +79,8 @@ class PositionFactor final : public Factor {
                 std::span<Eigen::MatrixXd> J) const override {
     const auto d = z_.size();
     r = Eigen::Map<const Eigen::VectorXd>(x[0], d) - z_;
-    if (!J.empty()) {
-      J[0].setZero(d, 2 * d);
+    if (!J.empty()) {  // works for [p] and [p; v] variables alike
+      J[0].setZero(d, J[0].cols());
       J[0].leftCols(d).setIdentity();
     }
     return true;
@@ -105,7 +106,7 @@ class RangeFactor final : public Factor {
     if (!(rho > 0)) return false;
     r[0] = rho - range_;
     if (!J.empty()) {
-      J[0].setZero(1, 2 * d);
+      J[0].setZero(1, J[0].cols());
       J[0].leftCols(d) = (diff / rho).transpose();
     }
     return true;
@@ -159,6 +160,29 @@ class ThrowingFactor final : public Factor {
                 std::span<Eigen::MatrixXd>) const override {
     throw std::runtime_error("ThrowingFactor");
   }
+};
+
+/// r = Σ_j A_j x_j − b (a general linear measurement).
+class LinearMeasurement final : public Factor {
+ public:
+  LinearMeasurement(std::vector<Key> keys, std::vector<Eigen::MatrixXd> A, Eigen::VectorXd b,
+                    NoiseModelPtr noise)
+      : Factor(std::move(keys), std::move(noise)), A_(std::move(A)), b_(std::move(b)) {}
+  bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> r,
+                std::span<Eigen::MatrixXd> J) const override {
+    r = -b_;
+    for (std::size_t j = 0; j < A_.size(); ++j) {
+      r += A_[j] * Eigen::Map<const Eigen::VectorXd>(x[j], A_[j].cols());
+      if (!J.empty()) J[j] = A_[j];
+    }
+    return true;
+  }
+  const std::vector<Eigen::MatrixXd>& A() const { return A_; }
+  const Eigen::VectorXd& b() const { return b_; }
+
+ private:
+  std::vector<Eigen::MatrixXd> A_;
+  Eigen::VectorXd b_;
 };
 
 /// |a − b| ≤ tol · max(1, |b|).
