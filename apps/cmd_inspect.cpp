@@ -1,0 +1,196 @@
+// `fixlag inspect FILE`: what a measurement file holds, and what is wrong with it.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "commands.hpp"
+#include "fixlag/io/data_reader.hpp"
+#include "fixlag/io/line_parser.hpp"
+#include "fixlag/io/truth.hpp"
+
+namespace fixlag::cli {
+namespace {
+
+struct InspectOptions {
+  std::string file;
+  std::string truth;
+  bool json = false;
+  bool strict = false;
+};
+
+struct ConstellationCount {
+  long pseudoranges = 0;
+  std::set<int> satellites;
+};
+
+// Accumulated over the epochs as they stream by (constant memory).
+struct Summary {
+  long epochs = 0;
+  double first_time = 0;
+  double last_time = 0;
+  long pr_total = 0;
+  long pr_min = std::numeric_limits<long>::max();
+  long pr_max = 0;
+  std::map<int, ConstellationCount> constellations;
+  long odometry = 0;
+  long imu = 0;
+  std::vector<double> epoch_times;  // for the truth coverage
+};
+
+// "<dir>/X_Input.txt" -> "<dir>/X_GT.txt" when that file exists.
+std::string matchingTruth(const std::string& file) {
+  const std::string suffix = "_Input.txt";
+  if (file.size() <= suffix.size() || file.compare(file.size() - suffix.size(), suffix.size(), suffix) != 0)
+    return {};
+  const std::string gt = file.substr(0, file.size() - suffix.size()) + "_GT.txt";
+  std::error_code ec;
+  return std::filesystem::is_regular_file(gt, ec) ? gt : std::string();
+}
+
+nlohmann::json issueJson(const io::Issue& i) {
+  return {{"file", i.file}, {"line", i.line}, {"field", i.field}, {"column", i.column},
+          {"message", i.message}, {"text", i.toString()}};
+}
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+void runInspect(const InspectOptions& opt) {
+  io::DataReader reader(opt.file, {.strict = opt.strict});
+  if (!reader.ok()) fail(reader.error()->toString());
+
+  Summary s;
+  io::Epoch e;
+  io::ReadStatus status;
+  while ((status = reader.nextEpoch(e)) == io::ReadStatus::kOk) {
+    if (s.epochs == 0) s.first_time = e.time;
+    s.last_time = e.time;
+    ++s.epochs;
+    const long n = static_cast<long>(e.pseudoranges.size());
+    s.pr_total += n;
+    s.pr_min = std::min(s.pr_min, n);
+    s.pr_max = std::max(s.pr_max, n);
+    for (const auto& p : e.pseudoranges) {
+      auto& c = s.constellations[static_cast<int>(p.system)];
+      ++c.pseudoranges;
+      c.satellites.insert(p.satellite_id);
+    }
+    s.odometry += static_cast<long>(e.odometry.size());
+    s.imu += static_cast<long>(e.imu.size());
+    s.epoch_times.push_back(e.time);
+  }
+  if (status == io::ReadStatus::kError) fail(reader.error()->toString());
+  const io::ReaderStats& st = reader.stats();
+
+  // Ground truth: given, or the _GT.txt beside an _Input.txt.
+  std::string truth_file = opt.truth.empty() ? matchingTruth(opt.file) : opt.truth;
+  std::optional<io::TruthResult> truth;
+  long covered = 0;
+  if (!truth_file.empty()) {
+    truth = io::loadTruth(truth_file, {.strict = opt.strict});
+    if (!truth->ok) fail(truth->error->toString());
+    for (double t : s.epoch_times) covered += truth->truth.nearest(t) != nullptr;
+  }
+
+  const double duration = s.epochs > 0 ? s.last_time - s.first_time : 0.0;
+  const double rate = duration > 0 ? static_cast<double>(s.epochs - 1) / duration : 0.0;
+  const double pr_mean = s.epochs > 0 ? static_cast<double>(s.pr_total) / static_cast<double>(s.epochs) : 0.0;
+  std::vector<io::Issue> problems = reader.issues();
+  if (truth) problems.insert(problems.end(), truth->issues.begin(), truth->issues.end());
+  const long problem_count = st.issues + (truth ? static_cast<long>(truth->issues.size()) : 0);
+
+  if (opt.json) {
+    nlohmann::json j;
+    j["file"] = opt.file;
+    j["epochs"] = s.epochs;
+    j["start_s"] = s.first_time;
+    j["end_s"] = s.last_time;
+    j["duration_s"] = duration;
+    j["rate_hz"] = rate;
+    j["pseudoranges"] = {{"total", s.pr_total},
+                         {"per_epoch", {{"min", s.epochs ? s.pr_min : 0}, {"mean", pr_mean}, {"max", s.pr_max}}}};
+    nlohmann::json cons = nlohmann::json::array();
+    for (const auto& [code, c] : s.constellations)
+      cons.push_back({{"code", code},
+                      {"name", io::constellationName(static_cast<io::Constellation>(code))},
+                      {"pseudoranges", c.pseudoranges},
+                      {"satellites", c.satellites.size()}});
+    j["constellations"] = cons;
+    j["odometry"] = {{"present", s.odometry > 0}, {"count", s.odometry}};
+    j["imu"] = {{"present", s.imu > 0}, {"count", s.imu}};
+    j["late_records"] = st.late_records;
+    j["trailing_records"] = st.trailing_records;
+    j["unknown_line_types"] = st.unknown_types;
+    if (truth) {
+      j["ground_truth"] = {{"file", truth_file},
+                           {"points", truth->truth.size()},
+                           {"epochs_covered", covered},
+                           {"coverage", s.epochs ? double(covered) / double(s.epochs) : 0.0}};
+    } else {
+      j["ground_truth"] = nullptr;
+    }
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& i : problems) list.push_back(issueJson(i));
+    j["problems"] = {{"count", problem_count}, {"list", list}};
+    std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+    return;
+  }
+
+  std::ostringstream out;
+  out << "file:            " << opt.file << '\n'
+      << "epochs:          " << s.epochs << '\n'
+      << "time:            " << fmt("%.3f", s.first_time) << " .. " << fmt("%.3f", s.last_time)
+      << " s (" << fmt("%.3f", duration) << " s, " << fmt("%.2f", rate) << " Hz)\n"
+      << "pseudoranges:    " << s.pr_total << " (per epoch min " << (s.epochs ? s.pr_min : 0)
+      << ", mean " << fmt("%.2f", pr_mean) << ", max " << s.pr_max << ")\n"
+      << "constellations:";
+  if (s.constellations.empty()) out << " none";
+  out << '\n';
+  for (const auto& [code, c] : s.constellations)
+    out << "  " << io::constellationName(static_cast<io::Constellation>(code)) << " (" << code
+        << "): " << c.pseudoranges << " pseudoranges, " << c.satellites.size() << " satellites\n";
+  out << "odometry:        " << (s.odometry ? std::to_string(s.odometry) + " records" : "none") << '\n'
+      << "imu:             " << (s.imu ? std::to_string(s.imu) + " records" : "none") << '\n';
+  if (st.late_records || st.trailing_records)
+    out << "not in an epoch: " << st.late_records << " late, " << st.trailing_records
+        << " after the last epoch\n";
+  out << "ground truth:    ";
+  if (truth)
+    out << truth_file << ": " << truth->truth.size() << " points, " << covered << " of " << s.epochs
+        << " epochs covered (within 1 ms)\n";
+  else
+    out << "none (give --truth FILE)\n";
+  out << "unknown lines:   ";
+  if (st.unknown_types.empty()) out << "none";
+  for (const auto& [type, n] : st.unknown_types) out << type << " x" << n << "  ";
+  out << '\n' << "problems:        " << problem_count << '\n';
+  for (const auto& i : problems) out << "  " << i.toString() << '\n';
+  if (problem_count > static_cast<long>(problems.size()))
+    out << "  ... " << problem_count - static_cast<long>(problems.size()) << " more\n";
+  std::cout << out.str();
+}
+
+}  // namespace
+
+void addInspectCommand(CLI::App& app) {
+  auto opt = std::make_shared<InspectOptions>();
+  CLI::App* cmd = app.add_subcommand("inspect", "Summarize a measurement file and report problems in it");
+  cmd->add_option("FILE", opt->file, "Measurement file (pseudorange3/odom3/imu lines)")->required();
+  cmd->add_option("--truth", opt->truth,
+                  "Ground-truth file (point3 lines); default: the _GT.txt beside an _Input.txt")
+      ->type_name("FILE");
+  cmd->add_flag("--json", opt->json, "Print machine-readable JSON on stdout");
+  cmd->add_flag("--strict", opt->strict, "Stop at the first problem (exit status 1)");
+  cmd->callback([opt] { runInspect(*opt); });
+}
+
+}  // namespace fixlag::cli

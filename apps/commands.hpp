@@ -1,0 +1,32 @@
+// The fixlag program's subcommands and what they share.
+//
+// Adding a subcommand: write apps/cmd_<name>.cpp defining
+//   void fixlag::cli::add<Name>Command(CLI::App& app)
+// which creates the subcommand (app.add_subcommand), its options and a
+// callback; declare it below; call it from the table in main.cpp; add the
+// file to apps/CMakeLists.txt. Conventions for the callback:
+//   - results on stdout (JSON when the command has --json), messages on stderr;
+//   - on bad data or an unreadable file call fail(), which prints the message
+//     and makes the program exit with status 1 (usage errors exit with 2).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+namespace fixlag::cli {
+
+/// Exit statuses of the program.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitDataError = 1;  ///< bad data, unreadable file
+inline constexpr int kExitUsage = 2;      ///< bad command line
+
+/// Paths given with the global, repeatable --plugin option, in order.
+std::vector<std::string>& pluginPaths();
+
+/// Prints "fixlag: <message>" on stderr and ends the command with status 1.
+[[noreturn]] void fail(const std::string& message);
+
+void addInspectCommand(CLI::App& app);
+
+}  // namespace fixlag::cli
