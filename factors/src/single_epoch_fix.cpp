@@ -22,6 +22,13 @@ std::string toString(SingleEpochFixStatus status) {
   return "unknown";
 }
 
+SingleEpochFixOptions robustSingleEpochFixOptions() {
+  SingleEpochFixOptions o;
+  o.weighting = SingleEpochFixOptions::Weighting::kCauchy;
+  o.reject_outliers = true;
+  return o;
+}
+
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -94,7 +101,9 @@ class EpochSolver {
     Eigen::MatrixXd A(n_active_, n_unknowns_);
     Eigen::VectorXd y(n_active_);
     Eigen::RowVectorXd row(n_unknowns_);
-    for (int it = 0; it < options_.max_iterations; ++it) {
+    const int max_it =
+        weighting == Weighting::kNone ? options_.max_iterations : options_.max_reweighting_iterations;
+    for (int it = 0; it < max_it; ++it) {
       ++*iterations;
       int k = 0;
       for (std::size_t i = 0; i < meas_.size(); ++i) {

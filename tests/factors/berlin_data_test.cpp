@@ -71,10 +71,7 @@ TEST(SingleEpochFixOnBerlinData, FirstEpochNearGroundTruth) {
   Eigen::Vector3d truth = Eigen::Vector3d::Zero();
   ASSERT_TRUE(truthAt(gt, t0, &truth));
 
-  SingleEpochFixOptions opt;
-  opt.weighting = SingleEpochFixOptions::Weighting::kCauchy;
-  opt.reject_outliers = true;
-  const SingleEpochFix robust = solveSingleEpochFix(meas, opt);
+  const SingleEpochFix robust = solveSingleEpochFix(meas, robustSingleEpochFixOptions());
   ASSERT_TRUE(robust.ok()) << toString(robust.status);
   EXPECT_LE((robust.position - truth).norm(), 100.0);
 

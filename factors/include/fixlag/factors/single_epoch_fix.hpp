@@ -52,7 +52,9 @@ struct SingleEpochFixOptions {
   std::optional<Eigen::Vector3d> initial_position;
   double initial_clock = 0;
 
-  int max_iterations = 30;       ///< per Gauss-Newton / IRLS run
+  int max_iterations = 30;  ///< per plain Gauss-Newton run
+  /// Per IRLS run: re-weighting converges linearly, far slower than Gauss-Newton.
+  int max_reweighting_iterations = 1000;
   double step_tolerance = 1e-6;  ///< m: converged when the step's norm is below
 
   enum class Weighting { kNone, kHuber, kCauchy };
@@ -87,6 +89,10 @@ struct SingleEpochFix {
 
   bool ok() const { return status == SingleEpochFixStatus::kOk; }
 };
+
+/// The recommended robust configuration: Cauchy IRLS followed by rejection of
+/// standardized residuals above 4.
+SingleEpochFixOptions robustSingleEpochFixOptions();
 
 SingleEpochFix solveSingleEpochFix(std::span<const EpochPseudorange> measurements,
                                    const SingleEpochFixOptions& options = {});
