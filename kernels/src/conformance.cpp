@@ -30,7 +30,12 @@ std::optional<std::string> checkFiniteAt(const RobustKernel& k, double e) {
   const double r = call([&] { return k.rho(e); }, threw);
   const double d = call([&] { return k.derivative(e); }, threw);
   const double w = call([&] { return k.weight(e); }, threw);
-  if (threw) return describe("an exception was thrown evaluating the kernel at e", e, e);
+  if (threw) {
+    std::ostringstream os;
+    os.precision(6);
+    os << "an exception was thrown evaluating the kernel at e = " << e;
+    return os.str();
+  }
   if (!std::isfinite(r)) return describe("rho", e, r) + " is not finite";
   if (!std::isfinite(d)) return describe("derivative", e, d) + " is not finite";
   if (!std::isfinite(w)) return describe("weight", e, w) + " is not finite";

@@ -30,7 +30,7 @@ KernelParams defaults(const KernelDescriptor& d) {
 
 }  // namespace
 
-KernelResult KernelRegistry::instantiate(const Entry& entry, const KernelParams& params) const {
+KernelResult KernelRegistry::instantiate(const Entry& entry, const KernelParams& params, bool check_finite) const {
   const KernelDescriptor& d = *entry.descriptor;
   KernelResult result;
   KernelCreation created;
@@ -57,7 +57,7 @@ KernelResult KernelRegistry::instantiate(const Entry& entry, const KernelParams&
       result.error = d.name + ": the kernel's factory returned no kernel";
       return result;
     }
-    if (auto why = checkKernelFinite(*created.kernel)) {
+    if (auto why = check_finite ? checkKernelFinite(*created.kernel) : std::nullopt) {
       result.error = d.name + " (" + d.origin + "): " + *why;
       return result;
     }
@@ -85,7 +85,8 @@ KernelStatus KernelRegistry::add(KernelDescriptor descriptor, KernelFactory fact
   }
   Entry entry{std::make_shared<const KernelDescriptor>(std::move(descriptor)), std::move(factory)};
   const KernelDescriptor& d = *entry.descriptor;
-  const KernelResult at_defaults = instantiate(entry, defaults(d));
+  // The full conformance check below includes the finiteness one.
+  const KernelResult at_defaults = instantiate(entry, defaults(d), false);
   if (!at_defaults.ok())
     return KernelStatus::failure(who + " refused: it cannot be created at its defaults: " + at_defaults.error);
   if (!d.needsSwitchVariable()) {
@@ -134,7 +135,7 @@ KernelResult KernelRegistry::tryCreate(std::string_view spec_text) const noexcep
       }
       params.set(name, values);
     }
-    return instantiate(it->second, params);
+    return instantiate(it->second, params, true);
   } catch (const std::exception& ex) {
     result.instance.reset();
     result.error = std::string("kernel spec '") + std::string(spec_text) + "': " + ex.what();

@@ -20,13 +20,19 @@ std::vector<Key> appendKey(const FactorPtr& inner, Key switch_key) {
   return keys;
 }
 
+// Argument evaluation order is unspecified, so this checks for null itself.
+NoiseModelPtr unitNoise(const FactorPtr& inner) {
+  if (!inner) throw std::invalid_argument("SwitchableFactor: the inner factor is null");
+  return NoiseModel::isotropic(inner->residualDim(), 1.0);
+}
+
 }  // namespace
 
 double switchScale(double s) { return std::clamp(s, 0.0, 1.0); }
 double switchScaleDerivative(double s) { return (s >= 0.0 && s <= 1.0) ? 1.0 : 0.0; }
 
 SwitchableFactor::SwitchableFactor(FactorPtr inner, Key switch_key)
-    : Factor(appendKey(inner, switch_key), NoiseModel::isotropic(inner->residualDim(), 1.0)),
+    : Factor(appendKey(inner, switch_key), unitNoise(inner)),
       inner_(std::move(inner)) {}
 
 bool SwitchableFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,

@@ -85,7 +85,7 @@ class KernelRegistry {
     std::shared_ptr<const KernelDescriptor> descriptor;
     KernelFactory factory;
   };
-  KernelResult instantiate(const Entry& entry, const KernelParams& params) const;
+  KernelResult instantiate(const Entry& entry, const KernelParams& params, bool check_finite) const;
   std::map<std::string, Entry, std::less<>> entries_;
 };
 
