@@ -1,4 +1,4 @@
 # Core tests: one concept a file.
-foreach(t manifold noise_model linear_factor batch_solver)
+foreach(t manifold noise_model linear_factor batch_solver smoother_kalman)
   fixlag_add_test(test_${t} SOURCES test_${t}.cpp LIBS fixlag::core)
 endforeach()

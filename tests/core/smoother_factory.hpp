@@ -1,0 +1,24 @@
+// The two fixed-lag smoothers, for tests parametrized over both.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "fixlag/core/smoother.hpp"
+
+namespace fixlag::test {
+
+struct SmootherFactory {
+  std::string name;
+  std::function<std::unique_ptr<Smoother>(const SmootherOptions&)> make;
+};
+
+inline SmootherFactory incrementalFactory() {
+  return {"Incremental", [](const SmootherOptions& o) { return makeIncrementalSmoother(o); }};
+}
+inline SmootherFactory batchFactory() {
+  return {"Batch", [](const SmootherOptions& o) { return makeBatchSmoother(o); }};
+}
+
+}  // namespace fixlag::test
