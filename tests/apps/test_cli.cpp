@@ -1,0 +1,133 @@
+// Runs the built `fixlag` binary and checks its output and exit statuses.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+struct CliRun {
+  int status = -1;
+  std::string out;  // stdout only; stderr goes to err
+  std::string err;
+};
+
+// Runs `fixlag <args>` through the shell; stderr is captured via a temp file.
+CliRun fixlag(const std::string& args) {
+  const std::string err_file = testing::TempDir() + "fixlag_cli_stderr.txt";
+  const std::string cmd = std::string("'") + FIXLAG_CLI + "' " + args + " 2>'" + err_file + "' </dev/null";
+  CliRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  std::size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  if (FILE* e = fopen(err_file.c_str(), "r")) {
+    while ((n = fread(buf.data(), 1, buf.size(), e)) > 0) r.err.append(buf.data(), n);
+    fclose(e);
+  }
+  return r;
+}
+
+const std::string kData = FIXLAG_REPO_DATA_DIR;
+const std::string kBerlin = kData + "/Berlin_Potsdamer_Platz_Input.txt";
+
+TEST(Cli, Version) {
+  const CliRun r = fixlag("--version");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(r.out, "fixlag " FIXLAG_EXPECTED_VERSION "\n");
+  EXPECT_EQ(r.out, "fixlag 0.1.0\n");
+}
+
+TEST(Cli, HelpListsInspectAndPlugin) {
+  const CliRun r = fixlag("--help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("inspect"), std::string::npos);
+  EXPECT_NE(r.out.find("--plugin"), std::string::npos);
+  EXPECT_EQ(fixlag("inspect --help").status, 0);
+}
+
+TEST(Cli, BadUsageExitsWithTwo) {
+  EXPECT_EQ(fixlag("--no-such-option").status, 2);
+  EXPECT_EQ(fixlag("").status, 2);                   // a subcommand is required
+  EXPECT_EQ(fixlag("no-such-command").status, 2);
+  EXPECT_EQ(fixlag("inspect").status, 2);            // FILE is required
+  const CliRun r = fixlag("inspect '" + kBerlin + "' --bogus");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_NE(r.err.find("--bogus"), std::string::npos);
+}
+
+TEST(Cli, MissingFileExitsWithOne) {
+  const CliRun r = fixlag("inspect /nonexistent/file_Input.txt");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_NE(r.err.find("/nonexistent/file_Input.txt: cannot open"), std::string::npos);
+}
+
+TEST(Cli, InspectBerlinJson) {
+  const CliRun r = fixlag("inspect --json '" + kBerlin + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("epochs"), 1372);
+  EXPECT_EQ(j.at("pseudoranges").at("total"), 20038);
+  EXPECT_EQ(j.at("pseudoranges").at("per_epoch").at("min"), 7);
+  EXPECT_EQ(j.at("pseudoranges").at("per_epoch").at("max"), 17);
+  EXPECT_NEAR(j.at("pseudoranges").at("per_epoch").at("mean").get<double>(), 20038.0 / 1372.0, 1e-9);
+  EXPECT_NEAR(j.at("duration_s").get<double>(), 282.7990000248, 1e-9);
+  EXPECT_NEAR(j.at("rate_hz").get<double>(), 1371.0 / 282.7990000248, 1e-9);
+  EXPECT_EQ(j.at("odometry").at("count"), 1372);
+  EXPECT_EQ(j.at("imu").at("present"), false);
+  // Counted with awk on column 9: 11193 GPS (12 satellites), 8845 GLONASS (7).
+  ASSERT_EQ(j.at("constellations").size(), 2u);
+  EXPECT_EQ(j.at("constellations")[0].at("name"), "GPS");
+  EXPECT_EQ(j.at("constellations")[0].at("pseudoranges"), 11193);
+  EXPECT_EQ(j.at("constellations")[0].at("satellites"), 12);
+  EXPECT_EQ(j.at("constellations")[1].at("name"), "GLONASS");
+  EXPECT_EQ(j.at("constellations")[1].at("pseudoranges"), 8845);
+  EXPECT_EQ(j.at("constellations")[1].at("satellites"), 7);
+  // The _GT.txt beside it is found and covers every epoch.
+  ASSERT_TRUE(j.at("ground_truth").is_object());
+  EXPECT_EQ(j.at("ground_truth").at("points"), 1372);
+  EXPECT_EQ(j.at("ground_truth").at("epochs_covered"), 1372);
+  EXPECT_EQ(j.at("problems").at("count"), 0);
+}
+
+TEST(Cli, InspectHumanText) {
+  const CliRun r = fixlag("inspect '" + kBerlin + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("epochs:          1372"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("GLONASS (4): 8845 pseudoranges"), std::string::npos) << r.out;
+  EXPECT_FALSE(nlohmann::json::accept(r.out));  // human text, not JSON
+}
+
+TEST(Cli, InspectReportsProblemsLenientAndFailsStrict) {
+  const std::string bad = std::string(FIXLAG_TEST_DATA_DIR) + "/bad/negative_variance.txt";
+  const CliRun lenient = fixlag("inspect --json '" + bad + "'");
+  ASSERT_EQ(lenient.status, 0) << lenient.err;
+  const nlohmann::json j = nlohmann::json::parse(lenient.out);
+  EXPECT_EQ(j.at("problems").at("count"), 1);
+  EXPECT_EQ(j.at("problems").at("list")[0].at("line"), 2);
+  EXPECT_EQ(j.at("problems").at("list")[0].at("field"), "variance");
+  EXPECT_EQ(j.at("epochs"), 2);
+  const CliRun strict = fixlag("inspect --strict '" + bad + "'");
+  EXPECT_EQ(strict.status, 1);
+  EXPECT_NE(strict.err.find("negative_variance.txt:2: field 'variance' (column 4): negative value -3"),
+            std::string::npos) << strict.err;
+}
+
+TEST(Cli, ExplicitTruthAndPluginOptionParse) {
+  const CliRun r = fixlag("--plugin a.so --plugin b.so inspect --json --truth '" + kData +
+                       "/Berlin_Potsdamer_Platz_RTK_GT.txt' '" + kBerlin + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_NE(j.at("ground_truth").at("file").get<std::string>().find("RTK_GT"), std::string::npos);
+  EXPECT_EQ(fixlag("inspect --truth /nonexistent_GT.txt '" + kBerlin + "'").status, 1);
+}
+
+}  // namespace
