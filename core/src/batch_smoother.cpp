@@ -398,6 +398,19 @@ class BatchSmoother final : public Smoother {
 
 }  // namespace
 
+// Shared by both smoothers; defined here since nothing else in core did.
+const char* toString(UpdateStatus status) {
+  switch (status) {
+    case UpdateStatus::kOk: return "ok";
+    case UpdateStatus::kInvalidRequest: return "invalid request";
+    case UpdateStatus::kMarginalizedKey: return "marginalized key";
+    case UpdateStatus::kNonFinite: return "non-finite";
+    case UpdateStatus::kRankDeficient: return "rank deficient";
+    case UpdateStatus::kInternalError: return "internal error";
+  }
+  return "unknown status";
+}
+
 std::unique_ptr<Smoother> makeBatchSmoother(const SmootherOptions& options) {
   return std::make_unique<BatchSmoother>(options);
 }

@@ -1,5 +1,5 @@
 # Core tests: one concept a file.
 foreach(t manifold noise_model linear_factor batch_solver smoother_kalman smoother_nonlinear
-          smoother_bounded)
+          smoother_bounded smoother_degenerate)
   fixlag_add_test(test_${t} SOURCES test_${t}.cpp LIBS fixlag::core)
 endforeach()

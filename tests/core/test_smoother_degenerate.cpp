@@ -1,0 +1,218 @@
+// Bad requests and degenerate systems: reported by status, never thrown, and
+// the smoother is left exactly as it was so that the next update works.
+#include <gtest/gtest.h>
+
+#include "fixlag/core/batch_solver.hpp"
+#include "smoother_factory.hpp"
+#include "test_factors.hpp"
+
+namespace fixlag {
+namespace {
+
+constexpr int kLag = 3;
+
+Key x(int k) { return symbol('x', static_cast<std::uint64_t>(k)); }
+
+class SmootherDegenerate : public ::testing::TestWithParam<test::SmootherFactory> {
+ protected:
+  std::unique_ptr<Smoother> make(DegeneracyPolicy policy = DegeneracyPolicy::kError) {
+    SmootherOptions opt;
+    opt.lag = kLag;
+    opt.wildfire_threshold = 0;
+    opt.degeneracy_policy = policy;
+    return GetParam().make(opt);
+  }
+  // One epoch of the linear chain (1D position + velocity).
+  UpdateRequest epoch(int k) {
+    UpdateRequest req;
+    req.addVector(x(k), Eigen::Vector2d(k + 0.3, 0.8), k);
+    if (k == 0)
+      req.addFactor(std::make_shared<test::PriorFactor>(x(0), Eigen::Vector2d(0, 1), NoiseModel::isotropic(2, 1.0)));
+    else
+      req.addFactor(std::make_shared<test::CvFactor>(x(k - 1), x(k), 1, 1.0, 0.1));
+    req.addFactor(std::make_shared<test::PositionFactor>(x(k), Eigen::VectorXd::Constant(1, k + 0.05 * (k % 2)), 0.5));
+    return req;
+  }
+  // Runs epochs [0, n), keeping every factor for a full-history batch solve.
+  void run(Smoother& s, int n) {
+    for (int k = next_; k < n; ++k) {
+      UpdateRequest req = epoch(k);
+      const auto r = s.update(req);
+      ASSERT_TRUE(r.ok()) << "epoch " << k << ": " << r.message;
+      for (const auto& f : req.factors) all_.push_back(f);
+      initial_.insertVector(x(k), req.variables[0].initial);
+    }
+    next_ = n;
+  }
+  static void expectSameState(const Smoother& s, const Values& before, std::size_t factors) {
+    const Values now = s.estimates();
+    ASSERT_EQ(now.size(), before.size());
+    for (const auto& [k, e] : before.entries()) {
+      ASSERT_TRUE(now.contains(k)) << keyToString(k);
+      EXPECT_EQ(now.at(k), e.value) << keyToString(k);
+    }
+    EXPECT_EQ(s.numFactors(), factors);
+  }
+  FactorGraph all_;
+  Values initial_;
+  int next_ = 0;
+};
+
+TEST_P(SmootherDegenerate, RankDeficientUpdateIsRefusedAndStateUnchanged) {
+  auto s = make();
+  ASSERT_TRUE(s) << GetParam().name << " smoother not available";
+  run(*s, 6);
+  const Values before = s->estimates();
+  const std::size_t nf = s->numFactors();
+  // A new 2D variable seen by a single 1D measurement, nothing else.
+  const Key lone = symbol('y', 0);
+  UpdateRequest bad;
+  bad.addVector(lone, Eigen::Vector2d(1, 2), 5.0);
+  bad.addFactor(std::make_shared<test::ComponentFactor>(lone, 2, 0, 1.5, 0.1));
+  const UpdateResult r = s->update(bad);
+  EXPECT_EQ(r.status, UpdateStatus::kRankDeficient) << toString(r.status) << ": " << r.message;
+  EXPECT_NE(std::find(r.involved.begin(), r.involved.end(), lone), r.involved.end()) << r.message;
+  EXPECT_FALSE(r.message.empty());
+  EXPECT_FALSE(s->contains(lone));
+  expectSameState(*s, before, nf);
+  // The next valid update works.
+  run(*s, 7);
+  EXPECT_TRUE(s->contains(x(6)));
+}
+
+TEST_P(SmootherDegenerate, DampingPolicyAcceptsTheSameUpdate) {
+  auto s = make(DegeneracyPolicy::kDamping);
+  ASSERT_TRUE(s) << GetParam().name << " smoother not available";
+  run(*s, 6);
+  const Key lone = symbol('y', 0);
+  UpdateRequest bad;
+  bad.addVector(lone, Eigen::Vector2d(1, 2), 5.0);
+  bad.addFactor(std::make_shared<test::ComponentFactor>(lone, 2, 0, 1.5, 0.1));
+  const UpdateResult r = s->update(bad);
+  ASSERT_TRUE(r.ok()) << toString(r.status) << ": " << r.message;
+  EXPECT_TRUE(r.stats.damped);
+  ASSERT_TRUE(s->contains(lone));
+  // The observed component is estimated; the other one barely moves from its guess.
+  EXPECT_NEAR(s->estimate(lone)->x(), 1.5, 1e-3);
+  EXPECT_NEAR(s->estimate(lone)->y(), 2.0, 1e-3);
+  run(*s, 8);
+}
+
+TEST_P(SmootherDegenerate, LateFactorInsideTheWindowIsUsed) {
+  auto s = make();
+  ASSERT_TRUE(s) << GetParam().name << " smoother not available";
+  run(*s, 7);  // window x3..x6
+  ASSERT_TRUE(s->contains(x(4)));
+  UpdateRequest late;
+  late.addFactor(std::make_shared<test::PositionFactor>(x(4), Eigen::VectorXd::Constant(1, 3.2), 0.2));
+  const UpdateResult r = s->update(late);
+  ASSERT_TRUE(r.ok()) << toString(r.status) << ": " << r.message;
+  ASSERT_EQ(r.factor_ids.size(), 1u);
+  EXPECT_TRUE(s->factorState(r.factor_ids[0]).has_value());
+  all_.push_back(late.factors[0]);
+  // Linear-Gaussian: the window must equal the full-history batch solution.
+  Values full = initial_;
+  ASSERT_TRUE(solveBatch(all_, full).success);
+  const Values window = s->estimates();
+  for (const auto& [k, e] : window.entries())
+    EXPECT_TRUE(test::nearRel(e.value, full.at(k), 1e-9))
+        << keyToString(k) << ": " << e.value.transpose() << " vs " << full.at(k).transpose();
+  run(*s, 9);
+}
+
+TEST_P(SmootherDegenerate, FactorOnMarginalizedVariable) {
+  auto s = make();
+  ASSERT_TRUE(s) << GetParam().name << " smoother not available";
+  run(*s, 8);
+  ASSERT_FALSE(s->contains(x(1)));
+  const Values before = s->estimates();
+  const std::size_t nf = s->numFactors();
+  UpdateRequest req = epoch(8);
+  req.addFactor(std::make_shared<test::CvFactor>(x(1), x(8), 1, 7.0, 0.1));
+  const UpdateResult r = s->update(req);
+  EXPECT_EQ(r.status, UpdateStatus::kMarginalizedKey) << toString(r.status) << ": " << r.message;
+  EXPECT_NE(std::find(r.involved.begin(), r.involved.end(), x(1)), r.involved.end());
+  expectSameState(*s, before, nf);
+  run(*s, 9);
+}
+
+TEST_P(SmootherDegenerate, InvalidRequests) {
+  auto s = make();
+  ASSERT_TRUE(s) << GetParam().name << " smoother not available";
+  run(*s, 5);
+  const Values before = s->estimates();
+  const std::size_t nf = s->numFactors();
+  auto expectInvalid = [&](const UpdateRequest& req, const char* what) {
+    UpdateResult r;
+    EXPECT_NO_THROW(r = s->update(req));
+    EXPECT_EQ(r.status, UpdateStatus::kInvalidRequest) << what << ": " << toString(r.status) << " " << r.message;
+    EXPECT_FALSE(r.message.empty()) << what;
+    expectSameState(*s, before, nf);
+  };
+  {  // a factor on a key nobody ever added
+    UpdateRequest req = epoch(5);
+    req.addFactor(std::make_shared<test::PositionFactor>(symbol('z', 7), Eigen::VectorXd::Constant(1, 0.0), 1.0));
+    expectInvalid(req, "unknown key");
+  }
+  {  // a variable already in the window
+    UpdateRequest req;
+    req.addVector(x(4), Eigen::Vector2d(0, 0), 4.0);
+    req.addFactor(std::make_shared<test::PositionFactor>(x(4), Eigen::VectorXd::Constant(1, 0.0), 1.0));
+    expectInvalid(req, "duplicate of a window key");
+  }
+  {  // the same new key twice in one request
+    UpdateRequest req = epoch(5);
+    req.addVector(x(5), Eigen::Vector2d(0, 0), 5.0);
+    expectInvalid(req, "duplicate within the request");
+  }
+  {  // initial value of the wrong size
+    UpdateRequest req = epoch(5);
+    req.variables[0].initial = Eigen::Vector3d(1, 2, 3);
+    expectInvalid(req, "size mismatch");
+  }
+  {  // a null factor
+    UpdateRequest req = epoch(5);
+    req.addFactor(nullptr);
+    expectInvalid(req, "null factor");
+  }
+  run(*s, 6);
+}
+
+TEST_P(SmootherDegenerate, NonFiniteFactorIsRefused) {
+  auto s = make();
+  ASSERT_TRUE(s) << GetParam().name << " smoother not available";
+  run(*s, 5);
+  const Values before = s->estimates();
+  const std::size_t nf = s->numFactors();
+  UpdateRequest req = epoch(5);
+  req.addFactor(std::make_shared<test::NanFactor>(x(5), 2));
+  UpdateResult r;
+  EXPECT_NO_THROW(r = s->update(req));
+  EXPECT_EQ(r.status, UpdateStatus::kNonFinite) << toString(r.status) << ": " << r.message;
+  EXPECT_FALSE(s->contains(x(5)));
+  expectSameState(*s, before, nf);
+  run(*s, 7);
+}
+
+TEST_P(SmootherDegenerate, ThrowingFactorNeverEscapes) {
+  auto s = make();
+  ASSERT_TRUE(s) << GetParam().name << " smoother not available";
+  run(*s, 5);
+  const Values before = s->estimates();
+  const std::size_t nf = s->numFactors();
+  UpdateRequest req = epoch(5);
+  req.addFactor(std::make_shared<test::ThrowingFactor>(x(5)));
+  UpdateResult r;
+  EXPECT_NO_THROW(r = s->update(req));
+  EXPECT_FALSE(r.ok());
+  EXPECT_FALSE(r.message.empty());
+  expectSameState(*s, before, nf);
+  run(*s, 7);
+}
+
+INSTANTIATE_TEST_SUITE_P(Smoothers, SmootherDegenerate,
+                         ::testing::Values(test::incrementalFactory(), test::batchFactory()),
+                         [](const auto& info) { return info.param.name; });
+
+}  // namespace
+}  // namespace fixlag
