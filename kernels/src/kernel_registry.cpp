@@ -42,7 +42,8 @@ KernelResult KernelRegistry::instantiate(const Entry& entry, const KernelParams&
     created.error = "the kernel's factory threw an unknown exception";
   }
   if (!created.error.empty()) {
-    const bool prefixed = created.error.rfind(d.name + ":", 0) == 0;
+    // Factories of plug-ins already name the kernel ("logistic (plug-in ...): ...").
+    const bool prefixed = created.error.rfind(d.name + ":", 0) == 0 || created.error.rfind(d.name + " (", 0) == 0;
     result.error = prefixed ? created.error : d.name + ": " + created.error;
     return result;
   }
