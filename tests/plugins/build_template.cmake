@@ -1,0 +1,33 @@
+# ctest -P script: install the build tree into PREFIX, then configure and
+# build plugins/template against it, as a plug-in author would.
+foreach(v BUILD_DIR PREFIX PLUGIN_SUBDIR TEMPLATE_SOURCE TEMPLATE_BUILD CXX CONFIG)
+  if(NOT DEFINED ${v})
+    message(FATAL_ERROR "build_template.cmake: ${v} not set")
+  endif()
+endforeach()
+
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed (${rc}): ${ARGN}\n${out}\n${err}")
+  endif()
+endfunction()
+
+file(REMOVE_RECURSE ${PREFIX} ${TEMPLATE_BUILD})
+set(config_args)
+if(CONFIG)
+  set(config_args --config ${CONFIG})
+endif()
+run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${PREFIX} ${config_args})
+run(${CMAKE_COMMAND} -S ${TEMPLATE_SOURCE} -B ${TEMPLATE_BUILD}
+    -DCMAKE_PREFIX_PATH=${PREFIX} -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_BUILD_TYPE=Release)
+run(${CMAKE_COMMAND} --build ${TEMPLATE_BUILD} ${config_args})
+if(NOT EXISTS ${TEMPLATE_BUILD}/fixlag_kernel_fair.so)
+  message(FATAL_ERROR "the template did not produce ${TEMPLATE_BUILD}/fixlag_kernel_fair.so")
+endif()
+foreach(shipped maxmix adaptive)
+  if(NOT EXISTS ${PREFIX}/${PLUGIN_SUBDIR}/fixlag_kernel_${shipped}.so)
+    message(FATAL_ERROR "the install has no ${PREFIX}/${PLUGIN_SUBDIR}/fixlag_kernel_${shipped}.so")
+  endif()
+endforeach()
+message(STATUS "template plug-in built: ${TEMPLATE_BUILD}/fixlag_kernel_fair.so")
