@@ -3,6 +3,7 @@
 
 #include <functional>
 #include <memory>
+#include <ostream>
 #include <string>
 
 #include "fixlag/core/smoother.hpp"
@@ -13,6 +14,9 @@ struct SmootherFactory {
   std::string name;
   std::function<std::unique_ptr<Smoother>(const SmootherOptions&)> make;
 };
+
+// Readable test names in ctest instead of a byte dump.
+inline void PrintTo(const SmootherFactory& f, std::ostream* os) { *os << f.name; }
 
 inline SmootherFactory incrementalFactory() {
   return {"Incremental", [](const SmootherOptions& o) { return makeIncrementalSmoother(o); }};
