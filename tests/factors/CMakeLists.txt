@@ -8,3 +8,8 @@ fixlag_add_test(fixlag_factors_tests
     single_epoch_fix_test.cpp
     berlin_data_test.cpp
   LIBS fixlag::factors)
+
+# The factors inside a graph solved by core's batch solver.
+fixlag_add_test(fixlag_factors_graph_tests
+  SOURCES gnss_graph_test.cpp
+  LIBS fixlag::factors fixlag::core)
