@@ -1,0 +1,29 @@
+// Uses core and io types from an installed fixlag.
+#include <cmath>
+#include <cstdio>
+#include <fixlag/core/noise_model.hpp>
+#include <fixlag/core/values.hpp>
+#include <fixlag/io/geodesy.hpp>
+#include <fixlag/io/load.hpp>
+
+int main(int argc, char** argv) {
+  if (argc != 2) return 2;
+  // Noise model: sigma 2 halves the residual.
+  const auto noise = fixlag::NoiseModel::isotropic(1, 2.0);
+  Eigen::VectorXd r(1);
+  r << 3.0;
+  noise->whiten(r);
+  if (noise->dim() != 1 || std::abs(r[0] - 1.5) > 1e-12) return 1;
+
+  fixlag::Values values;
+  values.insertVector(fixlag::symbol('x', 0), Eigen::Vector3d(1, 2, 3));
+  if (values.size() != 1 || values.at(fixlag::symbol('x', 0))[2] != 3.0) return 1;
+
+  const Eigen::Vector3d eq = fixlag::io::geodeticToEcef({0, 0, 0});
+  if (std::abs(eq.x() - 6378137.0) > 1e-6) return 1;
+
+  const fixlag::io::LoadResult data = fixlag::io::loadFile(argv[1]);
+  if (!data.ok) return 1;
+  std::printf("consumer ok: %zu epochs\n", data.epochs.size());
+  return 0;
+}
