@@ -12,6 +12,10 @@ add_library(fixlag_factors
   src/yaw_rate_factor.cpp
   src/prior_factor.cpp
   src/single_epoch_fix.cpp
+  src/random_walk_factor.cpp
+  src/gravitation.cpp
+  src/imu_preintegration.cpp
+  src/imu_factor.cpp
 )
 add_library(fixlag::factors ALIAS fixlag_factors)
 set_target_properties(fixlag_factors PROPERTIES EXPORT_NAME factors OUTPUT_NAME fixlag_factors)

@@ -13,3 +13,7 @@ fixlag_add_test(fixlag_factors_tests
 fixlag_add_test(fixlag_factors_graph_tests
   SOURCES gnss_graph_test.cpp
   LIBS fixlag::factors fixlag::core)
+
+fixlag_add_test(fixlag_factors_imu_tests
+  SOURCES imu_factor_test.cpp
+  LIBS fixlag::factors fixlag::core)

@@ -28,6 +28,20 @@ inline constexpr int kDrift = 5;
 inline constexpr int kDim = 6;
 }  // namespace odo_state
 
+/// Problem gnss-imu: attitude R_k (body to ECEF) as its own SO(3) variable,
+/// plus one vector variable per epoch [p(3), v(3), b_a(3) accelerometer bias
+/// m/s², b_g(3) gyroscope bias rad/s, b clock m, d drift m/s, isb_1..isb_n m].
+namespace imu_state {
+inline constexpr int kPosition = 0;
+inline constexpr int kVelocity = 3;
+inline constexpr int kAccelBias = 6;
+inline constexpr int kGyroBias = 9;
+inline constexpr int kClock = 12;
+inline constexpr int kDrift = 13;
+inline constexpr int kIsb = 14;
+constexpr int dim(int n_isb) { return 14 + n_isb; }
+}  // namespace imu_state
+
 /// Offsets of the quantities inside one epoch variable; -1 marks "not in this
 /// variable". ISB i (0-based, one per non-reference constellation) is at
 /// `isb + i` when the ISBs live in the epoch variable (isb >= 0); otherwise
@@ -41,6 +55,8 @@ struct GnssStateLayout {
   int drift = -1;
   int isb = -1;
   int n_isb = 0;  ///< number of ISBs (inside the epoch variable when isb >= 0)
+  int accel_bias = -1;
+  int gyro_bias = -1;
 
   /// Layout of gnss-cv (cv_state).
   static constexpr GnssStateLayout constantVelocity(int n_isb) {
@@ -51,6 +67,13 @@ struct GnssStateLayout {
   static constexpr GnssStateLayout odometry(int n_isb = 0) {
     return {odo_state::kDim, odo_state::kPosition, -1, odo_state::kHeading,
             odo_state::kClock, odo_state::kDrift, -1, n_isb};
+  }
+
+  /// Layout of the vector variable of gnss-imu (imu_state).
+  static constexpr GnssStateLayout imu(int n_isb) {
+    return {imu_state::dim(n_isb), imu_state::kPosition, imu_state::kVelocity, -1,
+            imu_state::kClock,     imu_state::kDrift,    imu_state::kIsb,      n_isb,
+            imu_state::kAccelBias, imu_state::kGyroBias};
   }
 
   /// True when the ISBs are part of the epoch variable.
@@ -65,6 +88,8 @@ struct GnssStateLayout {
     if (heading != -1 && !inside(heading, 1)) return false;
     if (drift != -1 && !inside(drift, 1)) return false;
     if (isb != -1 && !inside(isb, n_isb)) return false;
+    if (accel_bias != -1 && !inside(accel_bias, 3)) return false;
+    if (gyro_bias != -1 && !inside(gyro_bias, 3)) return false;
     return true;
   }
 };

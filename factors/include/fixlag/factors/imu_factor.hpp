@@ -1,0 +1,49 @@
+// Preintegrated IMU factor between epochs i and j for the gnss-imu problem,
+// with gravitation and earth rotation modelled in ECEF.
+//
+// Written in the inertial frame that coincides with ECEF at t_i: with
+// E = Exp(ω_ie Δt) (earth rotation over the interval) and Ω = [ω_ie]×,
+//   p_I(t_j) = E p_j,   v_I = E (v + Ω p)   (inertial position and velocity),
+// so that the exact kinematics give, with ΔR, Δv, Δp bias-corrected,
+//   r_φ = Log(ΔRᵀ R_iᵀ E R_j)
+//   r_v = R_iᵀ (E (v_j + Ω p_j) - (v_i + Ω p_i) - G_v) - Δv
+//   r_p = R_iᵀ (E p_j - p_i - (v_i + Ω p_i) Δt - G_p) - Δp
+// where G_v = (Δt I + Δt²/2 Ω) g and G_p = (Δt²/2 I + Δt³/6 Ω) g integrate the
+// gravitation g (gravitation.hpp) as it turns with the earth, to first order
+// in ω_ie Δt. g is evaluated once, at a reference position given at
+// construction (its gradient is ~3e-6 s⁻² per metre, so a predicted position
+// is plenty). Biases are taken at epoch i; their random walk is a separate
+// factor (RandomWalkFactor). Residual order [r_φ, r_v, r_p], covariance that
+// of the preintegration.
+//
+// Keys: attitude_i (SO3, body to ECEF), state_i (vector, layout with
+// position, velocity, accel_bias, gyro_bias), attitude_j, state_j.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "fixlag/core/factor.hpp"
+#include "fixlag/factors/gnss_state.hpp"
+#include "fixlag/factors/imu_preintegration.hpp"
+
+namespace fixlag {
+
+class ImuFactor final : public Factor {
+ public:
+  /// Throws std::invalid_argument for an unsuitable layout, an empty
+  /// preintegration or a covariance that is not positive definite.
+  ImuFactor(Key attitude_i, Key state_i, Key attitude_j, Key state_j, const GnssStateLayout& layout,
+            const ImuPreintegration& preintegration, const Eigen::Vector3d& gravity_reference);
+
+  bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
+                std::span<Eigen::MatrixXd> jacobians) const override;
+
+  const ImuPreintegration& preintegration() const { return pim_; }
+
+ private:
+  GnssStateLayout layout_;
+  ImuPreintegration pim_;
+  Eigen::Vector3d gravitation_;
+};
+
+}  // namespace fixlag

@@ -1,0 +1,108 @@
+#include "fixlag/factors/imu_factor.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "factor_checks.hpp"
+#include "fixlag/core/manifold.hpp"
+#include "fixlag/factors/gnss_constants.hpp"
+#include "fixlag/factors/gravitation.hpp"
+
+namespace fixlag {
+
+namespace {
+NoiseModelPtr imuNoise(const ImuPreintegration& pim) {
+  if (!(pim.dt() > 0)) throw std::invalid_argument("ImuFactor: the preintegration holds no samples");
+  std::string why;
+  auto m = NoiseModel::tryCovariance(pim.covariance(), &why);
+  if (!m) throw std::invalid_argument("ImuFactor: preintegration covariance: " + why);
+  return m;
+}
+}  // namespace
+
+ImuFactor::ImuFactor(Key attitude_i, Key state_i, Key attitude_j, Key state_j, const GnssStateLayout& layout,
+                     const ImuPreintegration& preintegration, const Eigen::Vector3d& gravity_reference)
+    : Factor({attitude_i, state_i, attitude_j, state_j}, imuNoise(preintegration)),
+      layout_(layout),
+      pim_(preintegration),
+      gravitation_(gravitationEcef(gravity_reference)) {
+  if (!layout.valid() || layout.velocity < 0 || layout.accel_bias < 0 || layout.gyro_bias < 0)
+    throw std::invalid_argument("ImuFactor: the layout needs position, velocity and both IMU biases");
+  if (!gravitation_.allFinite() || gravity_reference.norm() < 1e6)
+    throw std::invalid_argument("ImuFactor: the gravity reference must be an ECEF point near the earth");
+}
+
+bool ImuFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
+                         std::span<Eigen::MatrixXd> jacobians) const {
+  const GnssStateLayout& L = layout_;
+  if (!detail::shapesMatch(x, residual, jacobians, 9, {3, L.dim, 3, L.dim})) return false;
+  const VariableType so3 = VariableType::so3();
+  if (!manifold::isValid(so3, x[0]) || !manifold::isValid(so3, x[2])) return false;
+  if (!detail::allFinite(x[1], L.dim) || !detail::allFinite(x[3], L.dim)) return false;
+  using manifold::hat;
+  using V3 = Eigen::Map<const Eigen::Vector3d>;
+  const Eigen::Matrix3d Ri = manifold::quaternionToMatrix(x[0]);
+  const Eigen::Matrix3d Rj = manifold::quaternionToMatrix(x[2]);
+  const V3 pi(x[1] + L.position), vi(x[1] + L.velocity);
+  const V3 pj(x[3] + L.position), vj(x[3] + L.velocity);
+  const Eigen::Vector3d dba = V3(x[1] + L.accel_bias) - pim_.accelBias();
+  const Eigen::Vector3d dbg = V3(x[1] + L.gyro_bias) - pim_.gyroBias();
+
+  // Bias-corrected preintegrated measurements.
+  const Eigen::Vector3d phi_bg = pim_.dR_dbg() * dbg;
+  const Eigen::Matrix3d dR = pim_.deltaR() * manifold::expSO3(phi_bg);
+  const Eigen::Vector3d dV = pim_.deltaV() + pim_.dV_dba() * dba + pim_.dV_dbg() * dbg;
+  const Eigen::Vector3d dP = pim_.deltaP() + pim_.dP_dba() * dba + pim_.dP_dbg() * dbg;
+
+  const double T = pim_.dt();
+  const Eigen::Vector3d w_ie(0.0, 0.0, kEarthRotationRate);
+  const Eigen::Matrix3d Omega = hat(w_ie);
+  const Eigen::Matrix3d E = manifold::expSO3(w_ie * T);
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d Gv = (T * I + 0.5 * T * T * Omega) * gravitation_;
+  const Eigen::Vector3d Gp = (0.5 * T * T * I + T * T * T / 6.0 * Omega) * gravitation_;
+  const Eigen::Vector3d vIi = vi + Omega * pi;  // inertial velocity at i
+  const Eigen::Vector3d wv = E * (vj + Omega * pj) - vIi - Gv;
+  const Eigen::Vector3d wp = E * pj - pi - vIi * T - Gp;
+
+  const Eigen::Matrix3d M = dR.transpose() * Ri.transpose() * E * Rj;
+  const Eigen::Vector3d rphi = manifold::logSO3(M);
+  const Eigen::Vector3d uv = Ri.transpose() * wv, up = Ri.transpose() * wp;
+  residual.segment<3>(0) = rphi;
+  residual.segment<3>(3) = uv - dV;
+  residual.segment<3>(6) = up - dP;
+  if (!residual.allFinite()) return false;
+
+  if (!jacobians.empty()) {
+    const Eigen::Matrix3d Jri = manifold::rightJacobianInverseSO3(rphi);
+    const Eigen::Matrix3d RiT = Ri.transpose();
+    for (auto& J : jacobians) J.setZero();
+    Eigen::MatrixXd& JRi = jacobians[0];
+    JRi.block<3, 3>(0, 0) = -Jri * Rj.transpose() * E.transpose() * Ri;
+    JRi.block<3, 3>(3, 0) = hat(uv);
+    JRi.block<3, 3>(6, 0) = hat(up);
+
+    Eigen::MatrixXd& Jxi = jacobians[1];
+    Jxi.block<3, 3>(0, L.gyro_bias) =
+        -Jri * M.transpose() * manifold::rightJacobianSO3(phi_bg) * pim_.dR_dbg();
+    Jxi.block<3, 3>(3, L.position) = -RiT * Omega;
+    Jxi.block<3, 3>(3, L.velocity) = -RiT;
+    Jxi.block<3, 3>(3, L.accel_bias) = -pim_.dV_dba();
+    Jxi.block<3, 3>(3, L.gyro_bias) = -pim_.dV_dbg();
+    Jxi.block<3, 3>(6, L.position) = -RiT * (I + Omega * T);
+    Jxi.block<3, 3>(6, L.velocity) = -RiT * T;
+    Jxi.block<3, 3>(6, L.accel_bias) = -pim_.dP_dba();
+    Jxi.block<3, 3>(6, L.gyro_bias) = -pim_.dP_dbg();
+
+    jacobians[2].block<3, 3>(0, 0) = Jri;
+
+    Eigen::MatrixXd& Jxj = jacobians[3];
+    Jxj.block<3, 3>(3, L.position) = RiT * E * Omega;
+    Jxj.block<3, 3>(3, L.velocity) = RiT * E;
+    Jxj.block<3, 3>(6, L.position) = RiT * E;
+  }
+  return true;
+}
+
+}  // namespace fixlag

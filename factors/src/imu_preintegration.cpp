@@ -1,0 +1,57 @@
+#include "fixlag/factors/imu_preintegration.hpp"
+
+#include <cmath>
+
+#include "fixlag/core/manifold.hpp"
+
+namespace fixlag {
+
+ImuPreintegration::ImuPreintegration(const Eigen::Vector3d& accel_bias, const Eigen::Vector3d& gyro_bias)
+    : bias_a_(accel_bias), bias_g_(gyro_bias) {}
+
+bool ImuPreintegration::integrate(const Eigen::Vector3d& specific_force, const Eigen::Vector3d& angular_rate,
+                                  double dt, const Eigen::Vector3d& force_variance,
+                                  const Eigen::Vector3d& rate_variance) {
+  if (!(dt > 0) || !std::isfinite(dt) || !specific_force.allFinite() || !angular_rate.allFinite() ||
+      !force_variance.allFinite() || !rate_variance.allFinite() || (force_variance.array() < 0).any() ||
+      (rate_variance.array() < 0).any())
+    return false;
+  using manifold::hat;
+  const Eigen::Vector3d a = specific_force - bias_a_;
+  const Eigen::Vector3d w = angular_rate - bias_g_;
+  const Eigen::Vector3d theta = w * dt;
+  const Eigen::Matrix3d dR_step = manifold::expSO3(theta);
+  const Eigen::Matrix3d Jr = manifold::rightJacobianSO3(theta);
+  const Eigen::Matrix3d Ra_hat = dR_ * hat(a);
+  const double dt2 = dt * dt;
+
+  // Error-state transition of [δφ, δv, δp] and the noise input matrices,
+  // all with the values before this sample.
+  Eigen::Matrix<double, 9, 9> A = Eigen::Matrix<double, 9, 9>::Identity();
+  A.block<3, 3>(0, 0) = dR_step.transpose();
+  A.block<3, 3>(3, 0) = -Ra_hat * dt;
+  A.block<3, 3>(6, 0) = -0.5 * Ra_hat * dt2;
+  A.block<3, 3>(6, 3) = Eigen::Matrix3d::Identity() * dt;
+  Eigen::Matrix<double, 9, 3> Bg = Eigen::Matrix<double, 9, 3>::Zero();
+  Bg.block<3, 3>(0, 0) = Jr * dt;
+  Eigen::Matrix<double, 9, 3> Ba = Eigen::Matrix<double, 9, 3>::Zero();
+  Ba.block<3, 3>(3, 0) = dR_ * dt;
+  Ba.block<3, 3>(6, 0) = 0.5 * dR_ * dt2;
+  cov_ = A * cov_ * A.transpose() + Bg * rate_variance.asDiagonal() * Bg.transpose() +
+         Ba * force_variance.asDiagonal() * Ba.transpose();
+
+  // Bias Jacobians (position first: it uses the old velocity and rotation ones).
+  dP_dba_ += dV_dba_ * dt - 0.5 * dR_ * dt2;
+  dP_dbg_ += dV_dbg_ * dt - 0.5 * Ra_hat * dR_dbg_ * dt2;
+  dV_dba_ -= dR_ * dt;
+  dV_dbg_ -= Ra_hat * dR_dbg_ * dt;
+  dR_dbg_ = dR_step.transpose() * dR_dbg_ - Jr * dt;
+
+  dP_ += dV_ * dt + 0.5 * dR_ * a * dt2;
+  dV_ += dR_ * a * dt;
+  dR_ = dR_ * dR_step;
+  dt_ += dt;
+  return true;
+}
+
+}  // namespace fixlag
