@@ -46,6 +46,7 @@ struct Variable {
   double time = 0;
   Eigen::VectorXd theta;  // linearization point (ambient)
   Eigen::VectorXd delta;  // current solution of the linear system (tangent)
+  Eigen::VectorXd relin_threshold;  // per component
   std::vector<int> factors;
   int clique = -1;          // the clique where it is frontal
   std::uint64_t order = 0;  // elimination position; only comparisons matter
@@ -266,11 +267,20 @@ class BayesTreeSmoother final : public Smoother {
   }
 
   // ---------------------------------------------------------- validation
+  // Checks everything that could make the update fail before anything
+  // changes. Linear scans: requests and factors hold a handful of keys.
   std::optional<Failure> validate(const UpdateRequest& request) const {
-    std::unordered_set<Key> fresh;
-    for (const NewVariable& nv : request.variables) {
+    auto isNew = [&](Key k) {
+      for (const NewVariable& nv : request.variables)
+        if (nv.key == k) return true;
+      return false;
+    };
+    for (std::size_t i = 0; i < request.variables.size(); ++i) {
+      const NewVariable& nv = request.variables[i];
+      bool repeated = false;
+      for (std::size_t j = 0; j < i; ++j) repeated |= request.variables[j].key == nv.key;
       const std::string name = keyToString(nv.key);
-      if (find(nv.key) >= 0 || !fresh.insert(nv.key).second)
+      if (find(nv.key) >= 0 || repeated)
         return Failure{UpdateStatus::kInvalidRequest,
                        "variable " + name + " already exists; keys must be unique", {nv.key}};
       if (nv.type.dim <= 0 || (nv.type.kind == ManifoldKind::kSO3 && nv.type.dim != 3))
@@ -281,6 +291,13 @@ class BayesTreeSmoother final : public Smoother {
                        "variable " + name + ": initial value has " +
                            std::to_string(nv.initial.size()) + " numbers, its type needs " +
                            std::to_string(nv.type.ambientDim()),
+                       {nv.key}};
+      if (nv.relinearize_threshold.size() != 0 &&
+          (nv.relinearize_threshold.size() != nv.type.dim ||
+           !(nv.relinearize_threshold.array() > 0).all()))
+        return Failure{UpdateStatus::kInvalidRequest,
+                       "variable " + name + ": relinearize_threshold needs one positive number per "
+                       "tangent component (or none)",
                        {nv.key}};
       if (!manifold::isValid(nv.type, nv.initial.data()) || (!nv.is_static && !std::isfinite(nv.time)))
         return Failure{UpdateStatus::kNonFinite,
@@ -293,14 +310,17 @@ class BayesTreeSmoother final : public Smoother {
       if (!f)
         return Failure{UpdateStatus::kInvalidRequest,
                        "factor " + std::to_string(i) + " of the request is null", {}};
-      std::unordered_set<Key> seen;
-      for (Key k : f->keys()) {
-        if (!seen.insert(k).second)
+      const auto& keys = f->keys();
+      for (std::size_t a = 0; a < keys.size(); ++a) {
+        const Key k = keys[a];
+        bool twice = false;
+        for (std::size_t b = 0; b < a; ++b) twice |= keys[b] == k;
+        if (twice)
           return Failure{UpdateStatus::kInvalidRequest,
                          "factor " + std::to_string(i) + " names variable " + keyToString(k) +
                              " twice",
                          {k}};
-        if (find(k) >= 0 || fresh.count(k)) continue;
+        if (find(k) >= 0 || isNew(k)) continue;
         if (std::find(recently_marginalized_.begin(), recently_marginalized_.end(), k) !=
             recently_marginalized_.end())
           return Failure{UpdateStatus::kMarginalizedKey,
@@ -332,6 +352,9 @@ class BayesTreeSmoother final : public Smoother {
       x.time = nv.is_static ? std::numeric_limits<double>::infinity() : nv.time;
       x.theta = nv.initial;
       x.delta = Eigen::VectorXd::Zero(nv.type.dim);
+      x.relin_threshold = nv.relinearize_threshold.size() == nv.type.dim
+                              ? nv.relinearize_threshold
+                              : Eigen::VectorXd::Constant(nv.type.dim, options_.relinearize_threshold);
       x.clique = -1;
       x.order = 0;
       x.mark_stamp = pass_;
@@ -448,12 +471,13 @@ class BayesTreeSmoother final : public Smoother {
     if (relin_queue_.empty()) return false;
     std::vector<int> queue;
     queue.swap(relin_queue_);
-    auto magnitude = [&](int v) { return vars_[v].delta.cwiseAbs().maxCoeff(); };
+    // How far past its threshold a variable moved (> 1: relinearize).
+    auto magnitude = [&](int v) { return exceedance(vars_[v]); };
     std::vector<int> take;
     for (int v : queue) {
       if (!vars_[v].alive || !vars_[v].relin_queued) continue;
       vars_[v].relin_queued = false;
-      if (magnitude(v) > options_.relinearize_threshold) take.push_back(v);
+      if (magnitude(v) > 1.0) take.push_back(v);
     }
     if (options_.max_relinearized_variables > 0 &&
         static_cast<int>(take.size()) > options_.max_relinearized_variables) {
@@ -483,6 +507,10 @@ class BayesTreeSmoother final : public Smoother {
       ++stats.variables_relinearized;
     }
     return !take.empty();
+  }
+
+  static double exceedance(const Variable& x) {
+    return (x.delta.cwiseAbs().array() / x.relin_threshold.array()).maxCoeff();
   }
 
   bool applyReweighting(UpdateStats& stats) {
@@ -698,17 +726,17 @@ class BayesTreeSmoother final : public Smoother {
       for (int fi : cliques_[c].factors) gathered_.push_back(fi);
     for (int fi : unassigned_) gathered_.push_back(fi);
 
-    std::vector<std::vector<int>> structures;
-    structures.reserve(gathered_.size() + st.orphans.size());
+    // Scratch containers are members so that their memory is reused.
+    auto& structures = structures_;
+    resizeNested(structures, gathered_.size() + st.orphans.size());
+    std::size_t row = 0;
     for (int fi : gathered_) {
-      std::vector<int> s;
-      for (int v : factors_[fi].vars) s.push_back(vars_[v].local);
-      structures.push_back(std::move(s));
+      for (int v : factors_[fi].vars) structures[row].push_back(vars_[v].local);
+      ++row;
     }
     for (int o : st.orphans) {
-      std::vector<int> s;
-      for (int v : cliques_[o].separator) s.push_back(vars_[v].local);
-      structures.push_back(std::move(s));
+      for (int v : cliques_[o].separator) structures[row].push_back(vars_[v].local);
+      ++row;
     }
 
     // Constrained ordering: by time, statics just before the newest epoch.
@@ -738,12 +766,14 @@ class BayesTreeSmoother final : public Smoother {
     for (int k = 0; k < m; ++k) position[order[k]] = k;
 
     // Symbolic elimination: separators and elimination-tree parents.
-    std::vector<std::vector<int>> adjacency(m);
+    auto& adjacency = adjacency_;
+    resizeNested(adjacency, m);
     for (const auto& s : structures)
       for (int a : s)
         for (int b : s)
           if (position[b] > position[a]) adjacency[a].push_back(position[b]);
-    std::vector<std::vector<int>> sep(m);  // by position, holds positions
+    auto& sep = separators_;  // by position, holds positions
+    resizeNested(sep, m);
     for (int k = 0; k < m; ++k) {
       auto& adj = adjacency[order[k]];
       std::sort(adj.begin(), adj.end());
@@ -1015,8 +1045,7 @@ class BayesTreeSmoother final : public Smoother {
   // re-weighting when they moved far enough.
   void afterDeltaChange(int v, std::uint64_t checked) {
     Variable& x = vars_[v];
-    if (!x.relin_queued && x.delta.size() > 0 &&
-        x.delta.cwiseAbs().maxCoeff() > options_.relinearize_threshold) {
+    if (!x.relin_queued && exceedance(x) > 1.0) {
       x.relin_queued = true;
       relin_queue_.push_back(v);
     }
@@ -1284,7 +1313,7 @@ class BayesTreeSmoother final : public Smoother {
     std::vector<NewVariable> survivors;
     for (int v : keep) {
       const Variable& x = vars_[v];
-      survivors.push_back({x.key, x.type, estimateOf(v), x.time, x.is_static});
+      survivors.push_back({x.key, x.type, estimateOf(v), x.time, x.is_static, x.relin_threshold});
     }
     clearAll();
     ++pass_;
@@ -1297,6 +1326,7 @@ class BayesTreeSmoother final : public Smoother {
       x.time = nv.time;
       x.theta = nv.initial;
       x.delta = Eigen::VectorXd::Zero(nv.type.dim);
+      x.relin_threshold = nv.relinearize_threshold;
       x.mark_stamp = pass_;
       var_by_key_[nv.key] = v;
       if (!nv.is_static) by_time_.insert({x.time, v});
@@ -1356,6 +1386,12 @@ class BayesTreeSmoother final : public Smoother {
   std::vector<Eigen::VectorXd> estimate_values_;
   Eigen::VectorXd residual_, estimate_residual_, rhs_, g_;
   Eigen::MatrixXd H_, Hff_;
+  std::vector<std::vector<int>> structures_, adjacency_, separators_;
+
+  static void resizeNested(std::vector<std::vector<int>>& v, std::size_t n) {
+    v.resize(n);  // exact size: callers iterate the whole vector
+    for (std::size_t i = 0; i < n; ++i) v[i].clear();
+  }
 };
 
 }  // namespace

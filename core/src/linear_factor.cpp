@@ -26,7 +26,11 @@ LinearFactor::LinearFactor(std::vector<Key> keys, std::vector<VariableType> type
   }
   if (H_.rows() != n || H_.cols() != n || g_.size() != n)
     throw std::invalid_argument("LinearFactor: H and g must match the keys' tangent dimensions");
+}
+
+void LinearFactor::computeSquareRoot() const {
   // A = Λ^½ Vᵀ and b = Λ^-½ Vᵀ g: AᵀA = H, Aᵀb = g on the range of H.
+  const int n = static_cast<int>(H_.rows());
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (H_ + H_.transpose()));
   const Eigen::VectorXd lambda = es.eigenvalues();
   const double tol = 1e-12 * std::max(1.0, lambda.cwiseAbs().maxCoeff());
@@ -49,6 +53,7 @@ Eigen::VectorXd LinearFactor::delta(std::span<const double* const> x) const {
 
 bool LinearFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
                             std::span<Eigen::MatrixXd> jacobians) const {
+  std::call_once(sqrt_once_, [this] { computeSquareRoot(); });
   residual = A_ * delta(x) - b_;
   if (!jacobians.empty()) {
     for (std::size_t i = 0; i < types_.size(); ++i) {

@@ -20,21 +20,24 @@ Eigen::Matrix3d expSO3(const Eigen::Vector3d& w) {
 }
 
 Eigen::Vector3d logSO3(const Eigen::Matrix3d& R) {
-  const double c = std::clamp((R.trace() - 1.0) * 0.5, -1.0, 1.0);
-  const double theta = std::acos(c);
+  // v = 2 sin θ · axis from the antisymmetric part; θ from atan2, which stays
+  // well conditioned where acos of a trace near −1 does not.
   const Eigen::Vector3d v(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));
+  const double s2 = v.norm();  // 2 sin θ
+  const double c2 = R.trace() - 1.0;  // 2 cos θ
+  const double theta = std::atan2(s2, c2);
   if (theta < 1e-8) return 0.5 * v;
-  if (M_PI - theta < 1e-6) {
-    // Near π the antisymmetric part vanishes: take the axis from R + I.
-    Eigen::Matrix3d B = 0.5 * (R + Eigen::Matrix3d::Identity());
-    int i = 0;
-    B.diagonal().maxCoeff(&i);
-    Eigen::Vector3d axis = B.col(i) / std::sqrt(std::max(B(i, i), 1e-300));
-    axis.normalize();
-    if (axis.dot(v) < 0) axis = -axis;
-    return theta * axis;
-  }
-  return (theta / (2.0 * std::sin(theta))) * v;
+  if (theta < M_PI - 1e-3) return (theta / s2) * v;
+  // Near π sin θ vanishes: the axis comes from the symmetric part,
+  // (R + Rᵀ)/2 = cos θ I + (1 − cos θ) a aᵀ; the sign from v.
+  const double c = std::cos(theta);
+  const Eigen::Matrix3d aat = (0.5 * (R + R.transpose()) - c * Eigen::Matrix3d::Identity()) / (1.0 - c);
+  int i = 0;
+  aat.diagonal().maxCoeff(&i);
+  Eigen::Vector3d axis = aat.col(i) / std::sqrt(std::max(aat(i, i), 1e-300));
+  axis.normalize();
+  if (axis.dot(v) < 0) axis = -axis;
+  return theta * axis;
 }
 
 Eigen::Matrix3d rightJacobianSO3(const Eigen::Vector3d& w) {

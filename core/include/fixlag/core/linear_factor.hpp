@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <mutex>
 #include <vector>
 
 #include "fixlag/core/factor.hpp"
@@ -39,13 +40,17 @@ class LinearFactor final : public Factor {
 
  private:
   static NoiseModelPtr unitNoise(const Eigen::MatrixXd& H);
+  void computeSquareRoot() const;
   std::vector<VariableType> types_;
   std::vector<Eigen::VectorXd> lin_;
   std::vector<int> offsets_;
   Eigen::MatrixXd H_;
   Eigen::VectorXd g_;
-  Eigen::MatrixXd A_;
-  Eigen::VectorXd b_;
+  // A and b are needed only when the factor is evaluated as a residual (a
+  // batch solve of the window); the smoother uses H and g. Made on first use.
+  mutable std::once_flag sqrt_once_;
+  mutable Eigen::MatrixXd A_;
+  mutable Eigen::VectorXd b_;
 };
 
 }  // namespace fixlag

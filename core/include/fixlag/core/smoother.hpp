@@ -44,8 +44,9 @@ struct SmootherOptions {
   /// estimate moved by more than this from the weight it was linearized with.
   double reweight_threshold = 0.05;
   /// Partial back-substitution: stop descending where the solution changed
-  /// by less than this. 0 = always solve the whole window.
-  double wildfire_threshold = 1e-3;
+  /// by less than this (tangent units). The newest state is always exact;
+  /// older ones may lag by about this much. 0 = solve the whole window.
+  double wildfire_threshold = 1e-2;
   /// Gauss-Newton iterations per update (relinearize, re-eliminate, solve).
   int iterations = 1;
   /// Cap on variables relinearized per update (largest steps first), 0 = none.
@@ -65,6 +66,11 @@ struct NewVariable {
   Eigen::VectorXd initial;  ///< ambient numbers
   double time = 0;          ///< when it was observed; ignored for statics
   bool is_static = false;   ///< never marginalized (an inter-system bias, say)
+  /// Per-component relinearization thresholds (tangent units); empty = use
+  /// SmootherOptions::relinearize_threshold for every component. Set them
+  /// from how non-linear the variable's factors are: a pseudorange is linear
+  /// in position to δ²/(2·range) ≈ 2.5e-8 m for δ = 1 m, a heading is not.
+  Eigen::VectorXd relinearize_threshold;
 };
 
 /// Everything one epoch brings.
@@ -73,14 +79,14 @@ struct UpdateRequest {
   std::vector<FactorPtr> factors;
 
   void addVariable(Key key, VariableType type, Eigen::VectorXd initial, double time) {
-    variables.push_back({key, type, std::move(initial), time, false});
+    variables.push_back({key, type, std::move(initial), time, false, {}});
   }
   void addVector(Key key, Eigen::VectorXd initial, double time) {
     const int n = static_cast<int>(initial.size());
     addVariable(key, VariableType::vector(n), std::move(initial), time);
   }
   void addStatic(Key key, VariableType type, Eigen::VectorXd initial) {
-    variables.push_back({key, type, std::move(initial), 0.0, true});
+    variables.push_back({key, type, std::move(initial), 0.0, true, {}});
   }
   void addFactor(FactorPtr factor) { factors.push_back(std::move(factor)); }
 };

@@ -1,0 +1,3 @@
+add_executable(bench_smoother_latency bench_smoother_latency.cpp)
+target_link_libraries(bench_smoother_latency PRIVATE fixlag::core)
+fixlag_set_warnings(bench_smoother_latency)
