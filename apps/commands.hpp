@@ -28,5 +28,8 @@ std::vector<std::string>& pluginPaths();
 [[noreturn]] void fail(const std::string& message);
 
 void addInspectCommand(CLI::App& app);
+void addKernelsCommand(CLI::App& app);  // cmd_kernels.cpp
+void addRunCommand(CLI::App& app);      // cmd_run.cpp
+void addSweepCommand(CLI::App& app);    // cmd_sweep.cpp
 
 }  // namespace fixlag::cli

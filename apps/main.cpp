@@ -13,6 +13,9 @@ using Registration = void (*)(CLI::App&);
 // One line per subcommand.
 constexpr Registration kCommands[] = {
     fixlag::cli::addInspectCommand,
+    fixlag::cli::addKernelsCommand,
+    fixlag::cli::addRunCommand,
+    fixlag::cli::addSweepCommand,
 };
 
 }  // namespace
