@@ -14,8 +14,6 @@ using Registration = void (*)(CLI::App&);
 constexpr Registration kCommands[] = {
     fixlag::cli::addInspectCommand,
     fixlag::cli::addKernelsCommand,
-    fixlag::cli::addRunCommand,
-    fixlag::cli::addSweepCommand,
 };
 
 }  // namespace
