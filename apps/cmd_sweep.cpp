@@ -1,0 +1,112 @@
+// `fixlag sweep`: the paper's experiment — every robust kernel on faulted
+// copies of a data file at several fault levels — with tables and plots.
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "fixlag/pipeline/sweep.hpp"
+#include "fixlag/pipeline/sweep_plots.hpp"
+#include "fixlag/pipeline/sweep_report.hpp"
+#include "progress.hpp"
+
+namespace fixlag::cli {
+namespace {
+
+struct SweepCliOptions {
+  pipeline::SweepOptions sweep;
+  std::vector<std::uint64_t> seeds = {7};
+  double track_level = -1;  // < 0: the highest level
+  bool json = false;
+};
+
+void runSweepCommand(SweepCliOptions& opt) {
+  pipeline::SweepOptions o = opt.sweep;
+  o.seeds = opt.seeds;
+  o.plugins = pluginPaths();
+  if (opt.track_level >= 0) o.track_level = opt.track_level;
+
+  const std::size_t runs = o.kernels.size() * o.fault_levels.size() * o.seeds.size();
+  std::cerr << "fixlag sweep: " << o.kernels.size() << " kernels x " << o.fault_levels.size() << " fault levels x "
+            << o.seeds.size() << " seeds = " << runs << " runs on " << o.jobs << " worker(s)\n";
+  pipeline::SweepResult result;
+  {
+    ProgressBar bar(std::cerr, ProgressBar::stderrIsTerminal(), "sweep", runs);
+    try {
+      result = pipeline::runSweep(o, [&](std::size_t done, std::size_t) { bar.update(done); });
+    } catch (const std::exception& e) {
+      bar.finish();
+      fail(e.what());
+    }
+  }
+
+  std::vector<std::string> files;
+  try {
+    files = pipeline::writeSweepReports(result, o.out_dir);
+  } catch (const std::exception& e) {
+    fail(e.what());
+  }
+  const pipeline::SweepPlots plots = pipeline::writeSweepPlots(result, o.out_dir);
+  for (const auto& w : plots.warnings) std::cerr << "fixlag: warning: " << w << '\n';
+  files.insert(files.end(), plots.images.begin(), plots.images.end());
+
+  if (opt.json) {
+    nlohmann::json j = pipeline::sweepToJson(result);
+    j["files"] = files;
+    j["plot_warnings"] = plots.warnings;
+    j["gnuplot_found"] = plots.gnuplot_found;
+    std::cout << j.dump(2) << '\n';
+    return;
+  }
+  std::cout << "problem " << result.problem << ", lag " << o.lag_s << " s, " << result.runs.size() << " runs in "
+            << result.wall_s << " s\n\n"
+            << pipeline::formatSweepText(result) << '\n';
+  for (const auto& t : pipeline::checkSweepTargets(result)) {
+    std::cout << (t.met ? "target met:     " : "target NOT met: ") << t.name << '\n';
+    for (const auto& m : t.misses) std::cout << "    " << m << '\n';
+  }
+  std::cout << "\nTables: " << (std::filesystem::path(o.out_dir) / "sweep.md").string() << " (also sweep.csv, "
+            << "sweep.json); per-run outputs in " << (std::filesystem::path(o.out_dir) / "runs").string() << "/\n";
+  if (!plots.gnuplot_found) std::cout << "Plots: gnuplot not found on PATH, only the scripts were written\n";
+  for (const auto& f : plots.images) std::cout << "Plot: " << f << '\n';
+}
+
+}  // namespace
+
+void addSweepCommand(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand(
+      "sweep", "Run robust kernels on faulted copies of a data file (Watson & Gross experiment); tables and plots");
+  auto opt = std::make_shared<SweepCliOptions>();
+  auto& s = opt->sweep;
+  cmd->add_option("--data", s.data_path, "Measurement file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--truth", s.truth_path, "Ground truth (default: the _GT.txt beside an _Input.txt)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--kernels", s.kernels, "Kernel specs, comma separated")->delimiter(',')->capture_default_str();
+  cmd->add_option("--faults", s.fault_levels, "Fault fractions f, comma separated")
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--sigma", s.sigma_m, "Fault standard deviation, m")->capture_default_str();
+  cmd->add_option("--seeds", opt->seeds, "Seeds of the fault draws, comma separated")->delimiter(',')->capture_default_str();
+  cmd->add_option("--faulted-dir", s.faulted_dir,
+                  "Take faulted copies from DIR (<stem>_f0.10_s7_Input.txt and _faults.txt) instead of making them")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--problem", s.problem, "auto | gnss-cv | gnss-odo")
+      ->check(CLI::IsMember({"auto", "gnss-cv", "gnss-odo"}))
+      ->capture_default_str();
+  cmd->add_option("--lag", s.lag_s, "Window length, s")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--solver", s.solver, "incremental | batch")
+      ->check(CLI::IsMember({"incremental", "batch"}))
+      ->capture_default_str();
+  cmd->add_option("--jobs", s.jobs, "Runs in parallel (worker threads)")->check(CLI::Range(1, 64))->capture_default_str();
+  cmd->add_option("--out", s.out_dir, "Output directory")->capture_default_str();
+  cmd->add_option("--max-epochs", s.max_epochs, "Only the first N epochs of each run (0: all)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--track-level", opt->track_level, "Fault level of the track plot (default: the highest)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_flag("--json", opt->json, "Print the results as JSON on stdout");
+  cmd->callback([opt] { runSweepCommand(*opt); });
+}
+
+}  // namespace fixlag::cli
