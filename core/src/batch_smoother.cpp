@@ -219,7 +219,11 @@ class BatchSmoother final : public Smoother {
     const auto t_solve = Clock::now();
     BatchSolverOptions bo;
     bo.method = BatchSolverOptions::Method::kGaussNewton;
-    bo.max_iterations = 100;
+    // Practical tolerances, as a batch fixed-lag user would set them: at
+    // ECEF magnitudes a step of 1e-10 m is never reached.
+    bo.max_iterations = 20;
+    bo.step_tolerance = 1e-7;
+    bo.relative_cost_tolerance = 1e-12;
     const double damping =
         options_.degeneracy_policy == DegeneracyPolicy::kDamping ? options_.damping : 0.0;
     const FactorGraph graph = graphOf(cand);
