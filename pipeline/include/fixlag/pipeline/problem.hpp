@@ -1,0 +1,78 @@
+// A reference problem of bench/PROBLEM.md, built epoch by epoch for a
+// fixed-lag smoother the way a real-time user feeds one: plan() turns an
+// epoch into an UpdateRequest (variables with their initial guess, factors),
+// the caller runs Smoother::update(), then accept() or reject() tells the
+// problem whether the epoch is now part of the window. On reject the problem
+// is as before plan(), so the next epoch links to the last accepted one.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fixlag/core/smoother.hpp"
+#include "fixlag/factors/pseudorange_factor.hpp"
+#include "fixlag/io/records.hpp"
+#include "fixlag/kernels/kernel_registry.hpp"
+
+namespace fixlag::pipeline {
+
+/// One pseudorange as it went into the graph, to report its final state.
+struct PlannedMeasurement {
+  int satellite_id = 0;
+  int system = 0;
+  /// The Gaussian pseudorange factor (no kernel): evaluated at the final
+  /// values to get the signed whitened residual.
+  std::shared_ptr<const PseudorangeFactor> factor;
+  /// Index in request.factors of the factor that carries the robustness (the
+  /// pseudorange factor with its kernel, or its SwitchableFactor wrapper).
+  std::size_t request_index = 0;
+  Key switch_key = 0;  ///< the switch variable, 0 without one
+};
+
+/// What plan() made of one epoch.
+struct EpochPlan {
+  double time = 0;
+  /// Non-empty: the epoch cannot be added (no initial fix yet, time not
+  /// after the previous epoch, ...); `request` is then empty.
+  std::string skip_reason;
+  UpdateRequest request;
+  Key state_key = 0;  ///< the epoch's state variable
+  std::vector<PlannedMeasurement> measurements;
+  /// Receiver clock jumps removed from this epoch's pseudoranges so far (m,
+  /// a multiple of c·1 ms): the receiver's clock is the state's clock + this.
+  double clock_correction_m = 0;
+  bool clock_jump_detected = false;  ///< a new whole-ms jump was found at this epoch
+  bool clock_reset = false;          ///< a non-ms discontinuity: clock step weakened
+};
+
+/// Tunables shared by the problems.
+struct ProblemOptions {
+  KernelInstance kernel;  ///< applied to the pseudorange factors only
+};
+
+class Problem {
+ public:
+  virtual ~Problem() = default;
+  /// "gnss-cv", "gnss-odo".
+  virtual std::string name() const = 0;
+  /// Builds the epoch's request. May throw std::invalid_argument on data the
+  /// factors refuse (the caller counts the epoch as failed and goes on).
+  virtual EpochPlan plan(const io::Epoch& epoch) = 0;
+  /// The update that added `plan` succeeded; the problem reads the new
+  /// estimates it needs to predict the next epoch.
+  virtual void accept(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother) = 0;
+  /// The update failed (the smoother is unchanged): forget the plan.
+  virtual void reject(const EpochPlan& plan, const io::Epoch& epoch) = 0;
+
+  /// ECEF position (m) and clock (m) inside an epoch state vector.
+  virtual Eigen::Vector3d position(const Eigen::VectorXd& state) const = 0;
+  virtual double clock(const Eigen::VectorXd& state) const = 0;
+};
+
+/// gnss-cv (constant velocity) or gnss-odo (wheel odometry); nullptr for
+/// another name.
+std::unique_ptr<Problem> makeProblem(const std::string& name, const ProblemOptions& options);
+
+}  // namespace fixlag::pipeline

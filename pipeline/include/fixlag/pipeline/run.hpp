@@ -1,0 +1,112 @@
+// The runner behind `fixlag run`: streams a data file epoch by epoch through
+// a fixed-lag smoother exactly as a real-time user would (or, for `spp`,
+// solves each epoch alone), times every update and collects the filtered and
+// smoothed trajectory, the final state of every pseudorange, errors against
+// ground truth and fault-detection scores. Never throws; never stops on bad
+// data: reader issues are reported, epochs that cannot be solved are counted
+// with their reason and the run goes on.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fixlag/core/smoother.hpp"
+#include "fixlag/io/summary_writer.hpp"
+#include "fixlag/kernels/kernel_registry.hpp"
+
+namespace fixlag::pipeline {
+
+struct RunOptions {
+  std::string data_path;
+  std::optional<std::string> truth_path;   ///< point3 ground truth
+  std::string kernel = "l2";               ///< kernel spec (`huber:k=2`), pseudoranges only
+  double lag = 10.0;                       ///< s
+  std::string problem = "auto";            ///< auto | gnss-cv | gnss-odo | spp
+  std::string solver = "incremental";      ///< incremental | batch
+  std::optional<std::string> faults_path;  ///< `_faults.txt` list, for fault-detection scores
+  std::optional<std::string> output_dir;   ///< write trajectory.csv, measurements.csv, summary.json
+  std::optional<long> max_epochs;          ///< stop after this many epochs (tests)
+  bool strict_reader = false;              ///< stop at the first bad line instead of skipping it
+};
+
+/// One epoch of the run.
+struct EpochOutcome {
+  double time = 0;
+  bool solved = false;
+  std::string failure;  ///< why not, when !solved
+  Eigen::Vector3d filtered = Eigen::Vector3d::Zero();  ///< ECEF, right after the epoch's update
+  Eigen::Vector3d smoothed = Eigen::Vector3d::Zero();  ///< as it left the window (or at the end)
+  double clock_filtered_m = 0;  ///< receiver clock incl. removed ms jumps
+  double clock_smoothed_m = 0;
+  int n_pseudoranges = 0;  ///< in the file
+  int n_used = 0;          ///< put into the graph
+  int n_downweighted = 0;  ///< final weight < 0.5
+  bool clock_jump = false;
+  double latency_us = 0;   ///< building the request + Smoother::update()
+  UpdateStats stats;
+  std::optional<Eigen::Vector3d> truth;
+};
+
+/// The final state of one pseudorange.
+struct MeasurementOutcome {
+  double time = 0;
+  int satellite_id = 0;
+  int system = 0;
+  double whitened_residual = 0;  ///< (pred − ρ)/σ at the final (smoothed) estimate
+  /// Kernel weight, switch value ψ(s) or mixture weight at the final estimate.
+  double weight = 1;
+  bool excluded = false;  ///< weight < 0.5
+};
+
+struct ErrorSummary {
+  std::optional<io::ErrorStats> horizontal;  ///< 2D, East-North at the truth point
+  std::optional<io::ErrorStats> spatial;     ///< 3D
+};
+
+struct FaultDetection {
+  long faults = 0;          ///< listed faults that matched a measurement of the run
+  long unmatched = 0;       ///< listed faults with no such measurement
+  long true_positives = 0;
+  long false_positives = 0;
+  double precision = 0;     ///< TP / (TP + FP), 0 when nothing was flagged
+  double recall = 0;        ///< TP / faults
+};
+
+struct RunResult {
+  bool ok = false;     ///< false: nothing could be run (`error` says why)
+  std::string error;
+  RunOptions options;
+  std::string problem;  ///< the resolved problem name
+  std::string kernel;   ///< the kernel's name
+  long epochs_read = 0;
+  long epochs_solved = 0;
+  long epochs_failed = 0;
+  std::map<std::string, long> failure_reasons;
+  long clock_jumps = 0;
+  std::vector<std::string> reader_issues;  ///< "file:line: ..." (at most what the reader kept)
+  long reader_issue_count = 0;
+  std::string truth_used;                  ///< path, empty without truth
+  std::vector<std::string> warnings;       ///< truth or faults file problems
+  std::vector<EpochOutcome> epochs;
+  std::vector<MeasurementOutcome> measurements;
+  ErrorSummary filtered_errors, smoothed_errors;
+  std::optional<FaultDetection> fault_detection;
+};
+
+/// Called after every epoch with the number of epochs done.
+using ProgressCallback = std::function<void(long epochs_done)>;
+
+/// `auto`: gnss-odo when the data file has odometry, else gnss-cv.
+std::string resolveProblem(const RunOptions& options);
+
+/// `X_Input.txt` → `X_GT.txt` beside it, if that file exists.
+std::optional<std::string> defaultTruthPath(const std::string& data_path);
+
+RunResult run(const RunOptions& options, const KernelRegistry& registry,
+              const ProgressCallback& progress = {}) noexcept;
+
+}  // namespace fixlag::pipeline

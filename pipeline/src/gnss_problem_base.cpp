@@ -1,0 +1,107 @@
+#include "gnss_problem_base.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "fixlag/factors/pseudorange_model.hpp"
+#include "fixlag/kernels/switchable_factor.hpp"
+#include "fixlag/pipeline/relinearization.hpp"
+
+namespace fixlag::pipeline {
+
+void GnssProblemBase::registerConstellations(const io::Epoch& epoch) {
+  for (const auto& m : epoch.pseudoranges) {
+    const int sys = static_cast<int>(m.system);
+    if (reference_ < 0) reference_ = sys;
+    if (sys != reference_ && std::find(isb_systems_.begin(), isb_systems_.end(), sys) == isb_systems_.end())
+      isb_systems_.push_back(sys);
+  }
+}
+
+int GnssProblemBase::slotOf(int system) const {
+  if (system == reference_) return -1;
+  const auto it = std::find(isb_systems_.begin(), isb_systems_.end(), system);
+  return it == isb_systems_.end() ? -2 : static_cast<int>(it - isb_systems_.begin());
+}
+
+SingleEpochFix GnssProblemBase::solveFix(const io::Epoch& epoch) const {
+  std::vector<EpochPseudorange> meas;
+  meas.reserve(epoch.pseudoranges.size());
+  for (const auto& m : epoch.pseudoranges)
+    meas.push_back({Eigen::Vector3d(m.satellite[0], m.satellite[1], m.satellite[2]),
+                    m.pseudorange - clock_correction_, m.variance, static_cast<int>(m.system)});
+  SingleEpochFixOptions o = robustSingleEpochFixOptions();
+  o.reference_constellation = reference_;
+  o.isb_constellations = isb_systems_;
+  return solveSingleEpochFix(meas, o);
+}
+
+ClockJumpCheck GnssProblemBase::checkClock(const io::Epoch& epoch, const Eigen::Vector3d& p_pred,
+                                           double b_pred, const std::vector<double>& isb_pred,
+                                           EpochPlan& plan) const {
+  std::vector<double> residuals;
+  residuals.reserve(epoch.pseudoranges.size());
+  for (const auto& m : epoch.pseudoranges) {
+    const int slot = slotOf(static_cast<int>(m.system));
+    double isb = 0;
+    if (slot >= 0) {
+      if (slot >= static_cast<int>(isb_pred.size()) || !std::isfinite(isb_pred[slot])) continue;
+      isb = isb_pred[slot];
+    } else if (slot < -1) {
+      continue;
+    }
+    const Eigen::Vector3d s(m.satellite[0], m.satellite[1], m.satellite[2]);
+    residuals.push_back(m.pseudorange - clock_correction_ - predictPseudorange(s, p_pred, b_pred, isb));
+  }
+  const ClockJumpCheck check = checkClockJump(residuals);
+  plan.clock_correction_m = clock_correction_ + check.jump_ms * kClockJumpUnit;
+  plan.clock_jump_detected = check.jump_ms != 0;
+  plan.clock_reset = check.discontinuity;
+  return check;
+}
+
+double GnssProblemBase::isbGuess(const io::Epoch& epoch, int system, const Eigen::Vector3d& p, double b,
+                                 double correction) const {
+  std::vector<double> r;
+  for (const auto& m : epoch.pseudoranges)
+    if (static_cast<int>(m.system) == system) {
+      const Eigen::Vector3d s(m.satellite[0], m.satellite[1], m.satellite[2]);
+      r.push_back(m.pseudorange - correction - predictPseudorange(s, p, b));
+    }
+  r.erase(std::remove_if(r.begin(), r.end(), [](double v) { return !std::isfinite(v); }), r.end());
+  if (r.empty()) return 0.0;
+  std::sort(r.begin(), r.end());
+  const std::size_t n = r.size();
+  return n % 2 ? r[n / 2] : 0.5 * (r[n / 2 - 1] + r[n / 2]);
+}
+
+void GnssProblemBase::addPseudorange(EpochPlan& plan, const io::PseudorangeRecord& m, double correction,
+                                     Key state, Key isb_key, const GnssStateLayout& layout) {
+  const Eigen::Vector3d s(m.satellite[0], m.satellite[1], m.satellite[2]);
+  const double rho = m.pseudorange - correction;
+  const bool switched = options_.kernel.needsSwitchVariable();
+  const RobustKernelPtr kernel = switched ? nullptr : options_.kernel.kernel;
+  std::shared_ptr<const PseudorangeFactor> factor =
+      isb_key != 0 ? std::make_shared<PseudorangeFactor>(state, isb_key, layout, s, rho, m.variance, 0, kernel)
+                   : std::make_shared<PseudorangeFactor>(state, layout, s, rho, m.variance, -1, kernel);
+  PlannedMeasurement pm;
+  pm.satellite_id = m.satellite_id;
+  pm.system = static_cast<int>(m.system);
+  pm.factor = factor;
+  if (switched) {
+    const SwitchParameters& sp = options_.kernel.switch_parameters;
+    pm.switch_key = symbol('s', switch_counter_++);
+    plan.request.addVector(pm.switch_key, Eigen::VectorXd::Constant(1, sp.gamma), plan.time);
+    plan.request.variables.back().relinearize_threshold = Eigen::VectorXd::Constant(1, relinearization::kSwitch);
+    pm.request_index = plan.request.factors.size();
+    plan.request.addFactor(std::make_shared<SwitchableFactor>(factor, pm.switch_key));
+    plan.request.addFactor(std::make_shared<SwitchPriorFactor>(pm.switch_key, sp));
+  } else {
+    pm.request_index = plan.request.factors.size();
+    plan.request.addFactor(factor);
+  }
+  plan.measurements.push_back(std::move(pm));
+}
+
+}  // namespace fixlag::pipeline

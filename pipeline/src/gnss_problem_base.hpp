@@ -1,0 +1,64 @@
+// What gnss-cv and gnss-odo share: the clock reference and the ISB slots of
+// the constellations in order of appearance, the initial robust fix, the
+// clock-jump correction, and turning one pseudorange into its (robust or
+// switchable) factor. Private to the pipeline library.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "fixlag/factors/gnss_state.hpp"
+#include "fixlag/factors/single_epoch_fix.hpp"
+#include "fixlag/pipeline/clock_jump.hpp"
+#include "fixlag/pipeline/problem.hpp"
+
+namespace fixlag::pipeline {
+
+class GnssProblemBase : public Problem {
+ protected:
+  explicit GnssProblemBase(const ProblemOptions& options) : options_(options) {}
+
+  /// Sets the reference on the first pseudorange ever seen and gives every
+  /// other new constellation the next ISB slot.
+  void registerConstellations(const io::Epoch& epoch);
+  /// -1 for the reference constellation, else the ISB slot.
+  int slotOf(int system) const;
+  int numSlots() const { return static_cast<int>(isb_systems_.size()); }
+  int reference() const { return reference_; }
+
+  /// Robust single-epoch fix of the epoch (clock-jump corrected pseudoranges).
+  SingleEpochFix solveFix(const io::Epoch& epoch) const;
+
+  /// Checks the epoch against the prediction; `isb_pred[slot]` NaN where the
+  /// constellation has no ISB estimate yet (those are left out). Sets
+  /// plan.clock_correction_m / clock_jump_detected / clock_reset.
+  ClockJumpCheck checkClock(const io::Epoch& epoch, const Eigen::Vector3d& p_pred, double b_pred,
+                            const std::vector<double>& isb_pred, EpochPlan& plan) const;
+
+  /// Median of ρ − J − (range + clock) over the epoch's measurements of
+  /// `system`: an ISB guess for a constellation seen for the first time.
+  double isbGuess(const io::Epoch& epoch, int system, const Eigen::Vector3d& p, double b,
+                  double correction) const;
+
+  /// Adds the factor of one pseudorange (ρ − correction) with the kernel, or
+  /// with a switch variable, to plan.request and records it in plan.measurements.
+  /// `isb_key` 0: the ISB (if any) is inside the state (not used here) or the
+  /// constellation is the reference.
+  void addPseudorange(EpochPlan& plan, const io::PseudorangeRecord& m, double correction,
+                      Key state, Key isb_key, const GnssStateLayout& layout);
+
+  /// Commits the clock correction of an accepted plan.
+  void acceptClock(const EpochPlan& plan) { clock_correction_ = plan.clock_correction_m; }
+
+  ProblemOptions options_;
+  double clock_correction_ = 0;  ///< m, whole-ms jumps removed so far
+  std::uint64_t epoch_counter_ = 0;
+  std::uint64_t switch_counter_ = 0;
+
+ private:
+  int reference_ = -1;
+  std::vector<int> isb_systems_;
+};
+
+}  // namespace fixlag::pipeline

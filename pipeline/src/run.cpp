@@ -1,0 +1,426 @@
+#include "fixlag/pipeline/run.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <unordered_map>
+
+#include "fixlag/factors/single_epoch_fix.hpp"
+#include "fixlag/io/data_reader.hpp"
+#include "fixlag/io/geodesy.hpp"
+#include "fixlag/io/truth.hpp"
+#include "fixlag/kernels/switchable_factor.hpp"
+#include "fixlag/pipeline/fault_injection.hpp"
+#include "fixlag/pipeline/problem.hpp"
+#include "fixlag/pipeline/run_output.hpp"
+
+namespace fixlag::pipeline {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double microseconds(Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); }
+
+/// Where a planned measurement's final state will come from.
+struct TrackedMeasurement {
+  std::size_t outcome = 0;  ///< index into RunResult::measurements
+  std::size_t epoch = 0;    ///< index into RunResult::epochs
+  std::shared_ptr<const PseudorangeFactor> factor;
+  FactorId id = 0;
+  Key switch_key = 0;
+  FactorState state;  ///< final, once known
+  bool done = false;  ///< left the window
+};
+
+bool fileHasOdometry(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto first = line.find_first_not_of(" \t");
+    if (first != std::string::npos && line.compare(first, 6, "odom3 ") == 0) return true;
+  }
+  return false;
+}
+
+/// Everything the smoother-based run keeps between epochs.
+class SmootherRun {
+ public:
+  SmootherRun(RunResult& result, Problem& problem, Smoother& smoother)
+      : result_(result), problem_(problem), smoother_(smoother) {}
+
+  void addEpoch(const io::Epoch& epoch) {
+    EpochOutcome out;
+    out.time = epoch.time;
+    out.n_pseudoranges = static_cast<int>(epoch.pseudoranges.size());
+    const std::size_t epoch_index = result_.epochs.size();
+
+    const auto start = Clock::now();
+    EpochPlan plan;
+    try {
+      plan = problem_.plan(epoch);
+    } catch (const std::exception& e) {
+      plan.skip_reason = std::string("could not build the epoch: ") + e.what();
+    }
+    if (!plan.skip_reason.empty()) {
+      problem_.reject(plan, epoch);
+      fail(out, plan.skip_reason);
+      return;
+    }
+    const UpdateResult update = smoother_.update(plan.request);
+    out.latency_us = microseconds(Clock::now() - start);
+    out.stats = update.stats;
+    if (!update.ok()) {
+      problem_.reject(plan, epoch);
+      fail(out, std::string("smoother: ") + toString(update.status));
+      return;
+    }
+    problem_.accept(plan, update, smoother_);
+
+    Eigen::VectorXd x = update.newest == plan.state_key ? update.newest_estimate
+                                                         : smoother_.estimate(plan.state_key).value_or(Eigen::VectorXd());
+    if (x.size() == 0) x = plan.request.variables.front().initial;
+    out.solved = true;
+    out.filtered = problem_.position(x);
+    out.smoothed = out.filtered;
+    out.clock_filtered_m = problem_.clock(x) + plan.clock_correction_m;
+    out.clock_smoothed_m = out.clock_filtered_m;
+    out.n_used = static_cast<int>(plan.measurements.size());
+    out.clock_jump = plan.clock_jump_detected;
+    if (plan.clock_jump_detected) ++result_.clock_jumps;
+    state_of_epoch_[plan.state_key] = {epoch_index, plan.clock_correction_m};
+
+    for (const auto& pm : plan.measurements) {
+      TrackedMeasurement t;
+      t.outcome = result_.measurements.size();
+      t.epoch = epoch_index;
+      t.factor = pm.factor;
+      t.id = pm.request_index < update.factor_ids.size() ? update.factor_ids[pm.request_index] : 0;
+      t.switch_key = pm.switch_key;
+      result_.measurements.push_back({epoch.time, pm.satellite_id, pm.system, 0.0, 1.0, false});
+      tracked_.push_back(std::move(t));
+      by_id_[tracked_.back().id] = tracked_.size() - 1;
+    }
+    ++result_.epochs_solved;
+    result_.epochs.push_back(std::move(out));
+    absorbMarginalized(update);
+  }
+
+  /// Epochs and factors still in the window take their final estimate.
+  void finish() {
+    for (auto& [key, info] : state_of_epoch_)
+      if (auto v = smoother_.estimate(key)) setSmoothed(info, *v);
+    for (auto& t : tracked_)
+      if (!t.done)
+        if (auto s = smoother_.factorState(t.id)) t.state = *s;
+    for (auto& t : tracked_) {
+      MeasurementOutcome& m = result_.measurements[t.outcome];
+      m.whitened_residual = residual(t);
+      double weight = t.state.weight;
+      if (t.switch_key != 0) weight = switchScale(valueOf(t.switch_key).value_or(Eigen::VectorXd::Ones(1))[0]);
+      m.weight = weight;
+      m.excluded = weight < 0.5;
+      if (m.excluded) ++result_.epochs[t.epoch].n_downweighted;
+    }
+  }
+
+ private:
+  struct EpochInfo {
+    std::size_t index = 0;
+    double clock_correction = 0;
+  };
+
+  void fail(EpochOutcome& out, const std::string& reason) {
+    out.failure = reason;
+    ++result_.epochs_failed;
+    ++result_.failure_reasons[reason];
+    result_.epochs.push_back(std::move(out));
+  }
+
+  void setSmoothed(const EpochInfo& info, const Eigen::VectorXd& x) {
+    EpochOutcome& e = result_.epochs[info.index];
+    e.smoothed = problem_.position(x);
+    e.clock_smoothed_m = problem_.clock(x) + info.clock_correction;
+  }
+
+  void absorbMarginalized(const UpdateResult& update) {
+    for (const auto& mv : update.marginalized_variables) {
+      final_values_[mv.key] = mv.value;
+      const auto it = state_of_epoch_.find(mv.key);
+      if (it != state_of_epoch_.end()) {
+        setSmoothed(it->second, mv.value);
+        state_of_epoch_.erase(it);
+      }
+    }
+    for (const auto& mf : update.marginalized_factors) {
+      const auto it = by_id_.find(mf.id);
+      if (it == by_id_.end()) continue;
+      TrackedMeasurement& t = tracked_[it->second];
+      t.state = mf.state;
+      t.done = true;
+      // Static variables (gnss-odo ISBs) stay in the window: take them now.
+      for (Key k : t.factor->keys())
+        if (!final_values_.count(k))
+          if (auto v = smoother_.estimate(k)) final_values_[k] = *v;
+      by_id_.erase(it);
+    }
+  }
+
+  std::optional<Eigen::VectorXd> valueOf(Key key) const {
+    const auto it = final_values_.find(key);
+    if (it != final_values_.end()) return it->second;
+    return smoother_.estimate(key);
+  }
+
+  double residual(const TrackedMeasurement& t) const {
+    std::vector<Eigen::VectorXd> values;
+    std::vector<const double*> ptrs;
+    for (Key k : t.factor->keys()) {
+      auto v = valueOf(k);
+      if (!v) return std::nan("");
+      values.push_back(std::move(*v));
+    }
+    for (const auto& v : values) ptrs.push_back(v.data());
+    Eigen::VectorXd r(1);
+    if (!t.factor->whitened(ptrs, r, {})) return std::nan("");
+    return r[0];
+  }
+
+  RunResult& result_;
+  Problem& problem_;
+  Smoother& smoother_;
+  std::vector<TrackedMeasurement> tracked_;
+  std::unordered_map<FactorId, std::size_t> by_id_;
+  std::unordered_map<Key, EpochInfo> state_of_epoch_;  ///< epochs still in the window
+  std::unordered_map<Key, Eigen::VectorXd> final_values_;
+};
+
+/// The `spp` baseline: each epoch alone with the robust single-epoch fix.
+class SppRun {
+ public:
+  explicit SppRun(RunResult& result) : result_(result) {}
+
+  void addEpoch(const io::Epoch& epoch) {
+    EpochOutcome out;
+    out.time = epoch.time;
+    out.n_pseudoranges = static_cast<int>(epoch.pseudoranges.size());
+    const auto start = Clock::now();
+    std::vector<EpochPseudorange> meas;
+    for (const auto& m : epoch.pseudoranges) {
+      if (reference_ < 0) reference_ = static_cast<int>(m.system);
+      meas.push_back({Eigen::Vector3d(m.satellite[0], m.satellite[1], m.satellite[2]), m.pseudorange,
+                      m.variance, static_cast<int>(m.system)});
+    }
+    SingleEpochFixOptions o = robustSingleEpochFixOptions();
+    o.reference_constellation = reference_;
+    if (last_) o.initial_position = *last_;
+    const SingleEpochFix fix = solveSingleEpochFix(meas, o);
+    out.latency_us = microseconds(Clock::now() - start);
+    if (!fix.ok()) {
+      out.failure = "single-epoch fix: " + toString(fix.status);
+      ++result_.epochs_failed;
+      ++result_.failure_reasons[out.failure];
+      result_.epochs.push_back(std::move(out));
+      return;
+    }
+    last_ = fix.position;
+    out.solved = true;
+    out.filtered = out.smoothed = fix.position;
+    out.clock_filtered_m = out.clock_smoothed_m = fix.clock;
+    for (std::size_t i = 0; i < meas.size(); ++i) {
+      if (!fix.used[i] && !fix.rejected[i]) continue;
+      ++out.n_used;
+      const double e = fix.residuals[static_cast<Eigen::Index>(i)] / std::sqrt(meas[i].variance);
+      // Cauchy IRLS weight of the fix (0 when rejected as an outlier).
+      const double k = o.cauchy_k;
+      const double w = fix.rejected[i] ? 0.0 : 1.0 / (1.0 + e * e / (k * k));
+      result_.measurements.push_back({epoch.time, epoch.pseudoranges[i].satellite_id, static_cast<int>(meas[i].constellation),
+                                      e, w, w < 0.5});
+      if (w < 0.5) ++out.n_downweighted;
+    }
+    ++result_.epochs_solved;
+    result_.epochs.push_back(std::move(out));
+  }
+
+ private:
+  RunResult& result_;
+  int reference_ = -1;
+  std::optional<Eigen::Vector3d> last_;
+};
+
+ErrorSummary errorsOf(const std::vector<EpochOutcome>& epochs, bool smoothed) {
+  std::vector<double> e2, e3;
+  for (const auto& e : epochs) {
+    if (!e.solved || !e.truth) continue;
+    const Eigen::Vector3d p = smoothed ? e.smoothed : e.filtered;
+    const Eigen::Vector3d enu = io::ecefToEnu(p, *e.truth);
+    e2.push_back(enu.head<2>().norm());
+    e3.push_back((p - *e.truth).norm());
+  }
+  return {io::computeErrorStats(e2), io::computeErrorStats(e3)};
+}
+
+FaultDetection scoreFaults(const std::vector<InjectedFault>& faults, const std::vector<MeasurementOutcome>& meas) {
+  // Measurements by (satellite, system), in time order, for a 1 ms time match.
+  std::map<std::pair<int, int>, std::vector<std::size_t>> index;
+  for (std::size_t i = 0; i < meas.size(); ++i) index[{meas[i].satellite_id, meas[i].system}].push_back(i);
+  std::vector<bool> faulty(meas.size(), false);
+  FaultDetection d;
+  for (const auto& f : faults) {
+    const auto it = index.find({f.satellite_id, f.system});
+    bool matched = false;
+    if (it != index.end()) {
+      const auto& list = it->second;
+      auto pos = std::lower_bound(list.begin(), list.end(), f.time - 1e-3,
+                                  [&](std::size_t i, double t) { return meas[i].time < t; });
+      if (pos != list.end() && std::abs(meas[*pos].time - f.time) <= 1e-3) {
+        faulty[*pos] = true;
+        matched = true;
+      }
+    }
+    if (matched) ++d.faults;
+    else ++d.unmatched;
+  }
+  for (std::size_t i = 0; i < meas.size(); ++i) {
+    if (!meas[i].excluded) continue;
+    if (faulty[i]) ++d.true_positives;
+    else ++d.false_positives;
+  }
+  const long flagged = d.true_positives + d.false_positives;
+  d.precision = flagged > 0 ? double(d.true_positives) / double(flagged) : 0.0;
+  d.recall = d.faults > 0 ? double(d.true_positives) / double(d.faults) : 0.0;
+  return d;
+}
+
+void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCallback& progress) {
+  const RunOptions& opt = result.options;
+  const KernelResult kernel = registry.tryCreate(opt.kernel);
+  if (!kernel.ok()) {
+    result.error = "kernel '" + opt.kernel + "': " + kernel.error;
+    return;
+  }
+  result.kernel = kernel.instance->name();
+  result.problem = resolveProblem(opt);
+  if (result.problem != "gnss-cv" && result.problem != "gnss-odo" && result.problem != "spp") {
+    result.error = "unknown problem '" + opt.problem + "' (auto, gnss-cv, gnss-odo or spp)";
+    return;
+  }
+  if (opt.solver != "incremental" && opt.solver != "batch") {
+    result.error = "unknown solver '" + opt.solver + "' (incremental or batch)";
+    return;
+  }
+  if (!(opt.lag >= 0) || !std::isfinite(opt.lag)) {
+    result.error = "the lag must be a finite number of seconds >= 0";
+    return;
+  }
+  io::ReaderOptions reader_options;
+  reader_options.strict = opt.strict_reader;
+  io::DataReader reader(opt.data_path, reader_options);
+  if (!reader.ok()) {
+    result.error = reader.error()->toString();
+    return;
+  }
+
+  io::Truth truth;
+  const std::optional<std::string> truth_path = opt.truth_path ? opt.truth_path : defaultTruthPath(opt.data_path);
+  if (truth_path) {
+    io::TruthResult t = io::loadTruth(*truth_path);
+    if (t.ok) {
+      truth = std::move(t.truth);
+      result.truth_used = *truth_path;
+    } else {
+      result.warnings.push_back("ground truth not used: " + (t.error ? t.error->toString() : *truth_path));
+    }
+  }
+  std::vector<InjectedFault> faults;
+  bool faults_ok = false;
+  if (opt.faults_path) {
+    FaultListResult f = readFaultList(*opt.faults_path);
+    faults_ok = f.ok;
+    if (f.ok) faults = std::move(f.faults);
+    else result.warnings.push_back("faults file not used: " + f.error);
+  }
+
+  SmootherOptions smoother_options;
+  smoother_options.lag = opt.lag;
+  std::unique_ptr<Smoother> smoother;
+  std::unique_ptr<Problem> problem;
+  std::optional<SmootherRun> smoother_run;
+  std::optional<SppRun> spp_run;
+  if (result.problem == "spp") {
+    spp_run.emplace(result);
+  } else {
+    smoother = opt.solver == "batch" ? makeBatchSmoother(smoother_options) : makeIncrementalSmoother(smoother_options);
+    problem = makeProblem(result.problem, ProblemOptions{*kernel.instance});
+    smoother_run.emplace(result, *problem, *smoother);
+  }
+
+  io::Epoch epoch;
+  while (!opt.max_epochs || result.epochs_read < *opt.max_epochs) {
+    const io::ReadStatus status = reader.nextEpoch(epoch);
+    if (status != io::ReadStatus::kOk) break;
+    ++result.epochs_read;
+    if (spp_run) spp_run->addEpoch(epoch);
+    else smoother_run->addEpoch(epoch);
+    if (progress) progress(result.epochs_read);
+  }
+  if (smoother_run) smoother_run->finish();
+
+  for (auto& e : result.epochs)
+    if (const io::PointRecord* p = truth.nearest(e.time, 1e-3))
+      e.truth = Eigen::Vector3d(p->position[0], p->position[1], p->position[2]);
+  result.filtered_errors = errorsOf(result.epochs, false);
+  result.smoothed_errors = errorsOf(result.epochs, true);
+  if (faults_ok) result.fault_detection = scoreFaults(faults, result.measurements);
+
+  for (const auto& issue : reader.issues()) result.reader_issues.push_back(issue.toString());
+  result.reader_issue_count = reader.stats().issues;
+  if (!reader.ok()) result.warnings.push_back("reading stopped: " + reader.error()->toString());
+  result.ok = true;
+
+  if (opt.output_dir) {
+    std::string why;
+    if (!writeRunOutputs(result, *opt.output_dir, &why)) {
+      result.ok = false;
+      result.error = why;
+    }
+  }
+}
+
+}  // namespace
+
+std::string resolveProblem(const RunOptions& options) {
+  if (options.problem != "auto") return options.problem;
+  return fileHasOdometry(options.data_path) ? "gnss-odo" : "gnss-cv";
+}
+
+std::optional<std::string> defaultTruthPath(const std::string& data_path) {
+  namespace fs = std::filesystem;
+  const fs::path p(data_path);
+  std::string stem = p.stem().string();
+  const std::string suffix = "_Input";
+  if (stem.size() <= suffix.size() || stem.compare(stem.size() - suffix.size(), suffix.size(), suffix) != 0)
+    return std::nullopt;
+  stem.erase(stem.size() - suffix.size());
+  const fs::path truth = p.parent_path() / (stem + "_GT" + p.extension().string());
+  std::error_code ec;
+  if (fs::is_regular_file(truth, ec)) return truth.string();
+  return std::nullopt;
+}
+
+RunResult run(const RunOptions& options, const KernelRegistry& registry, const ProgressCallback& progress) noexcept {
+  RunResult result;
+  try {
+    result.options = options;
+    runImpl(result, registry, progress);
+  } catch (const std::exception& e) {
+    result.ok = false;
+    result.error = std::string("internal error: ") + e.what();
+  } catch (...) {
+    result.ok = false;
+    result.error = "internal error";
+  }
+  return result;
+}
+
+}  // namespace fixlag::pipeline
