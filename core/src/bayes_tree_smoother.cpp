@@ -188,6 +188,7 @@ class BayesTreeSmoother final : public Smoother {
     result.stats.variables_in_window = vars_.live();
     result.stats.factors_in_window = factors_.live();
     result.stats.cliques_in_tree = cliques_.live();
+    result.stats.slots_allocated = vars_.capacity() + factors_.capacity() + cliques_.capacity();
     return result;
   }
 

@@ -3,3 +3,4 @@ foreach(t manifold noise_model linear_factor batch_solver smoother_kalman smooth
           smoother_bounded smoother_degenerate)
   fixlag_add_test(test_${t} SOURCES test_${t}.cpp LIBS fixlag::core)
 endforeach()
+fixlag_add_test(test_smoother_memory SOURCES test_smoother_memory.cpp LIBS fixlag::core)

@@ -119,6 +119,9 @@ struct UpdateStats {
   int factors_in_window = 0;
   int cliques_in_tree = 0;
   int variables_marginalized = 0;
+  /// Variable, factor and clique slots allocated so far (freed slots are
+  /// reused, so this stays flat once the window is full).
+  int slots_allocated = 0;
   bool damped = false;
   bool full_rebuild = false;  ///< the tree was rebuilt whole (rare fallback)
 };
