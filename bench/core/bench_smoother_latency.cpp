@@ -237,6 +237,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // figures appear as they are measured
   std::printf("GNSS-shaped synthetic problem: %d-dim state, %d range factors + 1 motion factor per epoch, %.0f Hz\n",
               kStateDim, kSatellites, kRate);
   std::printf("latency per update in microseconds, over %d epochs after the window filled\n\n", after_fill);
