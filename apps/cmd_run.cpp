@@ -1,0 +1,128 @@
+// `fixlag run`: a data file through a reference problem and a fixed-lag
+// smoother, epoch by epoch as in real time; writes the trajectory, the final
+// state of every pseudorange and a JSON summary (docs/outputs.md).
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <set>
+#include <sstream>
+
+#include "commands.hpp"
+#include "fixlag/pipeline/run.hpp"
+#include "fixlag/pipeline/run_output.hpp"
+#include "fixlag/plugins/plugin_loader.hpp"
+#include "progress.hpp"
+
+namespace fixlag::cli {
+namespace {
+
+struct RunArgs {
+  pipeline::RunOptions options;
+  bool json = false;
+  std::string truth, faults, out;
+  long max_epochs = 0;
+};
+
+/// Distinct pseudorange timestamps, for the progress bar's total.
+std::size_t countEpochs(const std::string& path) {
+  std::ifstream in(path);
+  std::string line, type, time, last;
+  std::size_t n = 0;
+  while (std::getline(in, line)) {
+    std::istringstream ss(line);
+    if (!(ss >> type >> time) || type != "pseudorange3") continue;
+    if (time != last) ++n;
+    last = time;
+  }
+  return n;
+}
+
+void printStats(const char* label, const std::optional<io::ErrorStats>& s) {
+  if (!s) return;
+  std::cout << "  " << std::left << std::setw(14) << label << std::right << std::fixed << std::setprecision(2)
+            << " median " << std::setw(8) << s->median << "  mean " << std::setw(8) << s->mean << "  rmse "
+            << std::setw(8) << s->rmse << "  p95 " << std::setw(8) << s->p95 << "  max " << std::setw(8) << s->max
+            << '\n';
+}
+
+void printHuman(const pipeline::RunResult& r) {
+  std::cout << "fixlag run: " << r.options.data_path << "\n  problem " << r.problem << ", kernel " << r.kernel
+            << ", lag " << r.options.lag << " s, solver " << (r.problem == "spp" ? "single-epoch" : r.options.solver)
+            << "\n  epochs: " << r.epochs_read << " read, " << r.epochs_solved << " solved, " << r.epochs_failed
+            << " failed";
+  if (r.clock_jumps) std::cout << ", " << r.clock_jumps << " clock jumps removed";
+  std::cout << '\n';
+  for (const auto& [reason, n] : r.failure_reasons) std::cout << "    " << n << " x " << reason << '\n';
+  if (!r.truth_used.empty()) {
+    std::cout << "  errors vs " << r.truth_used << " (m):\n";
+    printStats("filtered 2D", r.filtered_errors.horizontal);
+    printStats("filtered 3D", r.filtered_errors.spatial);
+    printStats("smoothed 2D", r.smoothed_errors.horizontal);
+    printStats("smoothed 3D", r.smoothed_errors.spatial);
+  }
+  if (auto l = pipeline::latencyStats(r))
+    std::cout << "  latency per epoch: p50 " << std::setprecision(1) << l->p50 << " us, p99 " << l->p99
+              << " us, max " << l->max << " us\n";
+  if (r.fault_detection)
+    std::cout << "  fault detection: precision " << std::setprecision(3) << r.fault_detection->precision
+              << ", recall " << r.fault_detection->recall << " (" << r.fault_detection->faults << " faults)\n";
+  if (r.reader_issue_count) std::cout << "  " << r.reader_issue_count << " input lines skipped (see summary.json)\n";
+  if (r.options.output_dir) std::cout << "  outputs in " << *r.options.output_dir << '\n';
+}
+
+void runCommand(RunArgs& a) {
+  DefaultKernelRegistry loaded = makeDefaultKernelRegistry(pluginPaths());
+  for (const auto& p : pluginPaths())
+    for (const auto& e : loaded.errors)
+      if (e.find("'" + p + "'") != std::string::npos) fail(e);
+  for (const auto& e : loaded.errors) std::cerr << "fixlag: warning: " << e << '\n';
+
+  pipeline::RunOptions& o = a.options;
+  if (!a.truth.empty()) o.truth_path = a.truth;
+  if (!a.faults.empty()) o.faults_path = a.faults;
+  if (!a.out.empty()) o.output_dir = a.out;
+  if (a.max_epochs > 0) o.max_epochs = a.max_epochs;
+
+  const bool bar_on = ProgressBar::stderrIsTerminal();
+  std::size_t total = bar_on ? countEpochs(o.data_path) : 0;
+  if (o.max_epochs && static_cast<std::size_t>(*o.max_epochs) < total) total = static_cast<std::size_t>(*o.max_epochs);
+  ProgressBar bar(std::cerr, bar_on, "run", total);
+  const pipeline::RunResult r =
+      pipeline::run(o, loaded.registry, [&bar](long done) { bar.update(static_cast<std::size_t>(done)); });
+  bar.finish();
+  if (!r.ok) fail(r.error);
+  for (const auto& w : r.warnings) std::cerr << "fixlag: warning: " << w << '\n';
+  const std::size_t shown = std::min<std::size_t>(r.reader_issues.size(), 5);
+  for (std::size_t i = 0; i < shown; ++i) std::cerr << "fixlag: skipped: " << r.reader_issues[i] << '\n';
+  if (r.reader_issue_count > static_cast<long>(shown))
+    std::cerr << "fixlag: ... " << r.reader_issue_count - static_cast<long>(shown) << " more input problems\n";
+  if (a.json) std::cout << pipeline::summaryJson(r).dump(2) << '\n';
+  else printHuman(r);
+}
+
+}  // namespace
+
+void addRunCommand(CLI::App& app) {
+  auto a = std::make_shared<RunArgs>();
+  CLI::App* cmd = app.add_subcommand("run", "Run a data file through a problem and the fixed-lag smoother, as in real time");
+  cmd->add_option("--data", a->options.data_path, "Measurement file (pseudorange3/odom3 lines)")->required();
+  cmd->add_option("--truth", a->truth, "Ground truth (point3 lines); default X_GT.txt beside X_Input.txt");
+  cmd->add_option("--kernel", a->options.kernel, "Robust kernel spec for the pseudoranges, e.g. cauchy, huber:k=2")
+      ->capture_default_str();
+  cmd->add_option("--lag", a->options.lag, "Window length, s")->capture_default_str();
+  cmd->add_option("--problem", a->options.problem, "auto | gnss-cv | gnss-odo | spp")
+      ->check(CLI::IsMember({"auto", "gnss-cv", "gnss-odo", "spp"}))
+      ->capture_default_str();
+  cmd->add_option("--solver", a->options.solver, "incremental | batch")
+      ->check(CLI::IsMember({"incremental", "batch"}))
+      ->capture_default_str();
+  cmd->add_option("--faults", a->faults, "List of injected faults (_faults.txt) to score fault detection");
+  cmd->add_option("--out", a->out, "Directory for trajectory.csv, measurements.csv, summary.json");
+  cmd->add_flag("--json", a->json, "Print the JSON summary on stdout");
+  cmd->add_option("--max-epochs", a->max_epochs, "Stop after N epochs");
+  cmd->add_flag("--strict", a->options.strict_reader, "Stop at the first bad input line instead of skipping it");
+  cmd->callback([a] { runCommand(*a); });
+}
+
+}  // namespace fixlag::cli
