@@ -1,3 +1,4 @@
+cmake_minimum_required(VERSION 3.25)
 # ctest -P script: install the build tree into PREFIX, then configure and
 # build plugins/template against it, as a plug-in author would.
 foreach(v BUILD_DIR PREFIX PLUGIN_SUBDIR TEMPLATE_SOURCE TEMPLATE_BUILD CXX CONFIG)

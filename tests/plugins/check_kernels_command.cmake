@@ -1,3 +1,4 @@
+cmake_minimum_required(VERSION 3.25)
 # ctest -P script: `fixlag kernels --json --plugin PLUGIN` lists the built-in
 # kernels, the shipped plug-ins and the explicitly loaded one, with
 # parameters; the text form lists the same names; a bad --plugin fails.
@@ -38,7 +39,7 @@ foreach(i RANGE ${last})
   string(JSON name GET "${out}" kernels ${i} name)
   if(name STREQUAL "huber")
     string(JSON k GET "${out}" kernels ${i} parameters 0 default)
-    if(NOT k EQUAL 1.345)
+    if(NOT k STREQUAL "1.345")
       message(FATAL_ERROR "huber's default k is ${k}")
     endif()
   endif()

@@ -82,14 +82,17 @@ class Motion final : public Factor {
   double step_;
 };
 
-TEST(PluginTemplate, DrivesAFixedLagSmoother) {
+// Both smoothers: the incremental one (the real-time path) and the batch oracle.
+class PluginTemplateSmoother : public ::testing::TestWithParam<bool> {};
+
+TEST_P(PluginTemplateSmoother, DrivesAFixedLagSmoother) {
   DefaultKernelRegistry d = makeDefaultKernelRegistry({env("FIXLAG_TEMPLATE_PLUGIN")});
   ASSERT_TRUE(d.ok()) << d.errors.front();
   const RobustKernelPtr fair = d.registry.create("fair").kernel;
   SmootherOptions options;
   options.lag = 3.0;
   options.iterations = 3;
-  auto smoother = makeBatchSmoother(options);
+  auto smoother = GetParam() ? makeIncrementalSmoother(options) : makeBatchSmoother(options);
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0, 0.1);
   double worst = 0;
@@ -110,6 +113,9 @@ TEST(PluginTemplate, DrivesAFixedLagSmoother) {
   EXPECT_LT(worst, 0.5);
   EXPECT_LE(smoother->numVariables(), 5u);  // the window is 3 s long
 }
+
+INSTANTIATE_TEST_SUITE_P(Smoothers, PluginTemplateSmoother, ::testing::Values(true, false),
+                         [](const auto& info) { return info.param ? "incremental" : "batch"; });
 
 }  // namespace
 }  // namespace fixlag
