@@ -19,7 +19,7 @@ TEST(ClockJump, WholeMillisecondsAreFoundDespiteOutliers) {
                         2 * kClockJumpUnit + 1};
   const ClockJumpCheck c = checkClockJump(r);
   EXPECT_EQ(c.jump_ms, 2);
-  EXPECT_NEAR(c.remaining_m, 3.0, 1e-6);
+  EXPECT_NEAR(c.remaining_m, 1.0, 1e-6);  // median of the offsets {outlier, -20, 1, 3, 150}
   EXPECT_FALSE(c.discontinuity);
 }
 

@@ -68,9 +68,13 @@ TEST(RunKernels, IncrementalAndBatchAgree) {
     double worst = 0;
     for (std::size_t i = 0; i < inc.epochs.size(); ++i)
       worst = std::max(worst, (inc.epochs[i].filtered - bat.epochs[i].filtered).norm());
-    // One Gauss-Newton step per update on a (nearly) linear problem: the
-    // incremental solution follows the batch one to well under a decimetre.
-    EXPECT_LT(worst, 0.1) << problem;
+    // gnss-cv is linear up to 1e-6 m: one Gauss-Newton step per update
+    // follows the batch solution to well under a decimetre. gnss-odo is
+    // non-linear in the heading, which starts at 0 ± π: the incremental
+    // solver (one step per update, heading relinearized beyond 0.01 rad)
+    // trails the batch solver's converged iterations by up to ~1 m while the
+    // heading settles.
+    EXPECT_LT(worst, problem == "gnss-cv" ? 0.1 : 2.0) << problem;
   }
 }
 
