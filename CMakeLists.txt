@@ -40,12 +40,13 @@ add_subdirectory(kernels)
 add_subdirectory(factors)
 add_subdirectory(io)
 add_subdirectory(plugins)
+add_subdirectory(pipeline)
 
 add_library(fixlag_fixlag INTERFACE)
 add_library(fixlag::fixlag ALIAS fixlag_fixlag)
 set_target_properties(fixlag_fixlag PROPERTIES EXPORT_NAME fixlag)
 target_link_libraries(fixlag_fixlag INTERFACE
-  fixlag::core fixlag::kernels fixlag::factors fixlag::io fixlag::plugins)
+  fixlag::core fixlag::kernels fixlag::factors fixlag::io fixlag::plugins fixlag::pipeline)
 
 if(FIXLAG_BUILD_APPS)
   add_subdirectory(apps)

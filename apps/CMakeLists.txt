@@ -7,6 +7,7 @@ add_executable(fixlag_cli
   cli_common.cpp
   cmd_inspect.cpp
   cmd_kernels.cpp
+  cmd_run.cpp
 )
 set_target_properties(fixlag_cli PROPERTIES OUTPUT_NAME fixlag)
 target_compile_definitions(fixlag_cli PRIVATE FIXLAG_VERSION="${PROJECT_VERSION}")

@@ -29,5 +29,6 @@ std::vector<std::string>& pluginPaths();
 
 void addInspectCommand(CLI::App& app);
 void addKernelsCommand(CLI::App& app);  // cmd_kernels.cpp
+void addRunCommand(CLI::App& app);      // cmd_run.cpp
 
 }  // namespace fixlag::cli

@@ -14,6 +14,7 @@ using Registration = void (*)(CLI::App&);
 constexpr Registration kCommands[] = {
     fixlag::cli::addInspectCommand,
     fixlag::cli::addKernelsCommand,
+    fixlag::cli::addRunCommand,
 };
 
 }  // namespace
