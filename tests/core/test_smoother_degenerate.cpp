@@ -98,6 +98,30 @@ TEST_P(SmootherDegenerate, DampingPolicyAcceptsTheSameUpdate) {
   run(*s, 8);
 }
 
+// kReset: the bad update is refused, the window restarts from the newest
+// state's marginal (same estimate, same covariance), and the chain goes on.
+TEST_P(SmootherDegenerate, ResetPolicyRestartsFromTheNewestMarginal) {
+  auto s = make(DegeneracyPolicy::kReset);
+  run(*s, 6);
+  const Eigen::VectorXd newest = *s->estimate(x(5));
+  const auto cov = s->marginalCovariance(x(5));
+  ASSERT_TRUE(cov.has_value());
+  UpdateRequest bad;
+  bad.addVector(symbol('y', 0), Eigen::Vector2d(1, 2), 5.0);
+  bad.addFactor(std::make_shared<test::ComponentFactor>(symbol('y', 0), 2, 0, 1.5, 0.1));
+  const UpdateResult r = s->update(bad);
+  EXPECT_EQ(r.status, UpdateStatus::kRankDeficient) << r.message;
+  EXPECT_FALSE(s->contains(symbol('y', 0)));
+  ASSERT_TRUE(s->contains(x(5)));
+  EXPECT_FALSE(s->contains(x(4)));  // the rest of the window is gone
+  EXPECT_TRUE(test::nearRel(*s->estimate(x(5)), newest, 1e-9));
+  const auto cov_after = s->marginalCovariance(x(5));
+  ASSERT_TRUE(cov_after.has_value());
+  EXPECT_TRUE(test::nearRel(*cov_after, *cov, 1e-9));
+  run(*s, 8);
+  EXPECT_TRUE(s->contains(x(7)));
+}
+
 TEST_P(SmootherDegenerate, LateFactorInsideTheWindowIsUsed) {
   auto s = make();
   ASSERT_TRUE(s) << GetParam().name << " smoother not available";
