@@ -261,8 +261,9 @@ bool gnuplotOnPath() {
   std::stringstream dirs(path);
   std::string d;
   while (std::getline(dirs, d, ':')) {
-    if (d.empty()) d = ".";
-    if (::access((fs::path(d) / "gnuplot").c_str(), X_OK) == 0) return true;
+    // An empty PATH entry means the current directory.
+    const fs::path dir = d.empty() ? fs::path(".") : fs::path(d);
+    if (::access((dir / "gnuplot").c_str(), X_OK) == 0) return true;
   }
   return false;
 }
