@@ -52,3 +52,25 @@ if(TARGET fixlag_cli)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/check_kernels_command.cmake)
   set_tests_properties(fixlag_kernels_command PROPERTIES LABELS unit)
 endif()
+
+# The template kernel built by another compiler than fixlag's (clang++ when
+# fixlag is built with g++, or the reverse) loads all the same.
+if(TARGET fixlag_cli)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    find_program(FIXLAG_OTHER_CXX NAMES clang++ clang++-16 clang++-15 clang++-14)
+  else()
+    find_program(FIXLAG_OTHER_CXX NAMES g++)
+  endif()
+  if(FIXLAG_OTHER_CXX)
+    add_test(NAME plugin_other_compiler
+      COMMAND ${CMAKE_COMMAND}
+        -DOTHER_CXX=${FIXLAG_OTHER_CXX}
+        -DINCLUDE=${PROJECT_SOURCE_DIR}/plugins/include
+        -DSOURCE=${PROJECT_SOURCE_DIR}/plugins/template/fair_kernel.cpp
+        -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/other-compiler/fixlag_kernel_fair.so
+        -DFIXLAG=$<TARGET_FILE:fixlag_cli>
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/other_compiler.cmake)
+    set_tests_properties(plugin_other_compiler PROPERTIES LABELS unit)
+    file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/other-compiler)
+  endif()
+endif()
