@@ -30,5 +30,6 @@ std::vector<std::string>& pluginPaths();
 void addInspectCommand(CLI::App& app);
 void addKernelsCommand(CLI::App& app);  // cmd_kernels.cpp
 void addRunCommand(CLI::App& app);      // cmd_run.cpp
+void addSweepCommand(CLI::App& app);    // cmd_sweep.cpp
 
 }  // namespace fixlag::cli

@@ -15,6 +15,7 @@ constexpr Registration kCommands[] = {
     fixlag::cli::addInspectCommand,
     fixlag::cli::addKernelsCommand,
     fixlag::cli::addRunCommand,
+    fixlag::cli::addSweepCommand,
 };
 
 }  // namespace
