@@ -1,5 +1,6 @@
 // `fixlag sweep`: the paper's experiment — every robust kernel on faulted
 // copies of a data file at several fault levels — with tables and plots.
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -29,7 +30,8 @@ void runSweepCommand(SweepCliOptions& opt) {
 
   const std::size_t runs = o.kernels.size() * o.fault_levels.size() * o.seeds.size();
   std::cerr << "fixlag sweep: " << o.kernels.size() << " kernels x " << o.fault_levels.size() << " fault levels x "
-            << o.seeds.size() << " seeds = " << runs << " runs on " << o.jobs << " worker(s)\n";
+            << o.seeds.size() << " seeds = " << runs << " runs on "
+            << std::min<std::size_t>(static_cast<std::size_t>(o.jobs), runs) << " worker(s)\n";
   pipeline::SweepResult result;
   {
     ProgressBar bar(std::cerr, ProgressBar::stderrIsTerminal(), "sweep", runs);
