@@ -920,20 +920,18 @@ class BayesTreeSmoother final : public Smoother {
     const int nf = q.frontal_dim, ns = q.sep_dim;
     const double max_diag = std::max(H_.diagonal().head(nf).cwiseAbs().maxCoeff(), 1e-300);
     Hff_ = H_.topLeftCorner(nf, nf);
-    Eigen::LLT<Eigen::MatrixXd> llt;
-    bool ok = factorPD(llt, max_diag);
+    bool ok = factorPD(q.R, max_diag);
     if (!ok) {
       if (options_.degeneracy_policy != DegeneracyPolicy::kDamping || !H_.allFinite())
-        return rankDeficient(q, llt);
+        return rankDeficient(q);
       const double lambda = options_.damping * std::max(1.0, max_diag);
       Hff_.diagonal().array() += lambda;
       H_.topLeftCorner(nf, nf) = Hff_;
-      ok = factorPD(llt, max_diag);
-      if (!ok) return rankDeficient(q, llt);
+      ok = factorPD(q.R, max_diag);
+      if (!ok) return rankDeficient(q);
       stats.damped = true;
     }
-    q.R = llt.matrixU();
-    const auto L = llt.matrixL();
+    const auto L = q.R.transpose().triangularView<Eigen::Lower>();
     q.S = H_.topRightCorner(nf, ns);
     L.solveInPlace(q.S);
     q.d = g_.head(nf);
@@ -945,18 +943,42 @@ class BayesTreeSmoother final : public Smoother {
     return std::nullopt;
   }
 
-  bool factorPD(Eigen::LLT<Eigen::MatrixXd>& llt, double max_diag) {
-    llt.compute(Hff_);
-    if (llt.info() != Eigen::Success) return false;
-    const Eigen::MatrixXd& L = llt.matrixLLT();
-    for (int i = 0; i < L.rows(); ++i) {
-      const double p = L(i, i);
+  // R = chol(Hff_)ᵀ (upper); false when a pivot is not positive enough.
+  // The frontal sizes of the GNSS problems (one epoch: 1 to 9) go through
+  // fixed-size Eigen types, which unroll; others through dynamic ones.
+  bool factorPD(Eigen::MatrixXd& R, double max_diag) const {
+    bool ok = false;
+    switch (Hff_.rows()) {
+      case 1: ok = choleskyUpper<1>(R); break;
+      case 2: ok = choleskyUpper<2>(R); break;
+      case 3: ok = choleskyUpper<3>(R); break;
+      case 4: ok = choleskyUpper<4>(R); break;
+      case 5: ok = choleskyUpper<5>(R); break;
+      case 6: ok = choleskyUpper<6>(R); break;
+      case 7: ok = choleskyUpper<7>(R); break;
+      case 8: ok = choleskyUpper<8>(R); break;
+      case 9: ok = choleskyUpper<9>(R); break;
+      default: ok = choleskyUpper<Eigen::Dynamic>(R); break;
+    }
+    if (!ok) return false;
+    for (int i = 0; i < R.rows(); ++i) {
+      const double p = R(i, i);
       if (!std::isfinite(p) || p * p <= options_.rank_tolerance * max_diag) return false;
     }
     return true;
   }
 
-  Failure rankDeficient(const Clique& q, const Eigen::LLT<Eigen::MatrixXd>&) {
+  template <int N>
+  bool choleskyUpper(Eigen::MatrixXd& R) const {
+    using M = Eigen::Matrix<double, N, N>;
+    const M A = Hff_;
+    const Eigen::LLT<M> llt(A);
+    if (llt.info() != Eigen::Success) return false;
+    R = llt.matrixU();
+    return true;
+  }
+
+  Failure rankDeficient(const Clique& q) {
     // Name the variables whose own information block is singular; if each
     // alone is fine, the clique's frontals together are the culprit.
     std::vector<Key> keys;
