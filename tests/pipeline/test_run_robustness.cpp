@@ -100,7 +100,9 @@ TEST(RunRobustness, EpochsWithTwoAndNoPseudorangesAreSolved) {
       ASSERT_TRUE(e.solved && e.filtered.allFinite()) << problem << " t=" << e.time << " " << e.failure;
       saw_two |= e.n_pseudoranges == 2;
       saw_one |= e.n_pseudoranges == 1;
-      if (e.truth) EXPECT_LT((e.filtered - *e.truth).norm(), 500.0) << problem << " t=" << e.time;
+      if (e.truth) {
+        EXPECT_LT((e.filtered - *e.truth).norm(), 500.0) << problem << " t=" << e.time;
+      }
     }
     EXPECT_TRUE(saw_two && saw_one) << problem;
   }
