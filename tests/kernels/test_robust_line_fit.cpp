@@ -154,8 +154,9 @@ TEST_P(RobustLineFit, SwitchableConstraintsRecoverTheLine) {
   for (std::size_t i = 0; i < data_.x.size(); ++i) {
     if (data_.outlier[i]) {
       EXPECT_LT(std::abs(fit.switches[i]), 0.05) << "outlier " << i;
+    } else {
+      inlier_switches.push_back(fit.switches[i]);
     }
-    else inlier_switches.push_back(fit.switches[i]);
   }
   std::nth_element(inlier_switches.begin(), inlier_switches.begin() + inlier_switches.size() / 2,
                    inlier_switches.end());
