@@ -376,7 +376,10 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   for (const auto& issue : reader.issues()) result.reader_issues.push_back(issue.toString());
   result.reader_issue_count = reader.stats().issues;
   if (!reader.ok()) result.warnings.push_back("reading stopped: " + reader.error()->toString());
-  result.ok = true;
+  // --strict: a bad line is an error of the run (exit 1); the epochs solved
+  // before it are still written.
+  result.ok = opt.strict_reader ? reader.ok() : true;
+  if (!result.ok) result.error = "bad input (--strict): " + reader.error()->toString();
 
   if (opt.output_dir) {
     std::string why;

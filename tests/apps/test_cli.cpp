@@ -121,6 +121,22 @@ TEST(Cli, InspectReportsProblemsLenientAndFailsStrict) {
             std::string::npos) << strict.err;
 }
 
+// `run` on a file with a bad line: lenient skips it and goes on (exit 0),
+// --strict stops there and fails with the file, line and field (exit 1).
+TEST(Cli, RunSkipsBadLinesAndFailsStrict) {
+  const std::string bad = std::string(FIXLAG_TEST_DATA_DIR) + "/bad/negative_variance.txt";
+  const CliRun lenient = fixlag("run --json --problem gnss-cv --data '" + bad + "'");
+  ASSERT_EQ(lenient.status, 0) << lenient.err;
+  const nlohmann::json j = nlohmann::json::parse(lenient.out);
+  EXPECT_EQ(j.at("epochs").at("read"), 2);
+  EXPECT_NE(lenient.err.find("negative_variance.txt:2: field 'variance'"), std::string::npos)
+      << lenient.err;
+  const CliRun strict = fixlag("run --strict --problem gnss-cv --data '" + bad + "'");
+  EXPECT_EQ(strict.status, 1);
+  EXPECT_NE(strict.err.find("negative_variance.txt:2: field 'variance' (column 4): negative value -3"),
+            std::string::npos) << strict.err;
+}
+
 TEST(Cli, ExplicitTruthAndPluginOptionParse) {
   const CliRun r = fixlag("--plugin a.so --plugin b.so inspect --json --truth '" + kData +
                        "/Berlin_Potsdamer_Platz_RTK_GT.txt' '" + kBerlin + "'");
