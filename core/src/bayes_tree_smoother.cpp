@@ -932,10 +932,16 @@ class BayesTreeSmoother final : public Smoother {
       stats.damped = true;
     }
     const auto L = q.R.transpose().triangularView<Eigen::Lower>();
-    q.S = H_.topRightCorner(nf, ns);
-    L.solveInPlace(q.S);
     q.d = g_.head(nf);
     L.solveInPlace(q.d);
+    if (ns == 0) {  // a root: nothing to pass up (and no empty-matrix algebra)
+      q.S.resize(nf, 0);
+      q.cache_H.resize(0, 0);
+      q.cache_g.resize(0);
+      return std::nullopt;
+    }
+    q.S = H_.topRightCorner(nf, ns);
+    L.solveInPlace(q.S);
     q.cache_H = H_.bottomRightCorner(ns, ns);
     q.cache_H.noalias() -= q.S.transpose() * q.S;
     q.cache_g = g_.tail(ns);
