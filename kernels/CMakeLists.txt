@@ -3,6 +3,7 @@
 # plugins/builtin.
 add_library(fixlag_kernels
   src/m_estimators.cpp
+  src/skewed_kernel.cpp
   src/kernel_descriptor.cpp
   src/kernel_params.cpp
   src/conformance.cpp

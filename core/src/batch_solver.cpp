@@ -72,8 +72,9 @@ LinearizeStatus linearize(const FactorGraph& graph, const Values& values,
     const double norm = r.norm();
     double w = 1.0;
     if (f->kernel()) {
-      out.cost += f->kernel()->rho(norm);
-      w = f->kernel()->weight(norm);
+      const double arg = kernelArgument(*f->kernel(), r);
+      out.cost += f->kernel()->rho(arg);
+      w = f->kernel()->weight(arg);
       if (!std::isfinite(w) || w < 0) {
         if (bad_key) *bad_key = keys.front();
         return LinearizeStatus::kNonFinite;

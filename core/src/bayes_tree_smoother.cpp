@@ -588,10 +588,10 @@ class BayesTreeSmoother final : public Smoother {
       if (!J.allFinite()) return nonFinite(fi, "Jacobian");
     double w = 1;
     if (const RobustKernel* kernel = s.factor->kernel()) {
-      double e = residual_.norm();
+      double e = kernelArgument(*kernel, residual_);
       if (anyDelta(s)) {
         if (!whitenedAtEstimate(s, estimate_residual_)) return nonFinite(fi, "residual");
-        e = estimate_residual_.norm();
+        e = kernelArgument(*kernel, estimate_residual_);
       }
       w = kernel->weight(e);
       if (!std::isfinite(w) || w < 0) return nonFinite(fi, "kernel weight");
@@ -641,7 +641,7 @@ class BayesTreeSmoother final : public Smoother {
     Eigen::VectorXd e;
     if (!self->whitenedAtEstimate(s, e)) return false;
     state.whitened_norm = e.norm();
-    state.weight = s.factor->kernel() ? s.factor->kernel()->weight(state.whitened_norm) : 1.0;
+    state.weight = s.factor->kernel() ? s.factor->kernel()->weight(kernelArgument(*s.factor->kernel(), e)) : 1.0;
     return true;
   }
 
@@ -1083,7 +1083,7 @@ class BayesTreeSmoother final : public Smoother {
       if (s.linear || !s.factor->kernel() || s.reweight_queued || s.stamp == checked) continue;
       s.stamp = checked;
       if (!whitenedAtEstimate(s, estimate_residual_)) continue;
-      const double w = s.factor->kernel()->weight(estimate_residual_.norm());
+      const double w = s.factor->kernel()->weight(kernelArgument(*s.factor->kernel(), estimate_residual_));
       if (std::isfinite(w) && std::abs(w - s.weight) > options_.reweight_threshold) {
         s.reweight_queued = true;
         reweight_queue_.push_back(fi);

@@ -18,7 +18,7 @@ double graphCost(const FactorGraph& graph, const Values& values) {
     Eigen::VectorXd r(f->residualDim());
     if (!f->whitened(x, r, {})) return std::numeric_limits<double>::infinity();
     const double n = r.norm();
-    cost += f->kernel() ? f->kernel()->rho(n) : 0.5 * n * n;
+    cost += f->kernel() ? f->kernel()->rho(kernelArgument(*f->kernel(), r)) : 0.5 * n * n;
   }
   return std::isfinite(cost) ? cost : std::numeric_limits<double>::infinity();
 }

@@ -4,6 +4,7 @@
 
 #include "fixlag/kernels/kernel_registry.hpp"
 #include "fixlag/kernels/m_estimators.hpp"
+#include "fixlag/kernels/skewed_kernel.hpp"
 
 namespace fixlag {
 namespace {
@@ -58,6 +59,25 @@ KernelRegistry KernelRegistry::withBuiltins() {
   addOrThrow(r, scalarKernel("welsch", "(c^2/2)(1 - exp(-e^2/c^2)): Gaussian-shaped weight, redescending", "c",
                              2.9846, "scale (sigma units)", kRedescending),
              scalarFactory<WelschKernel>("c"));
+
+  // Skewed: NLOS only ever delays a pseudorange, so late ranges (e < 0) are
+  // discounted early (Cauchy, small scale) while early ones keep their pull up
+  // to a Huber threshold (symmetric faults are still bounded).
+  KernelDescriptor skew;
+  skew.name = "skew";
+  skew.description =
+      "skewed for NLOS: Huber(early) for ranges shorter than predicted, Cauchy(late) for longer ones";
+  skew.parameters = {{"early", {3.0}, "Huber threshold for e >= 0, range shorter than predicted (sigma units)", false},
+                     {"late", {0.5}, "Cauchy scale for e < 0, range longer than predicted: NLOS (sigma units)", false}};
+  skew.flags = {false, false, false};  // redescends on the late side only
+  addOrThrow(r, std::move(skew), [](const KernelParams& p) {
+    const double early = p.scalar("early"), late = p.scalar("late");
+    if (!(early > 0) || !std::isfinite(early)) return KernelCreation{nullptr, "skew: early must be a positive finite number"};
+    if (!(late > 0) || !std::isfinite(late)) return KernelCreation{nullptr, "skew: late must be a positive finite number"};
+    return KernelCreation{std::make_shared<const SkewedKernel>(std::make_shared<const HuberKernel>(early),
+                                                               std::make_shared<const CauchyKernel>(late), "skew"),
+                          {}};
+  });
 
   KernelDescriptor sw;
   sw.name = "switch";

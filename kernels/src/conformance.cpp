@@ -40,6 +40,7 @@ std::optional<std::string> checkFiniteAt(const RobustKernel& k, double e) {
   if (!std::isfinite(d)) return describe("derivative", e, d) + " is not finite";
   if (!std::isfinite(w)) return describe("weight", e, w) + " is not finite";
   if (r < -1e-12 * (1.0 + e * e)) return describe("rho", e, r) + " is negative";
+  if (w < 0) return describe("weight", e, w) + " is negative (IRLS needs rho'(e) e >= 0)";
   return std::nullopt;
 }
 
@@ -69,6 +70,10 @@ std::optional<std::string> checkKernelConformance(const RobustKernel& kernel, co
       return describe("rho", 0.0, r0) + ", expected 0";
     if (const double w0 = kernel.weight(0.0); std::abs(w0 - 1.0) > 1e-9)
       return describe("weight", 0.0, w0) + ", expected 1";
+    if (kernel.isSigned() == flags.symmetric)
+      return kernel.isSigned() ? std::string("the kernel takes the signed residual but is declared symmetric")
+                               : std::string("the kernel is declared asymmetric but takes the residual's norm "
+                                             "(isSigned() is false), so only e >= 0 would ever be used");
     for (double e : conformanceResiduals()) {
       const double r = kernel.rho(e), d = kernel.derivative(e), w = kernel.weight(e);
       if (flags.symmetric) {

@@ -26,6 +26,8 @@ class PluginKernel final : public RobustKernel {
   double derivative(double e) const noexcept override;
   double weight(double e) const noexcept override;
   std::string name() const override { return descriptor_->name; }
+  /// A plug-in without FIXLAG_KERNEL_FLAG_SYMMETRIC sees the signed residual.
+  bool isSigned() const override { return (descriptor_->flags & FIXLAG_KERNEL_FLAG_SYMMETRIC) == 0; }
 
   /// Empty while every call succeeded; else what the first failure was.
   std::string failure() const;

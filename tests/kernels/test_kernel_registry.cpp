@@ -47,8 +47,8 @@ TEST(KernelSpec, SyntaxErrorsSayWhatIsWrong) {
 
 TEST(KernelRegistry, BuiltinsAreListedSorted) {
   const KernelRegistry r = KernelRegistry::withBuiltins();
-  EXPECT_EQ(r.names(), (std::vector<std::string>{"cauchy", "dcs", "geman-mcclure", "huber", "l2", "switch",
-                                                 "tukey", "welsch"}));
+  EXPECT_EQ(r.names(), (std::vector<std::string>{"cauchy", "dcs", "geman-mcclure", "huber", "l2", "skew",
+                                                 "switch", "tukey", "welsch"}));
   for (const auto& d : r.descriptors()) {
     EXPECT_FALSE(d->description.empty()) << d->name;
     EXPECT_EQ(d->origin, "built-in");
@@ -77,7 +77,7 @@ TEST(KernelRegistry, UnknownNameListsTheKnownOnes) {
   const KernelRegistry r = KernelRegistry::withBuiltins();
   const KernelResult res = r.tryCreate("cauhcy");
   EXPECT_FALSE(res.ok());
-  EXPECT_EQ(res.error, "unknown kernel 'cauhcy'; known: cauchy, dcs, geman-mcclure, huber, l2, switch, tukey, welsch");
+  EXPECT_EQ(res.error, "unknown kernel 'cauhcy'; known: cauchy, dcs, geman-mcclure, huber, l2, skew, switch, tukey, welsch");
   EXPECT_THROW(r.create("cauhcy"), std::invalid_argument);
 }
 
@@ -139,6 +139,15 @@ class AsymmetricKernel final : public RobustKernel {  // ρ(e) ≠ ρ(−e)
   double derivative(double e) const override { return e > 0 ? e : e / 2; }
   double weight(double e) const override { return e > 0 ? 1 : (e == 0 ? 1 : 0.5); }
   std::string name() const override { return "asymmetric"; }
+  bool isSigned() const override { return true; }
+};
+// Asymmetric formulas but told the norm: its e < 0 branch could never be reached.
+class NormOnlyAsymmetricKernel final : public RobustKernel {
+ public:
+  double rho(double e) const override { return e > 0 ? e * e / 2 : e * e / 4; }
+  double derivative(double e) const override { return e > 0 ? e : e / 2; }
+  double weight(double e) const override { return e >= 0 ? 1 : 0.5; }
+  std::string name() const override { return "norm-only"; }
 };
 class ThrowingKernel final : public RobustKernel {
  public:
@@ -175,6 +184,8 @@ TEST(KernelConformance, RefusesBrokenKernelsWithTheReason) {
   expectRefused(addKernel<OverflowKernel>(r, "overflow"), "is not finite");
   expectRefused(addKernel<AsymmetricKernel>(r, "asymmetric"), "declared symmetric");
   expectRefused(addKernel<ThrowingKernel>(r, "throwing"), "exception");
+  expectRefused(addKernel<NormOnlyAsymmetricKernel>(r, "norm-only", {false, false, false}),
+                "takes the residual's norm");
   EXPECT_EQ(r.names(), before);  // nothing half-registered
 
   // Declared asymmetric, it conforms.

@@ -116,7 +116,8 @@ TEST(MEstimators, Classification) {
   }
   const HuberKernel huber;
   EXPECT_DOUBLE_EQ(huber.derivative(1e6), 1.345);  // bounded, but never zero influence
-  for (const auto& d : registry.descriptors()) EXPECT_TRUE(d->flags.symmetric) << d->name;
+  for (const auto& d : registry.descriptors())
+    EXPECT_EQ(d->flags.symmetric, d->name != "skew") << d->name;
 }
 
 TEST(MEstimators, ConvexityMatchesSecondDifferences) {

@@ -29,7 +29,19 @@ class RobustKernel {
   virtual double weight(double e) const = 0;
   /// A short name for messages ("cauchy").
   virtual std::string name() const = 0;
+  /// False (the default): e is the norm |W r| ≥ 0 and ρ is read as symmetric.
+  /// True: for a one-dimensional factor e is the signed whitened residual, so
+  /// ρ may treat the two signs differently (a pseudorange's NLOS delays only
+  /// ever lengthen it); larger factors still pass the norm. ρ'(e)·e ≥ 0 must
+  /// hold on both sides so that the IRLS weight stays non-negative.
+  virtual bool isSigned() const { return false; }
 };
+
+/// The argument the kernel takes for a whitened residual `e` (see isSigned()).
+template <class Vector>
+double kernelArgument(const RobustKernel& kernel, const Vector& e) {
+  return kernel.isSigned() && e.size() == 1 ? e[0] : e.norm();
+}
 
 using RobustKernelPtr = std::shared_ptr<const RobustKernel>;
 

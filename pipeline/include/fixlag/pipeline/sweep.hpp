@@ -23,7 +23,7 @@ struct SweepOptions {
   std::string data_path;
   /// Ground truth; empty: the `_GT.txt` beside an `_Input.txt` data file.
   std::string truth_path;
-  std::vector<std::string> kernels = {"l2", "huber", "cauchy", "dcs", "switch", "maxmix"};
+  std::vector<std::string> kernels = {"l2", "huber", "cauchy", "dcs", "switch", "maxmix", "skew"};
   std::vector<double> fault_levels = {0.0, 0.1, 0.2, 0.3, 0.4, 0.49};
   double sigma_m = 50.0;
   std::vector<std::uint64_t> seeds = {7};

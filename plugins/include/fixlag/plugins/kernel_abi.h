@@ -50,6 +50,8 @@ typedef enum fixlag_kernel_status {
 /* Flags: shape of rho at the default parameters. */
 #define FIXLAG_KERNEL_FLAG_REDESCENDING 1u
 #define FIXLAG_KERNEL_FLAG_CONVEX 2u
+/* Without SYMMETRIC, the kernel of a one-dimensional factor receives the
+   signed whitened residual (negative e included); with it, e = |W r| >= 0. */
 #define FIXLAG_KERNEL_FLAG_SYMMETRIC 4u
 
 /* One parameter of the schema. A scalar parameter has default_count = 1. */

@@ -1,0 +1,30 @@
+// A kernel that treats the two signs of a scalar whitened residual
+// differently: one kernel for e ≥ 0, another for e < 0 (each evaluated at |e|).
+// For a pseudorange, e = (predicted − measured)/σ, so e < 0 is a measured
+// range longer than predicted: the sign of every NLOS delay. A kernel that
+// is quick to discount late ranges but slow to discount early ones pulls the
+// clock down to the earliest consistent ranges instead of splitting the
+// difference with the delayed ones.
+#pragma once
+
+#include "fixlag/core/robust_kernel.hpp"
+
+namespace fixlag {
+
+class SkewedKernel final : public RobustKernel {
+ public:
+  /// `early` acts on e ≥ 0, `late` on e < 0; both must be non-null.
+  SkewedKernel(RobustKernelPtr early, RobustKernelPtr late, std::string name);
+  double rho(double e) const override;
+  double derivative(double e) const override;
+  double weight(double e) const override;
+  std::string name() const override { return name_; }
+  bool isSigned() const override { return true; }
+
+ private:
+  RobustKernelPtr early_;
+  RobustKernelPtr late_;
+  std::string name_;
+};
+
+}  // namespace fixlag

@@ -1,0 +1,17 @@
+#include "fixlag/kernels/skewed_kernel.hpp"
+
+#include <stdexcept>
+#include <utility>
+
+namespace fixlag {
+
+SkewedKernel::SkewedKernel(RobustKernelPtr early, RobustKernelPtr late, std::string name)
+    : early_(std::move(early)), late_(std::move(late)), name_(std::move(name)) {
+  if (!early_ || !late_) throw std::invalid_argument("SkewedKernel needs a kernel for each sign");
+}
+
+double SkewedKernel::rho(double e) const { return e >= 0 ? early_->rho(e) : late_->rho(-e); }
+double SkewedKernel::derivative(double e) const { return e >= 0 ? early_->derivative(e) : -late_->derivative(-e); }
+double SkewedKernel::weight(double e) const { return e >= 0 ? early_->weight(e) : late_->weight(-e); }
+
+}  // namespace fixlag
