@@ -4,6 +4,7 @@
 add_library(fixlag_kernels
   src/m_estimators.cpp
   src/skewed_kernel.cpp
+  src/floored_kernel.cpp
   src/kernel_descriptor.cpp
   src/kernel_params.cpp
   src/conformance.cpp

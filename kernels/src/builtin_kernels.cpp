@@ -4,6 +4,7 @@
 
 #include "fixlag/kernels/kernel_registry.hpp"
 #include "fixlag/kernels/m_estimators.hpp"
+#include "fixlag/kernels/floored_kernel.hpp"
 #include "fixlag/kernels/skewed_kernel.hpp"
 
 namespace fixlag {
@@ -61,22 +62,29 @@ KernelRegistry KernelRegistry::withBuiltins() {
              scalarFactory<WelschKernel>("c"));
 
   // Skewed: NLOS only ever delays a pseudorange, so late ranges (e < 0) are
-  // discounted early (Cauchy, small scale) while early ones keep their pull up
-  // to a Huber threshold (symmetric faults are still bounded).
+  // discounted sooner (Cauchy, small scale) than early ones (Cauchy at its
+  // usual scale, which still bounds symmetric faults); a small convex floor
+  // keeps the estimate from locking onto its motion model (floored_kernel.hpp).
   KernelDescriptor skew;
   skew.name = "skew";
   skew.description =
-      "skewed for NLOS: Huber(early) for ranges shorter than predicted, Cauchy(late) for longer ones";
-  skew.parameters = {{"early", {3.0}, "Huber threshold for e >= 0, range shorter than predicted (sigma units)", false},
-                     {"late", {0.5}, "Cauchy scale for e < 0, range longer than predicted: NLOS (sigma units)", false}};
-  skew.flags = {false, false, false};  // redescends on the late side only
+      "skewed Cauchy for NLOS: scale 'early' for ranges shorter than predicted, 'late' for longer ones, "
+      "plus a convex floor";
+  skew.parameters = {
+      {"early", {2.3849}, "Cauchy scale for e >= 0: range shorter than predicted (sigma units)", false},
+      {"late", {0.5}, "Cauchy scale for e < 0: range longer than predicted, as NLOS makes it (sigma units)", false},
+      {"floor", {0.05}, "weight of the Huber(1) term that keeps every measurement's pull above zero (0: none)",
+       false}};
+  skew.flags = {false, false, false};
   addOrThrow(r, std::move(skew), [](const KernelParams& p) {
-    const double early = p.scalar("early"), late = p.scalar("late");
+    const double early = p.scalar("early"), late = p.scalar("late"), floor = p.scalar("floor");
     if (!(early > 0) || !std::isfinite(early)) return KernelCreation{nullptr, "skew: early must be a positive finite number"};
     if (!(late > 0) || !std::isfinite(late)) return KernelCreation{nullptr, "skew: late must be a positive finite number"};
-    return KernelCreation{std::make_shared<const SkewedKernel>(std::make_shared<const HuberKernel>(early),
-                                                               std::make_shared<const CauchyKernel>(late), "skew"),
-                          {}};
+    if (!(floor >= 0) || !std::isfinite(floor)) return KernelCreation{nullptr, "skew: floor must be a finite number >= 0"};
+    RobustKernelPtr sides = std::make_shared<const SkewedKernel>(std::make_shared<const CauchyKernel>(early),
+                                                                 std::make_shared<const CauchyKernel>(late), "skew");
+    if (floor == 0) return KernelCreation{sides, {}};
+    return KernelCreation{std::make_shared<const FlooredKernel>(sides, floor, "skew"), {}};
   });
 
   KernelDescriptor sw;

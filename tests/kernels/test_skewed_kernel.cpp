@@ -1,10 +1,12 @@
-// The skewed kernel: Huber on one sign, Cauchy on the other, against closed
-// forms written out here; its parameters; and that it takes the signed residual.
+// The skew kernel (a Cauchy scale per sign plus a Huber floor) and its parts
+// against closed forms written out here; its parameters; that it takes the
+// signed residual; and that the floor keeps a pull where Cauchy has none.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "fixlag/kernels/conformance.hpp"
+#include "fixlag/kernels/floored_kernel.hpp"
 #include "fixlag/kernels/kernel_registry.hpp"
 #include "fixlag/kernels/skewed_kernel.hpp"
 #include "fixlag/kernels/m_estimators.hpp"
@@ -15,9 +17,11 @@ namespace {
 double huberRho(double e, double k) { return std::abs(e) <= k ? e * e / 2 : k * (std::abs(e) - k / 2); }
 double cauchyRho(double e, double c) { return c * c / 2 * std::log1p(e * e / (c * c)); }
 
-TEST(SkewedKernel, HuberEarlyCauchyLate) {
+TEST(SkewedKernel, CauchyPerSignPlusFloor) {
   const KernelRegistry registry = KernelRegistry::withBuiltins();
-  for (const auto& [spec, early, late] : {std::tuple{"skew", 3.0, 0.5}, std::tuple{"skew:early=2:late=1.5", 2.0, 1.5}}) {
+  for (const auto& [spec, early, late, eps] :
+       {std::tuple{"skew", 2.3849, 0.5, 0.05}, std::tuple{"skew:early=2:late=1.5:floor=0.2", 2.0, 1.5, 0.2},
+        std::tuple{"skew:floor=0", 2.3849, 0.5, 0.0}}) {
     SCOPED_TRACE(spec);
     const KernelInstance k = registry.create(spec);
     ASSERT_TRUE(k.kernel);
@@ -25,9 +29,11 @@ TEST(SkewedKernel, HuberEarlyCauchyLate) {
     EXPECT_FALSE(k.descriptor->flags.symmetric);
     for (double e : {0.0, 1e-3, 0.3, 0.5, 1.0, 2.0, 2.9, 3.1, 5.0, 50.0}) {
       SCOPED_TRACE(e);
-      // e ≥ 0: the range is shorter than predicted (Huber); e < 0: longer (Cauchy).
-      EXPECT_NEAR(k.kernel->rho(e), huberRho(e, early), 1e-12 * (1 + huberRho(e, early)));
-      EXPECT_NEAR(k.kernel->rho(-e), cauchyRho(e, late), 1e-12 * (1 + cauchyRho(e, late)));
+      // e ≥ 0: the range is shorter than predicted; e < 0: longer.
+      const double early_rho = (cauchyRho(e, early) + eps * huberRho(e, 1.0)) / (1 + eps);
+      const double late_rho = (cauchyRho(e, late) + eps * huberRho(e, 1.0)) / (1 + eps);
+      EXPECT_NEAR(k.kernel->rho(e), early_rho, 1e-12 * (1 + early_rho));
+      EXPECT_NEAR(k.kernel->rho(-e), late_rho, 1e-12 * (1 + late_rho));
       const double h = 1e-6;
       for (double x : {e, -e}) {
         const double fd = (k.kernel->rho(x + h) - k.kernel->rho(x - h)) / (2 * h);
@@ -38,14 +44,30 @@ TEST(SkewedKernel, HuberEarlyCauchyLate) {
       }
     }
     // A delayed range (NLOS, e = −5) pulls far less than an early one of the same size.
-    EXPECT_LT(k.kernel->derivative(-5.0) * -1, 0.5 * k.kernel->derivative(5.0));
+    EXPECT_LT(-k.kernel->derivative(-5.0), k.kernel->derivative(5.0));
+    EXPECT_EQ(k.kernel->weight(0.0), 1.0);
     EXPECT_EQ(checkKernelConformance(*k.kernel, k.descriptor->flags), std::nullopt);
   }
 }
 
+TEST(FlooredKernel, InfluenceNeverVanishes) {
+  const double eps = 0.05;
+  const FlooredKernel floored(std::make_shared<const CauchyKernel>(1.0), eps, "floored-cauchy");
+  const CauchyKernel cauchy(1.0);
+  for (double e : {2.0, 10.0, 1e3, 1e6}) {
+    // Cauchy's pull ψ = e/(1 + e²) goes to zero; the floor's stays at ε/(1 + ε).
+    EXPECT_GE(floored.derivative(e), eps / (1 + eps) - 1e-15) << e;
+    EXPECT_LE(floored.derivative(-e), -eps / (1 + eps) + 1e-15) << e;
+  }
+  EXPECT_LT(cauchy.derivative(1e6), 1e-5);
+  EXPECT_FALSE(floored.isSigned());
+  EXPECT_THROW(FlooredKernel(nullptr, eps, "x"), std::invalid_argument);
+  EXPECT_THROW(FlooredKernel(std::make_shared<const CauchyKernel>(), -1, "x"), std::invalid_argument);
+}
+
 TEST(SkewedKernel, RejectsBadParameters) {
   const KernelRegistry registry = KernelRegistry::withBuiltins();
-  for (const char* spec : {"skew:early=0", "skew:late=-1", "skew:late=inf"}) {
+  for (const char* spec : {"skew:early=0", "skew:late=-1", "skew:late=inf", "skew:floor=-0.1"}) {
     const KernelResult r = registry.tryCreate(spec);
     EXPECT_FALSE(r.ok()) << spec;
     EXPECT_NE(r.error.find("skew"), std::string::npos) << r.error;
