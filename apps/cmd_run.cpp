@@ -4,6 +4,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -122,6 +123,16 @@ void addRunCommand(CLI::App& app) {
   cmd->add_flag("--json", a->json, "Print the JSON summary on stdout");
   cmd->add_option("--max-epochs", a->max_epochs, "Stop after N epochs");
   cmd->add_flag("--strict", a->options.strict_reader, "Stop at the first bad input line instead of skipping it");
+  cmd->add_option("--lock-in-guard", a->options.lock_in_guard,
+                  "on: when nearly every pseudorange is down-weighted for a while, new ones get a convex kernel "
+                  "until the estimate agrees with them again")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, std::string>{{"on", "1"}, {"off", "0"}}, CLI::ignore_case))
+      ->default_str("on");
+  cmd->add_option("--initial-fix", a->options.nlos_aware_initial_fix,
+                  "nlos: the epoch-0 fix ends with an IRLS pass under the skew kernel; cauchy: the robust "
+                  "Cauchy fix with outlier rejection")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, std::string>{{"nlos", "1"}, {"cauchy", "0"}}, CLI::ignore_case))
+      ->default_str("nlos");
   cmd->callback([a] { runCommand(*a); });
 }
 

@@ -87,6 +87,7 @@ class EpochSolver {
   }
 
   double robustWeight(double e, Weighting weighting) const {
+    if (kernel_) return kernel_->weight(kernel_->isSigned() ? e : std::abs(e));
     switch (weighting) {
       case Weighting::kNone: return 1.0;
       case Weighting::kHuber: return std::abs(e) <= options_.huber_k ? 1.0 : options_.huber_k / std::abs(e);
@@ -208,6 +209,11 @@ class EpochSolver {
   }
 
   void deactivate(std::size_t i) { active_[i] = false; }
+  /// Re-activates every usable measurement and weights with `kernel` from now on.
+  void useKernel(RobustKernelPtr kernel) {
+    kernel_ = std::move(kernel);
+    for (std::size_t i = 0; i < meas_.size(); ++i) active_[i] = slot_[i] != kUnmodelled;
+  }
 
  private:
   std::span<const EpochPseudorange> meas_;
@@ -215,6 +221,7 @@ class EpochSolver {
   int n_slots_;
   const SingleEpochFixOptions& options_;
   std::vector<bool> active_;
+  RobustKernelPtr kernel_;  // replaces `weighting` once set (useKernel)
   std::vector<int> column_;
   int n_active_ = 0;
   int n_unknowns_ = 4;
@@ -300,6 +307,18 @@ SingleEpochFix solveSingleEpochFix(std::span<const EpochPseudorange> measurement
     solver.deactivate(*worst);
     out.rejected[*worst] = true;
     ++rejections;
+  }
+  if (options.refine_kernel && out.status == SingleEpochFixStatus::kOk) {
+    solver.useKernel(options.refine_kernel);
+    if (solver.setUpUnknowns() == SingleEpochFixStatus::kOk) {
+      const SingleEpochFixStatus status = solver.iterate(Weighting::kHuber, &out.iterations);  // weights from the kernel
+      if (status == SingleEpochFixStatus::kSingular) {
+        out.status = status;
+        return out;
+      }
+      out.status = status;
+      std::fill(out.rejected.begin(), out.rejected.end(), false);
+    }
   }
   solver.fill(out);
   return out;

@@ -4,7 +4,6 @@
 
 #include "fixlag/kernels/kernel_registry.hpp"
 #include "fixlag/kernels/m_estimators.hpp"
-#include "fixlag/kernels/floored_kernel.hpp"
 #include "fixlag/kernels/skewed_kernel.hpp"
 
 namespace fixlag {
@@ -81,10 +80,7 @@ KernelRegistry KernelRegistry::withBuiltins() {
     if (!(early > 0) || !std::isfinite(early)) return KernelCreation{nullptr, "skew: early must be a positive finite number"};
     if (!(late > 0) || !std::isfinite(late)) return KernelCreation{nullptr, "skew: late must be a positive finite number"};
     if (!(floor >= 0) || !std::isfinite(floor)) return KernelCreation{nullptr, "skew: floor must be a finite number >= 0"};
-    RobustKernelPtr sides = std::make_shared<const SkewedKernel>(std::make_shared<const CauchyKernel>(early),
-                                                                 std::make_shared<const CauchyKernel>(late), "skew");
-    if (floor == 0) return KernelCreation{sides, {}};
-    return KernelCreation{std::make_shared<const FlooredKernel>(sides, floor, "skew"), {}};
+    return KernelCreation{makeSkewKernel(early, late, floor), {}};
   });
 
   KernelDescriptor sw;

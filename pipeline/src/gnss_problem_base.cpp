@@ -1,6 +1,8 @@
 #include "gnss_problem_base.hpp"
 
 #include <algorithm>
+#include "fixlag/kernels/m_estimators.hpp"
+#include "fixlag/kernels/skewed_kernel.hpp"
 #include <cmath>
 #include <limits>
 
@@ -32,6 +34,7 @@ SingleEpochFix GnssProblemBase::solveFix(const io::Epoch& epoch) const {
     meas.push_back({Eigen::Vector3d(m.satellite[0], m.satellite[1], m.satellite[2]),
                     m.pseudorange - clock_correction_, m.variance, static_cast<int>(m.system)});
   SingleEpochFixOptions o = robustSingleEpochFixOptions();
+  if (options_.nlos_aware_initial_fix) o.refine_kernel = makeSkewKernel();
   o.reference_constellation = reference_;
   o.isb_constellations = isb_systems_;
   return solveSingleEpochFix(meas, o);
@@ -80,8 +83,13 @@ void GnssProblemBase::addPseudorange(EpochPlan& plan, const io::PseudorangeRecor
                                      Key state, Key isb_key, const GnssStateLayout& layout) {
   const Eigen::Vector3d s(m.satellite[0], m.satellite[1], m.satellite[2]);
   const double rho = m.pseudorange - correction;
-  const bool switched = options_.kernel.needsSwitchVariable();
-  const RobustKernelPtr kernel = switched ? nullptr : options_.kernel.kernel;
+  const bool switched = options_.kernel.needsSwitchVariable() && !recovering_;
+  RobustKernelPtr kernel = switched ? nullptr : options_.kernel.kernel;
+  if (recovering_) {
+    plan.lock_in_recovery = true;
+    if (!recovery_kernel_) recovery_kernel_ = std::make_shared<const HuberKernel>(1.345);
+    kernel = recovery_kernel_;
+  }
   std::shared_ptr<const PseudorangeFactor> factor =
       isb_key != 0 ? std::make_shared<PseudorangeFactor>(state, isb_key, layout, s, rho, m.variance, 0, kernel)
                    : std::make_shared<PseudorangeFactor>(state, layout, s, rho, m.variance, -1, kernel);
@@ -102,6 +110,33 @@ void GnssProblemBase::addPseudorange(EpochPlan& plan, const io::PseudorangeRecor
     plan.request.addFactor(factor);
   }
   plan.measurements.push_back(std::move(pm));
+}
+
+void GnssProblemBase::updateLockIn(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother) {
+  const LockInGuardOptions& guard = options_.lock_in;
+  if (!guard.enabled || plan.measurements.empty()) return;
+  if (!options_.kernel.kernel && !options_.kernel.needsSwitchVariable()) return;
+  int down = 0, n = 0;
+  for (const auto& pm : plan.measurements) {
+    double w = 1;
+    if (pm.switch_key != 0) {
+      const auto s = smoother.estimate(pm.switch_key);
+      if (!s) continue;
+      w = std::clamp((*s)[0], 0.0, 1.0);
+    } else {
+      if (pm.request_index >= result.factor_ids.size()) continue;
+      const auto st = smoother.factorState(result.factor_ids[pm.request_index]);
+      if (!st) continue;
+      w = st->weight;
+    }
+    ++n;
+    down += w < 0.5;
+  }
+  if (n == 0) return;
+  downweighted_share_ += guard.smoothing * (static_cast<double>(down) / n - downweighted_share_);
+  if (!recovering_ && downweighted_share_ > guard.enter_share) ++recoveries_;
+  if (downweighted_share_ > guard.enter_share) recovering_ = true;
+  else if (downweighted_share_ < guard.leave_share) recovering_ = false;
 }
 
 }  // namespace fixlag::pipeline

@@ -48,6 +48,15 @@ class GnssProblemBase : public Problem {
   void addPseudorange(EpochPlan& plan, const io::PseudorangeRecord& m, double correction,
                       Key state, Key isb_key, const GnssStateLayout& layout);
 
+  /// Lock-in guard, after each accepted epoch: tracks the share of the
+  /// epoch's pseudoranges the kernel down-weighted (weight or switch < 0.5).
+  /// When nearly all are, the estimate is more likely wrong than the data, so
+  /// new pseudoranges get a convex kernel until the share drops again.
+  void updateLockIn(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother);
+  bool recovering() const { return recovering_; }
+  /// Times the guard has stepped in so far.
+  int recoveries() const { return recoveries_; }
+
   /// Commits the clock correction of an accepted plan.
   void acceptClock(const EpochPlan& plan) { clock_correction_ = plan.clock_correction_m; }
 
@@ -55,6 +64,10 @@ class GnssProblemBase : public Problem {
   double clock_correction_ = 0;  ///< m, whole-ms jumps removed so far
   std::uint64_t epoch_counter_ = 0;
   std::uint64_t switch_counter_ = 0;
+  double downweighted_share_ = 0;  ///< moving average over epochs
+  bool recovering_ = false;
+  int recoveries_ = 0;
+  RobustKernelPtr recovery_kernel_;
 
  private:
   int reference_ = -1;

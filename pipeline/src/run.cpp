@@ -88,6 +88,8 @@ class SmootherRun {
     out.n_used = static_cast<int>(plan.measurements.size());
     out.clock_jump = plan.clock_jump_detected;
     if (plan.clock_jump_detected) ++result_.clock_jumps;
+    out.lock_in_recovery = plan.lock_in_recovery;
+    if (plan.lock_in_recovery) ++result_.lock_in_recovery_epochs;
     state_of_epoch_[plan.state_key] = {epoch_index, plan.clock_correction_m};
 
     for (const auto& pm : plan.measurements) {
@@ -351,7 +353,10 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     spp_run.emplace(result);
   } else {
     smoother = opt.solver == "batch" ? makeBatchSmoother(smoother_options) : makeIncrementalSmoother(smoother_options);
-    problem = makeProblem(result.problem, ProblemOptions{*kernel.instance});
+    ProblemOptions problem_options{*kernel.instance};
+    problem_options.lock_in.enabled = opt.lock_in_guard;
+    problem_options.nlos_aware_initial_fix = opt.nlos_aware_initial_fix;
+    problem = makeProblem(result.problem, problem_options);
     smoother_run.emplace(result, *problem, *smoother);
   }
 

@@ -140,7 +140,9 @@ std::string formatSweepMarkdown(const SweepResult& r) {
   std::ostringstream out;
   out << "# Fault sweep: " << fs::path(o.data_path).filename().string() << "\n\n";
   out << "- data: `" << o.data_path << "`, truth: `" << o.truth_path << "`\n";
-  out << "- problem: " << r.problem << ", lag " << fmt(o.lag_s, "%g") << " s, solver " << o.solver;
+  out << "- problem: " << r.problem << ", lag " << fmt(o.lag_s, "%g") << " s, solver " << o.solver
+      << ", lock-in guard " << (o.lock_in_guard ? "on" : "off") << ", initial fix "
+      << (o.nlos_aware_initial_fix ? "nlos" : "cauchy");
   if (o.max_epochs > 0) out << ", first " << o.max_epochs << " epochs";
   out << "\n";
   out << "- faults: each pseudorange with probability f gets N(0, " << fmt(o.sigma_m, "%g") << "² m²) added; f = "
@@ -224,7 +226,8 @@ nlohmann::json sweepToJson(const SweepResult& r) {
   j["options"] = {{"data", o.data_path},     {"truth", o.truth_path},   {"kernels", o.kernels},
                   {"fault_levels", o.fault_levels}, {"sigma_m", o.sigma_m}, {"seeds", o.seeds},
                   {"faulted_dir", o.faulted_dir}, {"problem", o.problem}, {"lag_s", o.lag_s},
-                  {"solver", o.solver},       {"jobs", o.jobs},          {"out_dir", o.out_dir},
+                  {"solver", o.solver}, {"lock_in_guard", o.lock_in_guard},
+                  {"nlos_aware_initial_fix", o.nlos_aware_initial_fix},       {"jobs", o.jobs},          {"out_dir", o.out_dir},
                   {"max_epochs", o.max_epochs}};
   j["problem"] = r.problem;
   j["wall_s"] = r.wall_s;

@@ -52,6 +52,8 @@ JobRunner pipelineJobRunner() {
     ro.lag = o.lag_s;
     ro.problem = o.problem;
     ro.solver = o.solver;
+    ro.lock_in_guard = o.lock_in_guard;
+    ro.nlos_aware_initial_fix = o.nlos_aware_initial_fix;
     if (!job.faults_path.empty()) ro.faults_path = job.faults_path;
     ro.output_dir = job.run_dir;
     if (o.max_epochs > 0) ro.max_epochs = o.max_epochs;

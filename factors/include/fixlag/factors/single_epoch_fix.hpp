@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include "fixlag/core/robust_kernel.hpp"
+
 namespace fixlag {
 
 /// One pseudorange of the epoch.
@@ -65,6 +67,12 @@ struct SingleEpochFixOptions {
   bool reject_outliers = false;
   double rejection_threshold = 4.0;  ///< on the standardized residual
   int max_rejections = 10;
+
+  /// Optional last stage: IRLS with this kernel over every usable measurement
+  /// (rejected ones included), from the solution of stages 1-3. The kernel
+  /// gets e = (predicted − measured)/σ, signed if kernel->isSigned(), so an
+  /// NLOS-aware kernel can pull the fix off the delayed ranges.
+  RobustKernelPtr refine_kernel;
 };
 
 struct SingleEpochFix {

@@ -27,4 +27,9 @@ class SkewedKernel final : public RobustKernel {
   std::string name_;
 };
 
+/// The built-in `skew` kernel: Cauchy(early) for e ≥ 0, Cauchy(late) for
+/// e < 0, floored with weight `floor` (floored_kernel.hpp; 0 = no floor).
+/// Throws std::invalid_argument for a non-positive scale or a negative floor.
+RobustKernelPtr makeSkewKernel(double early = 2.3849, double late = 0.5, double floor = 0.05);
+
 }  // namespace fixlag

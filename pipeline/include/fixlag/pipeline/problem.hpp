@@ -44,12 +44,35 @@ struct EpochPlan {
   /// a multiple of c·1 ms): the receiver's clock is the state's clock + this.
   double clock_correction_m = 0;
   bool clock_jump_detected = false;  ///< a new whole-ms jump was found at this epoch
+  bool lock_in_recovery = false;     ///< pseudoranges added with the guard's convex kernel
   bool clock_reset = false;          ///< a non-ms discontinuity: clock step weakened
+};
+
+/// Lock-in guard. A redescending kernel that starts from a wrong estimate
+/// down-weights the very measurements that would correct it, and the
+/// smoother then follows its motion model for good. The guard watches the
+/// share of each epoch's pseudoranges the kernel down-weights (weight or
+/// switch below 0.5), as a moving average over epochs: above `enter_share`,
+/// new pseudoranges get a convex Huber kernel (k = 1.345, no switch variable)
+/// until the share falls below `leave_share`.
+struct LockInGuardOptions {
+  bool enabled = true;
+  double enter_share = 0.88;
+  double leave_share = 0.70;
+  double smoothing = 0.1;  ///< weight of the newest epoch in the moving average
 };
 
 /// Tunables shared by the problems.
 struct ProblemOptions {
+  ProblemOptions() = default;
+  explicit ProblemOptions(KernelInstance k) : kernel(std::move(k)) {}
+
   KernelInstance kernel;  ///< applied to the pseudorange factors only
+  LockInGuardOptions lock_in;
+  /// The epoch-0 fix ends with an IRLS pass under the `skew` kernel (NLOS
+  /// delays only lengthen ranges), so the prior does not start on the
+  /// delayed solution; false: the robust Cauchy fix with outlier rejection.
+  bool nlos_aware_initial_fix = true;
 };
 
 class Problem {

@@ -31,6 +31,8 @@ struct RunOptions {
   std::optional<std::string> output_dir;   ///< write trajectory.csv, measurements.csv, summary.json
   std::optional<long> max_epochs;          ///< stop after this many epochs (tests)
   bool strict_reader = false;              ///< stop at the first bad line instead of skipping it
+  bool lock_in_guard = true;               ///< see LockInGuardOptions (problem.hpp)
+  bool nlos_aware_initial_fix = true;      ///< see ProblemOptions (problem.hpp)
 };
 
 /// One epoch of the run.
@@ -46,6 +48,7 @@ struct EpochOutcome {
   int n_used = 0;          ///< put into the graph
   int n_downweighted = 0;  ///< final weight < 0.5
   bool clock_jump = false;
+  bool lock_in_recovery = false;  ///< the lock-in guard's convex kernel was used for this epoch
   double latency_us = 0;   ///< building the request + Smoother::update()
   UpdateStats stats;
   std::optional<Eigen::Vector3d> truth;
@@ -87,6 +90,7 @@ struct RunResult {
   long epochs_failed = 0;
   std::map<std::string, long> failure_reasons;
   long clock_jumps = 0;
+  long lock_in_recovery_epochs = 0;
   std::vector<std::string> reader_issues;  ///< "file:line: ..." (at most what the reader kept)
   long reader_issue_count = 0;
   std::string truth_used;                  ///< path, empty without truth

@@ -33,6 +33,8 @@ struct SweepOptions {
   std::string problem = "auto";  ///< auto, gnss-cv, gnss-odo (passed to the runner)
   double lag_s = 10.0;
   std::string solver = "incremental";
+  bool lock_in_guard = true;          ///< RunOptions::lock_in_guard of every run
+  bool nlos_aware_initial_fix = true; ///< RunOptions::nlos_aware_initial_fix of every run
   int jobs = 2;                  ///< worker threads
   std::string out_dir = "results/sweep";
   long max_epochs = 0;           ///< 0: the whole file
