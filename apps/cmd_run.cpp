@@ -123,6 +123,10 @@ void addRunCommand(CLI::App& app) {
   cmd->add_flag("--json", a->json, "Print the JSON summary on stdout");
   cmd->add_option("--max-epochs", a->max_epochs, "Stop after N epochs");
   cmd->add_flag("--strict", a->options.strict_reader, "Stop at the first bad input line instead of skipping it");
+  cmd->add_option("--iterations", a->options.iterations,
+                  "Gauss-Newton (IRLS) iterations per update; more help redescending kernels converge")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
   cmd->add_option("--lock-in-guard", a->options.lock_in_guard,
                   "on: when nearly every pseudorange is down-weighted for a while, new ones get a convex kernel "
                   "until the estimate agrees with them again")

@@ -61,18 +61,17 @@ KernelRegistry KernelRegistry::withBuiltins() {
              scalarFactory<WelschKernel>("c"));
 
   // Skewed: NLOS only ever delays a pseudorange, so late ranges (e < 0) are
-  // discounted sooner (Cauchy, small scale) than early ones (Cauchy at its
-  // usual scale, which still bounds symmetric faults); a small convex floor
-  // keeps the estimate from locking onto its motion model (floored_kernel.hpp).
+  // discounted sooner (Cauchy, small scale) than early ones (DCS, which
+  // still drops gross symmetric faults); an optional convex floor keeps some
+  // pull on every measurement (floored_kernel.hpp).
   KernelDescriptor skew;
   skew.name = "skew";
   skew.description =
-      "skewed Cauchy for NLOS: scale 'early' for ranges shorter than predicted, 'late' for longer ones, "
-      "plus a convex floor";
+      "skewed for NLOS: DCS(early) for ranges shorter than predicted, Cauchy(late) for longer ones";
   skew.parameters = {
-      {"early", {2.3849}, "Cauchy scale for e >= 0: range shorter than predicted (sigma units)", false},
+      {"early", {1.0}, "DCS phi for e >= 0: range shorter than predicted (squared sigma units)", false},
       {"late", {0.5}, "Cauchy scale for e < 0: range longer than predicted, as NLOS makes it (sigma units)", false},
-      {"floor", {0.05}, "weight of the Huber(1) term that keeps every measurement's pull above zero (0: none)",
+      {"floor", {0.0}, "weight of a Huber(1) term that keeps every measurement's pull above zero (0: none)",
        false}};
   skew.flags = {false, false, false};
   addOrThrow(r, std::move(skew), [](const KernelParams& p) {

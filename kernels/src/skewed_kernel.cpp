@@ -19,7 +19,7 @@ double SkewedKernel::derivative(double e) const { return e >= 0 ? early_->deriva
 double SkewedKernel::weight(double e) const { return e >= 0 ? early_->weight(e) : late_->weight(-e); }
 
 RobustKernelPtr makeSkewKernel(double early, double late, double floor) {
-  RobustKernelPtr sides = std::make_shared<const SkewedKernel>(std::make_shared<const CauchyKernel>(early),
+  RobustKernelPtr sides = std::make_shared<const SkewedKernel>(std::make_shared<const DcsKernel>(early),
                                                                std::make_shared<const CauchyKernel>(late), "skew");
   if (floor == 0) return sides;
   return std::make_shared<const FlooredKernel>(sides, floor, "skew");

@@ -345,6 +345,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
 
   SmootherOptions smoother_options;
   smoother_options.lag = opt.lag;
+  smoother_options.iterations = opt.iterations;
   std::unique_ptr<Smoother> smoother;
   std::unique_ptr<Problem> problem;
   std::optional<SmootherRun> smoother_run;

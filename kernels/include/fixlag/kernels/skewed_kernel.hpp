@@ -4,7 +4,9 @@
 // range longer than predicted: the sign of every NLOS delay. A kernel that
 // is quick to discount late ranges but slow to discount early ones pulls the
 // clock down to the earliest consistent ranges instead of splitting the
-// difference with the delayed ones.
+// difference with the delayed ones. The early side must still drop gross
+// faults (they come with either sign): with a convex or slowly redescending
+// early side, a few early faults out-pull many late-side inliers.
 #pragma once
 
 #include "fixlag/core/robust_kernel.hpp"
@@ -27,9 +29,9 @@ class SkewedKernel final : public RobustKernel {
   std::string name_;
 };
 
-/// The built-in `skew` kernel: Cauchy(early) for e ≥ 0, Cauchy(late) for
+/// The built-in `skew` kernel: DCS(Φ = early) for e ≥ 0, Cauchy(late) for
 /// e < 0, floored with weight `floor` (floored_kernel.hpp; 0 = no floor).
-/// Throws std::invalid_argument for a non-positive scale or a negative floor.
-RobustKernelPtr makeSkewKernel(double early = 2.3849, double late = 0.5, double floor = 0.05);
+/// Throws std::invalid_argument for a non-positive parameter or a negative floor.
+RobustKernelPtr makeSkewKernel(double early = 1.0, double late = 0.5, double floor = 0.0);
 
 }  // namespace fixlag

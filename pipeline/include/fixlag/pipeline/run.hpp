@@ -31,6 +31,7 @@ struct RunOptions {
   std::optional<std::string> output_dir;   ///< write trajectory.csv, measurements.csv, summary.json
   std::optional<long> max_epochs;          ///< stop after this many epochs (tests)
   bool strict_reader = false;              ///< stop at the first bad line instead of skipping it
+  int iterations = 1;                      ///< SmootherOptions::iterations (Gauss-Newton/IRLS per update)
   bool lock_in_guard = true;               ///< see LockInGuardOptions (problem.hpp)
   bool nlos_aware_initial_fix = true;      ///< see ProblemOptions (problem.hpp)
 };
