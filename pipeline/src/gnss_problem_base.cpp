@@ -1,12 +1,13 @@
 #include "gnss_problem_base.hpp"
 
 #include <algorithm>
-#include "fixlag/kernels/m_estimators.hpp"
-#include "fixlag/kernels/skewed_kernel.hpp"
 #include <cmath>
 #include <limits>
 
 #include "fixlag/factors/pseudorange_model.hpp"
+#include "fixlag/kernels/floored_kernel.hpp"
+#include "fixlag/kernels/m_estimators.hpp"
+#include "fixlag/kernels/skewed_kernel.hpp"
 #include "fixlag/kernels/switchable_factor.hpp"
 #include "fixlag/pipeline/relinearization.hpp"
 
@@ -27,6 +28,30 @@ int GnssProblemBase::slotOf(int system) const {
   return it == isb_systems_.end() ? -2 : static_cast<int>(it - isb_systems_.begin());
 }
 
+namespace {
+
+// Skewed like `skew` (late ranges discounted sooner), but with Cauchy's
+// wide early side and a convex floor: one epoch alone starts from the
+// NLOS-biased Cauchy fix, and a narrow early side would not move it.
+RobustKernelPtr initialFixKernel() {
+  static const RobustKernelPtr kernel = std::make_shared<const FlooredKernel>(
+      std::make_shared<const SkewedKernel>(std::make_shared<const CauchyKernel>(2.3849),
+                                           std::make_shared<const CauchyKernel>(0.5), "skew-fix"),
+      0.05, "skew-fix");
+  return kernel;
+}
+
+// The lock-in guard's kernel: convex, so IRLS cannot stay stuck, and skewed
+// (Huber 1.345 early, Huber 0.5 late) so that its pull does not drag the
+// estimate onto the NLOS-delayed solution the way a symmetric Huber does.
+RobustKernelPtr recoveryKernel() {
+  static const RobustKernelPtr kernel = std::make_shared<const SkewedKernel>(
+      std::make_shared<const HuberKernel>(1.345), std::make_shared<const HuberKernel>(0.5), "lock-in-recovery");
+  return kernel;
+}
+
+}  // namespace
+
 SingleEpochFix GnssProblemBase::solveFix(const io::Epoch& epoch) const {
   std::vector<EpochPseudorange> meas;
   meas.reserve(epoch.pseudoranges.size());
@@ -34,7 +59,7 @@ SingleEpochFix GnssProblemBase::solveFix(const io::Epoch& epoch) const {
     meas.push_back({Eigen::Vector3d(m.satellite[0], m.satellite[1], m.satellite[2]),
                     m.pseudorange - clock_correction_, m.variance, static_cast<int>(m.system)});
   SingleEpochFixOptions o = robustSingleEpochFixOptions();
-  if (options_.nlos_aware_initial_fix) o.refine_kernel = makeSkewKernel();
+  if (options_.nlos_aware_initial_fix) o.refine_kernel = initialFixKernel();
   o.reference_constellation = reference_;
   o.isb_constellations = isb_systems_;
   return solveSingleEpochFix(meas, o);
@@ -87,7 +112,7 @@ void GnssProblemBase::addPseudorange(EpochPlan& plan, const io::PseudorangeRecor
   RobustKernelPtr kernel = switched ? nullptr : options_.kernel.kernel;
   if (recovering_) {
     plan.lock_in_recovery = true;
-    if (!recovery_kernel_) recovery_kernel_ = std::make_shared<const HuberKernel>(1.345);
+    if (!recovery_kernel_) recovery_kernel_ = recoveryKernel();
     kernel = recovery_kernel_;
   }
   std::shared_ptr<const PseudorangeFactor> factor =
@@ -114,18 +139,24 @@ void GnssProblemBase::addPseudorange(EpochPlan& plan, const io::PseudorangeRecor
 
 void GnssProblemBase::updateLockIn(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother) {
   const LockInGuardOptions& guard = options_.lock_in;
-  if (!guard.enabled || plan.measurements.empty()) return;
+  if (!guard.enabled) return;
   if (!options_.kernel.kernel && !options_.kernel.needsSwitchVariable()) return;
+  std::vector<std::pair<FactorId, Key>> ids;
+  for (const auto& pm : plan.measurements)
+    if (pm.request_index < result.factor_ids.size()) ids.emplace_back(result.factor_ids[pm.request_index], pm.switch_key);
+  guard_epochs_.push_back(std::move(ids));
+  if (static_cast<int>(guard_epochs_.size()) <= std::max(0, guard.delay_epochs)) return;
+  const auto watched = std::move(guard_epochs_.front());
+  guard_epochs_.pop_front();
   int down = 0, n = 0;
-  for (const auto& pm : plan.measurements) {
+  for (const auto& [id, switch_key] : watched) {
     double w = 1;
-    if (pm.switch_key != 0) {
-      const auto s = smoother.estimate(pm.switch_key);
+    if (switch_key != 0) {
+      const auto s = smoother.estimate(switch_key);
       if (!s) continue;
       w = std::clamp((*s)[0], 0.0, 1.0);
     } else {
-      if (pm.request_index >= result.factor_ids.size()) continue;
-      const auto st = smoother.factorState(result.factor_ids[pm.request_index]);
+      const auto st = smoother.factorState(id);
       if (!st) continue;
       w = st->weight;
     }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <deque>
 #include <optional>
 #include <vector>
 
@@ -65,6 +66,8 @@ class GnssProblemBase : public Problem {
   std::uint64_t epoch_counter_ = 0;
   std::uint64_t switch_counter_ = 0;
   double downweighted_share_ = 0;  ///< moving average over epochs
+  /// Per recent epoch, what to read the weights from: (factor id, switch key).
+  std::deque<std::vector<std::pair<FactorId, Key>>> guard_epochs_;
   bool recovering_ = false;
   int recoveries_ = 0;
   RobustKernelPtr recovery_kernel_;

@@ -51,12 +51,16 @@ struct EpochPlan {
 /// Lock-in guard. A redescending kernel that starts from a wrong estimate
 /// down-weights the very measurements that would correct it, and the
 /// smoother then follows its motion model for good. The guard watches the
-/// share of each epoch's pseudoranges the kernel down-weights (weight or
-/// switch below 0.5), as a moving average over epochs: above `enter_share`,
-/// new pseudoranges get a convex Huber kernel (k = 1.345, no switch variable)
-/// until the share falls below `leave_share`.
+/// share of an epoch's pseudoranges the kernel down-weights (weight or switch
+/// below 0.5) once `delay_epochs` newer epochs have refined it (right after
+/// its own update the newest state has bent towards them, which hides the
+/// lock-in), as a moving average over epochs: above `enter_share`, new
+/// pseudoranges get a convex kernel (no switch variable; Huber k = 1.345 on
+/// early ranges, 0.5 on late ones, so its pull is not the NLOS-biased one of
+/// a symmetric Huber) until the share falls below `leave_share`.
 struct LockInGuardOptions {
   bool enabled = true;
+  int delay_epochs = 10;
   double enter_share = 0.88;
   double leave_share = 0.70;
   double smoothing = 0.1;  ///< weight of the newest epoch in the moving average
