@@ -145,6 +145,55 @@ TEST(SingleEpochFix, RobustModesSurviveAGrossOutlier) {
   }
 }
 
+// Late ranges (e = (pred − ρ)/σ < 0) discounted by a narrow Cauchy, early
+// ones by the usual one: written here, not taken from fixlag::kernels.
+class LateCauchy final : public RobustKernel {
+ public:
+  double rho(double e) const override { return e >= 0 ? c(e, 2.3849) : c(e, 0.5); }
+  double derivative(double e) const override { return e * weight(e); }
+  double weight(double e) const override { return 1.0 / (1.0 + e * e / (e >= 0 ? 2.3849 * 2.3849 : 0.25)); }
+  std::string name() const override { return "late-cauchy"; }
+  bool isSigned() const override { return true; }
+
+ private:
+  static double c(double e, double k) { return 0.5 * k * k * std::log1p(e * e / (k * k)); }
+};
+
+TEST(SingleEpochFix, RefineKernelSeesTheSignOfNlosDelays) {
+  // Twenty epochs; in each, four GPS ranges are delayed by 3-6 σ (σ ≈ 2 m):
+  // too little for the symmetric fix to reject them, all of one sign, as
+  // NLOS makes them. The signed refinement is a local IRLS from the
+  // symmetric fix, so it is judged over the set, not epoch by epoch.
+  int halved = 0;
+  double sum_sym = 0, sum_ref = 0, worst_ratio = 0;
+  for (unsigned seed = 21; seed < 41; ++seed) {
+    SyntheticEpoch e = makeEpoch(seed, 8, 5);
+    for (std::size_t k = 0; k < 4; ++k)
+      e.meas[2 * k].pseudorange += (3.0 + static_cast<double>(k)) * std::sqrt(e.meas[2 * k].variance);
+
+    const SingleEpochFix symmetric = solveSingleEpochFix(e.meas, robustSingleEpochFixOptions());
+    ASSERT_TRUE(symmetric.ok()) << toString(symmetric.status);
+    SingleEpochFixOptions o = robustSingleEpochFixOptions();
+    o.refine_kernel = std::make_shared<LateCauchy>();
+    const SingleEpochFix refined = solveSingleEpochFix(e.meas, o);
+    ASSERT_TRUE(refined.ok()) << toString(refined.status);
+    const double err_sym = (symmetric.position - e.truth).norm();
+    const double err_ref = (refined.position - e.truth).norm();
+    halved += err_ref < 0.5 * err_sym;
+    sum_sym += err_sym;
+    sum_ref += err_ref;
+    worst_ratio = std::max(worst_ratio, err_ref / err_sym);
+    // The refinement uses every measurement again and reports none rejected.
+    for (std::size_t i = 0; i < e.meas.size(); ++i) {
+      EXPECT_TRUE(refined.used[i]);
+      EXPECT_FALSE(refined.rejected[i]);
+    }
+  }
+  EXPECT_GE(halved, 12) << "epochs where the refined error is below half the symmetric one";
+  EXPECT_LT(sum_ref, 0.6 * sum_sym) << "mean error, refined vs symmetric";
+  EXPECT_LT(worst_ratio, 1.3) << "no epoch much worse";
+}
+
 TEST(SingleEpochFix, TooFewMeasurementsGivesStatus) {
   SyntheticEpoch e = makeEpoch(21, 3, 1);  // 4 < 4 + 1 unknowns
   SingleEpochFix fix = solveSingleEpochFix(e.meas);

@@ -1,0 +1,109 @@
+// The NLOS-aware pieces on the real Berlin drive (bundled data, faults made
+// here with the sweep's generator): the skew kernel holds where l2 carries the
+// NLOS bias, the lock-in guard brings back a kernel that is lost without it,
+// and the NLOS-aware epoch-0 fix keeps switchable constraints on track.
+// Errors are against the drive's ground truth; the bounds leave room for
+// small changes but not for losing track.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "fixlag/pipeline/fault_injection.hpp"
+#include "fixlag/pipeline/run_output.hpp"
+#include "run_test_util.hpp"
+
+namespace fixlag::pipeline {
+namespace {
+
+// `tag` keeps tests that ctest runs in parallel off each other's files.
+std::string faultedBerlin(double f, std::uint64_t seed, const std::string& tag) {
+  const std::string path = test::tempPath(tag + "_" + faultedInputName("Berlin_Potsdamer_Platz", f, seed));
+  FaultOptions o;
+  o.fraction = f;
+  o.seed = seed;
+  const FaultFileResult r = writeFaultedFile(test::berlinInput(), path, "", o);
+  EXPECT_TRUE(r.ok) << r.error;
+  return path;
+}
+
+struct Errors {
+  double median_2d, median_3d, mean_3d, rmse_3d, max_3d;
+  long solved, recovery_epochs;
+};
+
+Errors runBerlin(const std::string& data, const std::string& kernel, bool guard = true, bool nlos_fix = true) {
+  RunOptions o = test::berlinOptions("gnss-odo", kernel, 0);
+  o.max_epochs.reset();
+  o.data_path = data;
+  o.lock_in_guard = guard;
+  o.nlos_aware_initial_fix = nlos_fix;
+  const RunResult r = run(o, test::registry());
+  EXPECT_TRUE(r.ok) << r.error;
+  const nlohmann::json j = summaryJson(r);
+  const auto& f = j["errors"]["filtered"];
+  return {f["2d"]["median"].get<double>(), f["3d"]["median"].get<double>(), f["3d"]["mean"].get<double>(),
+          f["3d"]["rmse"].get<double>(),   f["3d"]["max"].get<double>(),    r.epochs_solved,
+          j["epochs"]["lock_in_recovery"].get<long>()};
+}
+
+TEST(NlosRobustness, SkewBeatsTheNlosBiasCleanAndFaulted) {
+  const Errors l2 = runBerlin(test::berlinInput(), "l2");
+  const Errors skew = runBerlin(test::berlinInput(), "skew");
+  EXPECT_EQ(skew.solved, 1372);
+  // Measured 7.3 m 2D median and 11.5 m 3D RMSE; l2 25 m and 64 m.
+  EXPECT_LT(skew.median_2d, 9.0);
+  EXPECT_LT(skew.rmse_3d, 14.0);
+  EXPECT_GT(l2.median_2d, 20.0);
+  for (double f : {0.3, 0.49}) {
+    SCOPED_TRACE(f);
+    const std::string data = faultedBerlin(f, 1, "skew");
+    const Errors fl2 = runBerlin(data, "l2");
+    const Errors fskew = runBerlin(data, "skew");
+    EXPECT_EQ(fskew.solved, 1372);
+    EXPECT_LT(fskew.median_3d, 0.5 * fl2.median_3d);
+    EXPECT_LT(fskew.mean_3d, 0.5 * fl2.mean_3d);
+    EXPECT_LT(fskew.max_3d, 300.0);
+  }
+}
+
+TEST(NlosRobustness, LockInGuardBringsBackALostKernel) {
+  // DCS on this draw follows its odometry away from the drive (hundreds of
+  // metres) once every pseudorange looks like an outlier to it.
+  const std::string data = faultedBerlin(0.49, 1, "guard");
+  const Errors off = runBerlin(data, "dcs", false);
+  const Errors on = runBerlin(data, "dcs", true);
+  EXPECT_GT(off.max_3d, 300.0) << "the draw no longer makes DCS lose track: pick another";
+  EXPECT_EQ(off.recovery_epochs, 0);
+  EXPECT_GT(on.recovery_epochs, 0);
+  EXPECT_LT(on.max_3d, 300.0);
+  EXPECT_LT(on.median_3d, 0.5 * off.median_3d);
+}
+
+TEST(NlosRobustness, NlosAwareInitialFixKeepsSwitchOnTrack) {
+  const Errors cauchy_fix = runBerlin(test::berlinInput(), "switch", true, false);
+  const Errors nlos_fix = runBerlin(test::berlinInput(), "switch", true, true);
+  // Measured 14 m against 108 m (3D median).
+  EXPECT_LT(nlos_fix.median_3d, 30.0);
+  EXPECT_LT(nlos_fix.median_3d, 0.5 * cauchy_fix.median_3d);
+}
+
+TEST(NlosRobustness, RecoveryIsReportedPerEpoch) {
+  RunOptions o = test::berlinOptions("gnss-odo", "dcs", 0);
+  o.max_epochs.reset();
+  o.data_path = faultedBerlin(0.49, 1, "report");
+  o.output_dir = test::tempPath("out_guard");
+  const RunResult r = run(o, test::registry());
+  ASSERT_TRUE(r.ok) << r.error;
+  std::ifstream traj(*o.output_dir + "/trajectory.csv");
+  std::string header, row;
+  std::getline(traj, header);
+  ASSERT_EQ(header.substr(header.rfind(',') + 1), "lock_in_recovery");
+  long flagged = 0;
+  while (std::getline(traj, row)) flagged += row.substr(row.rfind(',') + 1) == "1";
+  EXPECT_EQ(flagged, r.lock_in_recovery_epochs);
+  EXPECT_GT(flagged, 0);
+}
+
+}  // namespace
+}  // namespace fixlag::pipeline
