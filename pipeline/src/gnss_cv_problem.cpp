@@ -75,6 +75,7 @@ class GnssCvProblem final : public GnssProblemBase {
         pending_isb_keys_[c] = key;
       }
     }
+    sampleGuardFix(epoch, plan);
     addMeasurements(epoch, plan);
     return plan;
   }

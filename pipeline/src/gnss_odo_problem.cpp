@@ -96,6 +96,7 @@ class GnssOdoProblem final : public GnssProblemBase {
     plan.request.addFactor(std::make_shared<YawRateFactor>(a, b, kLayout, dt, step.yaw_rate, step.yaw_rate_variance));
     plan.request.addFactor(std::make_shared<ClockFactor>(a, b, kLayout, dt, clock_noise));
     addNewIsbs(epoch, plan, x.head<3>(), x[odo_state::kClock]);
+    sampleGuardFix(epoch, plan);
     addMeasurements(epoch, plan);
     return plan;
   }

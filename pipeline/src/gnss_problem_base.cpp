@@ -140,12 +140,27 @@ void GnssProblemBase::addPseudorange(EpochPlan& plan, const io::PseudorangeRecor
 void GnssProblemBase::updateLockIn(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother) {
   const LockInGuardOptions& guard = options_.lock_in;
   if (!guard.enabled) return;
-  if (!options_.kernel.kernel && !options_.kernel.needsSwitchVariable()) return;
+  if (!guarded()) return;
   std::vector<std::pair<FactorId, Key>> ids;
   for (const auto& pm : plan.measurements)
     if (pm.request_index < result.factor_ids.size()) ids.emplace_back(result.factor_ids[pm.request_index], pm.switch_key);
   guard_epochs_.push_back(std::move(ids));
-  if (static_cast<int>(guard_epochs_.size()) <= std::max(0, guard.delay_epochs)) return;
+  if (plan.guard_fix && result.newest == plan.state_key) {
+    const auto samples = static_cast<std::size_t>(std::max(1, guard.fix_samples));
+    fix_distances_.push_back((position(result.newest_estimate) - *plan.guard_fix).norm());
+    while (fix_distances_.size() > samples) fix_distances_.pop_front();
+    if (fix_distances_.size() == samples) {
+      std::vector<double> d(fix_distances_.begin(), fix_distances_.end());
+      std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
+      const double median = d[d.size() / 2];
+      if (median > guard.fix_distance_m) distance_alarm_ = true;
+      else if (median < 0.5 * guard.fix_distance_m) distance_alarm_ = false;
+    }
+  }
+  if (static_cast<int>(guard_epochs_.size()) <= std::max(0, guard.delay_epochs)) {
+    setRecovering();
+    return;
+  }
   const auto watched = std::move(guard_epochs_.front());
   guard_epochs_.pop_front();
   int down = 0, n = 0;
@@ -163,11 +178,33 @@ void GnssProblemBase::updateLockIn(const EpochPlan& plan, const UpdateResult& re
     ++n;
     down += w < 0.5;
   }
-  if (n == 0) return;
-  downweighted_share_ += guard.smoothing * (static_cast<double>(down) / n - downweighted_share_);
-  if (!recovering_ && downweighted_share_ > guard.enter_share) ++recoveries_;
-  if (downweighted_share_ > guard.enter_share) recovering_ = true;
-  else if (downweighted_share_ < guard.leave_share) recovering_ = false;
+  if (n > 0) {
+    downweighted_share_ += guard.smoothing * (static_cast<double>(down) / n - downweighted_share_);
+    if (downweighted_share_ > guard.enter_share) share_alarm_ = true;
+    else if (downweighted_share_ < guard.leave_share) share_alarm_ = false;
+  }
+  setRecovering();
+}
+
+// A convex kernel (l2, huber) has a single minimum to converge to: nothing to guard.
+bool GnssProblemBase::guarded() const {
+  const KernelInstance& k = options_.kernel;
+  if (k.needsSwitchVariable()) return true;
+  return k.kernel && !(k.descriptor && k.descriptor->flags.convex);
+}
+
+void GnssProblemBase::setRecovering() {
+  const bool was = recovering_;
+  recovering_ = share_alarm_ || distance_alarm_;
+  if (recovering_ && !was) ++recoveries_;
+}
+
+void GnssProblemBase::sampleGuardFix(const io::Epoch& epoch, EpochPlan& plan) {
+  const LockInGuardOptions& guard = options_.lock_in;
+  if (!guard.enabled || !guarded() || guard.fix_interval_epochs <= 0) return;
+  if (guard_epoch_counter_++ % static_cast<std::uint64_t>(guard.fix_interval_epochs) != 0) return;
+  const SingleEpochFix fix = solveFix(epoch);
+  if (fix.ok()) plan.guard_fix = fix.position;
 }
 
 }  // namespace fixlag::pipeline

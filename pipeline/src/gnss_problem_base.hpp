@@ -54,7 +54,11 @@ class GnssProblemBase : public Problem {
   /// When nearly all are, the estimate is more likely wrong than the data, so
   /// new pseudoranges get a convex kernel until the share drops again.
   void updateLockIn(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother);
+  /// Every fix_interval_epochs epochs: the epoch's own fix, for the guard.
+  void sampleGuardFix(const io::Epoch& epoch, EpochPlan& plan);
   bool recovering() const { return recovering_; }
+  void setRecovering();
+  bool guarded() const;
   /// Times the guard has stepped in so far.
   int recoveries() const { return recoveries_; }
 
@@ -68,6 +72,9 @@ class GnssProblemBase : public Problem {
   double downweighted_share_ = 0;  ///< moving average over epochs
   /// Per recent epoch, what to read the weights from: (factor id, switch key).
   std::deque<std::vector<std::pair<FactorId, Key>>> guard_epochs_;
+  std::deque<double> fix_distances_;  ///< filtered vs single-epoch fix, m, newest last
+  bool share_alarm_ = false, distance_alarm_ = false;
+  std::uint64_t guard_epoch_counter_ = 0;
   bool recovering_ = false;
   int recoveries_ = 0;
   RobustKernelPtr recovery_kernel_;

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,10 +46,12 @@ struct EpochPlan {
   double clock_correction_m = 0;
   bool clock_jump_detected = false;  ///< a new whole-ms jump was found at this epoch
   bool lock_in_recovery = false;     ///< pseudoranges added with the guard's convex kernel
+  std::optional<Eigen::Vector3d> guard_fix;  ///< the epoch's own fix, when the guard sampled one
   bool clock_reset = false;          ///< a non-ms discontinuity: clock step weakened
 };
 
-/// Lock-in guard. A redescending kernel that starts from a wrong estimate
+/// Lock-in guard (for kernels not flagged convex: l2 and huber have one
+/// minimum and are left alone). A redescending kernel that starts from a wrong estimate
 /// down-weights the very measurements that would correct it, and the
 /// smoother then follows its motion model for good. The guard watches the
 /// share of an epoch's pseudoranges the kernel down-weights (weight or switch
@@ -58,12 +61,20 @@ struct EpochPlan {
 /// pseudoranges get a convex kernel (no switch variable; Huber k = 1.345 on
 /// early ranges, 0.5 on late ones, so its pull is not the NLOS-biased one of
 /// a symmetric Huber) until the share falls below `leave_share`.
+/// A second, independent check: every `fix_interval_epochs` epochs the epoch
+/// is also solved alone (the NLOS-aware single-epoch fix); when the median
+/// distance between the filtered position and the last `fix_samples` such
+/// fixes exceeds `fix_distance_m`, the guard steps in too, until that median
+/// is below half of it.
 struct LockInGuardOptions {
   bool enabled = true;
   int delay_epochs = 10;
   double enter_share = 0.88;
   double leave_share = 0.70;
   double smoothing = 0.1;  ///< weight of the newest epoch in the moving average
+  int fix_interval_epochs = 10;   ///< 0: no single-epoch check
+  int fix_samples = 5;
+  double fix_distance_m = 150.0;  ///< 3D; Berlin's single-epoch fixes are 30-80 m off (median)
 };
 
 /// Tunables shared by the problems.
