@@ -52,7 +52,7 @@ RobustKernelPtr recoveryKernel() {
 
 }  // namespace
 
-SingleEpochFix GnssProblemBase::solveFix(const io::Epoch& epoch) const {
+SingleEpochFix GnssProblemBase::solveFix(const io::Epoch& epoch, bool quick) const {
   std::vector<EpochPseudorange> meas;
   meas.reserve(epoch.pseudoranges.size());
   for (const auto& m : epoch.pseudoranges)
@@ -62,6 +62,14 @@ SingleEpochFix GnssProblemBase::solveFix(const io::Epoch& epoch) const {
   if (options_.nlos_aware_initial_fix) o.refine_kernel = initialFixKernel();
   o.reference_constellation = reference_;
   o.isb_constellations = isb_systems_;
+  if (quick) {
+    // The guard only needs the fix to tens of metres: IRLS converges linearly,
+    // and its default millimetre tolerance made this check cost as much as
+    // the epoch's whole smoother update.
+    o.step_tolerance = 0.05;
+    o.max_reweighting_iterations = 50;
+    o.reject_outliers = false;  // the skewed refinement re-admits them anyway
+  }
   return solveSingleEpochFix(meas, o);
 }
 
@@ -203,8 +211,8 @@ void GnssProblemBase::sampleGuardFix(const io::Epoch& epoch, EpochPlan& plan) {
   const LockInGuardOptions& guard = options_.lock_in;
   if (!guard.enabled || !guarded() || guard.fix_interval_epochs <= 0) return;
   if (guard_epoch_counter_++ % static_cast<std::uint64_t>(guard.fix_interval_epochs) != 0) return;
-  const SingleEpochFix fix = solveFix(epoch);
-  if (fix.ok()) plan.guard_fix = fix.position;
+  const SingleEpochFix fix = solveFix(epoch, true);
+  if (fix.ok() || fix.status == SingleEpochFixStatus::kNotConverged) plan.guard_fix = fix.position;
 }
 
 }  // namespace fixlag::pipeline

@@ -29,7 +29,8 @@ class GnssProblemBase : public Problem {
   int reference() const { return reference_; }
 
   /// Robust single-epoch fix of the epoch (clock-jump corrected pseudoranges).
-  SingleEpochFix solveFix(const io::Epoch& epoch) const;
+  /// `quick`: a loose tolerance, for the lock-in guard's check.
+  SingleEpochFix solveFix(const io::Epoch& epoch, bool quick = false) const;
 
   /// Checks the epoch against the prediction; `isb_pred[slot]` NaN where the
   /// constellation has no ISB estimate yet (those are left out). Sets
