@@ -120,8 +120,7 @@ void GnssProblemBase::addPseudorange(EpochPlan& plan, const io::PseudorangeRecor
   RobustKernelPtr kernel = switched ? nullptr : options_.kernel.kernel;
   if (recovering_) {
     plan.lock_in_recovery = true;
-    if (!recovery_kernel_) recovery_kernel_ = recoveryKernel();
-    kernel = recovery_kernel_;
+    kernel = recoveryKernel();
   }
   std::shared_ptr<const PseudorangeFactor> factor =
       isb_key != 0 ? std::make_shared<PseudorangeFactor>(state, isb_key, layout, s, rho, m.variance, 0, kernel)
@@ -202,9 +201,7 @@ bool GnssProblemBase::guarded() const {
 }
 
 void GnssProblemBase::setRecovering() {
-  const bool was = recovering_;
   recovering_ = share_alarm_ || distance_alarm_;
-  if (recovering_ && !was) ++recoveries_;
 }
 
 void GnssProblemBase::sampleGuardFix(const io::Epoch& epoch, EpochPlan& plan) {

@@ -57,11 +57,8 @@ class GnssProblemBase : public Problem {
   void updateLockIn(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother);
   /// Every fix_interval_epochs epochs: the epoch's own fix, for the guard.
   void sampleGuardFix(const io::Epoch& epoch, EpochPlan& plan);
-  bool recovering() const { return recovering_; }
   void setRecovering();
   bool guarded() const;
-  /// Times the guard has stepped in so far.
-  int recoveries() const { return recoveries_; }
 
   /// Commits the clock correction of an accepted plan.
   void acceptClock(const EpochPlan& plan) { clock_correction_ = plan.clock_correction_m; }
@@ -77,8 +74,6 @@ class GnssProblemBase : public Problem {
   bool share_alarm_ = false, distance_alarm_ = false;
   std::uint64_t guard_epoch_counter_ = 0;
   bool recovering_ = false;
-  int recoveries_ = 0;
-  RobustKernelPtr recovery_kernel_;
 
  private:
   int reference_ = -1;
