@@ -58,6 +58,7 @@ std::optional<FactorState> evaluateState(const Factor& f, const Values& values) 
   if (!f.whitened(x, r, {}) || !r.allFinite()) return std::nullopt;
   FactorState st;
   st.whitened_norm = r.norm();
+  if (r.size() == 1) st.whitened_value = r[0];
   st.weight = f.kernel() ? f.kernel()->weight(kernelArgument(*f.kernel(), r)) : 1.0;
   return st;
 }

@@ -641,6 +641,7 @@ class BayesTreeSmoother final : public Smoother {
     Eigen::VectorXd e;
     if (!self->whitenedAtEstimate(s, e)) return false;
     state.whitened_norm = e.norm();
+    if (e.size() == 1) state.whitened_value = e[0];
     state.weight = s.factor->kernel() ? s.factor->kernel()->weight(kernelArgument(*s.factor->kernel(), e)) : 1.0;
     return true;
   }

@@ -83,6 +83,7 @@ class GnssCvProblem final : public GnssProblemBase {
   void accept(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother) override {
     acceptClock(plan);
     updateLockIn(plan, result, smoother);
+    updateSkewAdaptation(plan, result, smoother);
     if (result.newest == plan.state_key) {
       last_state_ = result.newest_estimate;
     } else {

@@ -104,6 +104,7 @@ class GnssOdoProblem final : public GnssProblemBase {
   void accept(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother) override {
     acceptClock(plan);
     updateLockIn(plan, result, smoother);
+    updateSkewAdaptation(plan, result, smoother);
     if (result.newest == plan.state_key) last_state_ = result.newest_estimate;
     else if (auto v = smoother.estimate(plan.state_key)) last_state_ = *v;
     last_key_ = plan.state_key;

@@ -52,6 +52,27 @@ RobustKernelPtr recoveryKernel() {
 
 }  // namespace
 
+GnssProblemBase::GnssProblemBase(const ProblemOptions& options)
+    : options_(options), early_monitor_(options.skew_adaptation.monitor) {
+  const KernelInstance& k = options_.kernel;
+  const SkewAdaptationOptions& a = options_.skew_adaptation;
+  adapts_ = a.enabled && k.kernel && k.descriptor && k.descriptor->name == "skew";
+}
+
+RobustKernelPtr GnssProblemBase::cleanKernel() {
+  const KernelParams& p = options_.kernel.params;
+  const SkewAdaptationOptions& a = options_.skew_adaptation;
+  const double late = p.scalar("late");
+  const double spread = early_monitor_.earlySpread();
+  double wanted = std::isfinite(spread) ? std::min(late, a.late_spread_factor * spread) : late;
+  if (wanted < late) wanted = std::max(0.05, 0.05 * std::round(wanted / 0.05));  // a few kernels, not one an epoch
+  if (!clean_kernel_ || wanted != clean_late_) {
+    clean_late_ = wanted;
+    clean_kernel_ = makeSkewKernel(p.scalar("early") * a.early_factor, wanted, p.scalar("floor"));
+  }
+  return clean_kernel_;
+}
+
 SingleEpochFix GnssProblemBase::solveFix(const io::Epoch& epoch, bool quick) const {
   std::vector<EpochPseudorange> meas;
   meas.reserve(epoch.pseudoranges.size());
@@ -118,6 +139,11 @@ void GnssProblemBase::addPseudorange(EpochPlan& plan, const io::PseudorangeRecor
   const double rho = m.pseudorange - correction;
   const bool switched = options_.kernel.needsSwitchVariable() && !recovering_;
   RobustKernelPtr kernel = switched ? nullptr : options_.kernel.kernel;
+  if (adapts() && early_monitor_.clean() && early_monitor_.earlySpread() < options_.skew_adaptation.max_early_spread &&
+      !recovering_) {
+    plan.clean_regime = true;
+    kernel = cleanKernel();
+  }
   if (recovering_) {
     plan.lock_in_recovery = true;
     kernel = recoveryKernel();
@@ -191,6 +217,23 @@ void GnssProblemBase::updateLockIn(const EpochPlan& plan, const UpdateResult& re
     else if (downweighted_share_ < guard.leave_share) share_alarm_ = false;
   }
   setRecovering();
+}
+
+void GnssProblemBase::updateSkewAdaptation(const EpochPlan& plan, const UpdateResult& result,
+                                           const Smoother& smoother) {
+  if (!adapts()) return;
+  std::vector<FactorId> ids;
+  ids.reserve(plan.measurements.size());
+  for (const auto& pm : plan.measurements)
+    if (pm.request_index < result.factor_ids.size()) ids.push_back(result.factor_ids[pm.request_index]);
+  monitor_epochs_.push_back(std::move(ids));
+  if (static_cast<int>(monitor_epochs_.size()) <= std::max(0, options_.skew_adaptation.delay_epochs)) return;
+  std::vector<double> residuals;
+  residuals.reserve(monitor_epochs_.front().size());
+  for (FactorId id : monitor_epochs_.front())
+    if (const auto st = smoother.factorState(id)) residuals.push_back(st->whitened_value);
+  monitor_epochs_.pop_front();
+  early_monitor_.addEpoch(residuals);
 }
 
 // A convex kernel (l2, huber) has a single minimum to converge to: nothing to guard.

@@ -18,7 +18,7 @@ namespace fixlag::pipeline {
 
 class GnssProblemBase : public Problem {
  protected:
-  explicit GnssProblemBase(const ProblemOptions& options) : options_(options) {}
+  explicit GnssProblemBase(const ProblemOptions& options);
 
   /// Sets the reference on the first pseudorange ever seen and gives every
   /// other new constellation the next ISB slot.
@@ -60,6 +60,13 @@ class GnssProblemBase : public Problem {
   void setRecovering();
   bool guarded() const;
 
+  /// Skew adaptation, after each accepted epoch: feeds the signed residuals
+  /// of the pseudoranges added delay_epochs ago to the early-outlier monitor.
+  void updateSkewAdaptation(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother);
+  bool adapts() const { return adapts_; }
+  /// skew's clean-regime kernel for the monitor's current early spread.
+  RobustKernelPtr cleanKernel();
+
   /// Commits the clock correction of an accepted plan.
   void acceptClock(const EpochPlan& plan) { clock_correction_ = plan.clock_correction_m; }
 
@@ -74,6 +81,11 @@ class GnssProblemBase : public Problem {
   bool share_alarm_ = false, distance_alarm_ = false;
   std::uint64_t guard_epoch_counter_ = 0;
   bool recovering_ = false;
+  EarlyOutlierMonitor early_monitor_;
+  std::deque<std::vector<FactorId>> monitor_epochs_;  ///< pseudoranges awaiting the monitor
+  bool adapts_ = false;
+  RobustKernelPtr clean_kernel_;  ///< cached for clean_late_
+  double clean_late_ = 0;
 
  private:
   int reference_ = -1;

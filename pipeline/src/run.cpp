@@ -90,6 +90,8 @@ class SmootherRun {
     if (plan.clock_jump_detected) ++result_.clock_jumps;
     out.lock_in_recovery = plan.lock_in_recovery;
     if (plan.lock_in_recovery) ++result_.lock_in_recovery_epochs;
+    out.clean_regime = plan.clean_regime;
+    if (plan.clean_regime) ++result_.clean_regime_epochs;
     state_of_epoch_[plan.state_key] = {epoch_index, plan.clock_correction_m};
 
     for (const auto& pm : plan.measurements) {
@@ -357,6 +359,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     ProblemOptions problem_options{*kernel.instance};
     problem_options.lock_in.enabled = opt.lock_in_guard;
     problem_options.nlos_aware_initial_fix = opt.nlos_aware_initial_fix;
+    problem_options.skew_adaptation.enabled = opt.skew_adaptation;
     problem = makeProblem(result.problem, problem_options);
     smoother_run.emplace(result, *problem, *smoother);
   }

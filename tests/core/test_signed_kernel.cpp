@@ -4,6 +4,8 @@
 // quadratic cost, whose minimizer (an expectile) has a closed form.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <algorithm>
 #include <numeric>
 #include <vector>
@@ -142,7 +144,25 @@ TEST_P(SignedKernelSmoother, ConvergesToTheExpectile) {
     const auto state = smoother->factorState(res.factor_ids[i]);
     ASSERT_TRUE(state);
     EXPECT_EQ(state->weight, res.newest_estimate[0] - kZ[i] >= 0 ? kA : kB) << "z = " << kZ[i];
+    // And the signed residual itself (unit noise: x − z).
+    EXPECT_NEAR(state->whitened_value, res.newest_estimate[0] - kZ[i], 1e-12);
+    EXPECT_NEAR(state->whitened_norm, std::abs(state->whitened_value), 1e-12);
   }
+}
+
+TEST_P(SignedKernelSmoother, LargerFactorsReportNoSignedValue) {
+  auto smoother = GetParam().make(SmootherOptions{});
+  ASSERT_TRUE(smoother);
+  const Key key = symbol('p', 0);
+  UpdateRequest req;
+  req.addVector(key, Eigen::VectorXd::Zero(2), 0.0);
+  req.addFactor(std::make_shared<Position2>(key, Eigen::Vector2d(3.0, -4.0), nullptr));
+  const UpdateResult res = smoother->update(req);
+  ASSERT_TRUE(res.ok()) << res.message;
+  const auto state = smoother->factorState(res.factor_ids[0]);
+  ASSERT_TRUE(state);
+  EXPECT_TRUE(std::isnan(state->whitened_value));
+  EXPECT_NEAR(state->whitened_norm, 0.0, 1e-9);  // the only factor: solved exactly
 }
 
 INSTANTIATE_TEST_SUITE_P(Smoothers, SignedKernelSmoother,

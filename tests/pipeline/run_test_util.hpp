@@ -9,6 +9,7 @@
 #include <functional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "fixlag/pipeline/run.hpp"
 #include "fixlag/plugins/plugin_loader.hpp"
@@ -41,6 +42,16 @@ inline void copyEdited(const std::string& input, const std::string& output,
     const std::string edited = edit(line, ++n);
     if (!edited.empty()) out << edited << '\n';
   }
+}
+
+/// The comma-separated cells of one CSV line (no quoting in fixlag's files).
+inline std::vector<std::string> splitCsv(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) cells.push_back(cell);
+  if (!line.empty() && line.back() == ',') cells.emplace_back();
+  return cells;
 }
 
 inline RunOptions berlinOptions(const std::string& problem, const std::string& kernel, long epochs) {

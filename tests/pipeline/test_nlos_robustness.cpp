@@ -6,6 +6,7 @@
 // small changes but not for losing track.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -29,22 +30,24 @@ std::string faultedBerlin(double f, std::uint64_t seed, const std::string& tag) 
 
 struct Errors {
   double median_2d, median_3d, mean_3d, rmse_3d, max_3d;
-  long solved, recovery_epochs;
+  long solved, recovery_epochs, clean_regime_epochs;
 };
 
-Errors runBerlin(const std::string& data, const std::string& kernel, bool guard = true, bool nlos_fix = true) {
+Errors runBerlin(const std::string& data, const std::string& kernel, bool guard = true, bool nlos_fix = true,
+                 bool adapt = true) {
   RunOptions o = test::berlinOptions("gnss-odo", kernel, 0);
   o.max_epochs.reset();
   o.data_path = data;
   o.lock_in_guard = guard;
   o.nlos_aware_initial_fix = nlos_fix;
+  o.skew_adaptation = adapt;
   const RunResult r = run(o, test::registry());
   EXPECT_TRUE(r.ok) << r.error;
   const nlohmann::json j = summaryJson(r);
   const auto& f = j["errors"]["filtered"];
   return {f["2d"]["median"].get<double>(), f["3d"]["median"].get<double>(), f["3d"]["mean"].get<double>(),
           f["3d"]["rmse"].get<double>(),   f["3d"]["max"].get<double>(),    r.epochs_solved,
-          j["epochs"]["lock_in_recovery"].get<long>()};
+          j["epochs"]["lock_in_recovery"].get<long>(), j["epochs"]["clean_regime"].get<long>()};
 }
 
 TEST(NlosRobustness, SkewBeatsTheNlosBiasCleanAndFaulted) {
@@ -65,6 +68,27 @@ TEST(NlosRobustness, SkewBeatsTheNlosBiasCleanAndFaulted) {
     EXPECT_LT(fskew.mean_3d, 0.5 * fl2.mean_3d);
     EXPECT_LT(fskew.max_3d, 300.0);
   }
+}
+
+TEST(NlosRobustness, SkewAdaptsToTheNlosOnlyRegime) {
+  // The real drive's errors are NLOS delays only: the monitor finds no
+  // early outliers and skew switches to its clean-regime parameters, which
+  // discount more of each delay (measured 3D RMSE 9.7 m against 11.5 m).
+  const Errors fixed = runBerlin(test::berlinInput(), "skew", true, true, false);
+  const Errors adapted = runBerlin(test::berlinInput(), "skew", true, true, true);
+  EXPECT_EQ(fixed.clean_regime_epochs, 0);
+  EXPECT_GT(adapted.clean_regime_epochs, 0.9 * 1372);
+  EXPECT_LT(adapted.rmse_3d, 0.9 * fixed.rmse_3d);
+  EXPECT_LT(adapted.rmse_3d, 10.5);
+  EXPECT_LT(adapted.median_2d, fixed.median_2d);
+  // With symmetric faults the early outliers are there from the start, so
+  // the parameters stay as given: the same run, to the last bit.
+  const std::string data = faultedBerlin(0.3, 1, "adapt");
+  const Errors f_fixed = runBerlin(data, "skew", true, true, false);
+  const Errors f_adapted = runBerlin(data, "skew", true, true, true);
+  EXPECT_EQ(f_adapted.clean_regime_epochs, 0);
+  EXPECT_EQ(f_adapted.median_3d, f_fixed.median_3d);
+  EXPECT_EQ(f_adapted.max_3d, f_fixed.max_3d);
 }
 
 TEST(NlosRobustness, LockInGuardBringsBackALostKernel) {
@@ -98,9 +122,16 @@ TEST(NlosRobustness, RecoveryIsReportedPerEpoch) {
   std::ifstream traj(*o.output_dir + "/trajectory.csv");
   std::string header, row;
   std::getline(traj, header);
-  ASSERT_EQ(header.substr(header.rfind(',') + 1), "lock_in_recovery");
+  const auto columns = test::splitCsv(header);
+  const auto at = std::find(columns.begin(), columns.end(), "lock_in_recovery");
+  ASSERT_NE(at, columns.end());
+  const auto column = static_cast<std::size_t>(at - columns.begin());
   long flagged = 0;
-  while (std::getline(traj, row)) flagged += row.substr(row.rfind(',') + 1) == "1";
+  while (std::getline(traj, row)) {
+    const auto cells = test::splitCsv(row);
+    ASSERT_EQ(cells.size(), columns.size());
+    flagged += cells[column] == "1";
+  }
   EXPECT_EQ(flagged, r.lock_in_recovery_epochs);
   EXPECT_GT(flagged, 0);
 }

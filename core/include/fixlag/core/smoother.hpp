@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -132,6 +133,9 @@ struct UpdateStats {
 struct FactorState {
   double whitened_norm = 0;  ///< |W r|
   double weight = 1;         ///< kernel weight (1 without a kernel)
+  /// W r itself for a one-dimensional factor (signed: which side of the
+  /// prediction the measurement lies on), NaN for larger factors.
+  double whitened_value = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct MarginalizedVariable {

@@ -16,6 +16,7 @@
 #include "fixlag/factors/pseudorange_factor.hpp"
 #include "fixlag/io/records.hpp"
 #include "fixlag/kernels/kernel_registry.hpp"
+#include "fixlag/pipeline/early_outlier_monitor.hpp"
 
 namespace fixlag::pipeline {
 
@@ -46,6 +47,7 @@ struct EpochPlan {
   double clock_correction_m = 0;
   bool clock_jump_detected = false;  ///< a new whole-ms jump was found at this epoch
   bool lock_in_recovery = false;     ///< pseudoranges added with the guard's convex kernel
+  bool clean_regime = false;         ///< pseudoranges added with skew's clean-regime parameters
   std::optional<Eigen::Vector3d> guard_fix;  ///< the epoch's own fix, when the guard sampled one
   bool clock_reset = false;          ///< a non-ms discontinuity: clock step weakened
 };
@@ -77,6 +79,31 @@ struct LockInGuardOptions {
   double fix_distance_m = 150.0;  ///< 3D; Berlin's single-epoch fixes are 30-80 m off (median)
 };
 
+/// Adaptation of the `skew` kernel to the error regime. While the
+/// EarlyOutlierMonitor (early_outlier_monitor.hpp) sees almost no range
+/// early by more than 3σ, the errors are NLOS delays only, and new
+/// pseudoranges get `skew` with its early side widened (Φ × early_factor:
+/// early ranges are then inliers, so DCS needs not guard against them) and
+/// its late side scaled to the measured width of the LOS errors
+/// (min(late, late_spread_factor × early spread), in steps of 0.05: where
+/// the data's σ overstates the noise, as on the Berlin drive where early
+/// inliers spread 0.3σ, more of each delay is discounted; where σ is right
+/// the late side stays as given). The clean regime also needs that spread
+/// below `max_early_spread`: where σ is right (the simulated drives: 0.8-1)
+/// multipath makes early errors that DCS(Φ) should keep discounting.
+/// When early outliers appear (symmetric faults), new
+/// pseudoranges get the parameters as given. The residuals are read
+/// `delay_epochs` epochs late, as the lock-in guard reads its weights, once
+/// newer epochs have refined the estimate. Only the `skew` kernel adapts.
+struct SkewAdaptationOptions {
+  bool enabled = true;
+  int delay_epochs = 10;
+  EarlyOutlierMonitorOptions monitor;
+  double early_factor = 3.0;
+  double late_spread_factor = 1.2;
+  double max_early_spread = 0.7;
+};
+
 /// Tunables shared by the problems.
 struct ProblemOptions {
   ProblemOptions() = default;
@@ -84,6 +111,7 @@ struct ProblemOptions {
 
   KernelInstance kernel;  ///< applied to the pseudorange factors only
   LockInGuardOptions lock_in;
+  SkewAdaptationOptions skew_adaptation;
   /// The epoch-0 fix ends with an IRLS pass under the `skew` kernel (NLOS
   /// delays only lengthen ranges), so the prior does not start on the
   /// delayed solution; false: the robust Cauchy fix with outlier rejection.

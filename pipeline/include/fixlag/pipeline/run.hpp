@@ -34,6 +34,7 @@ struct RunOptions {
   int iterations = 1;                      ///< SmootherOptions::iterations (Gauss-Newton/IRLS per update)
   bool lock_in_guard = true;               ///< see LockInGuardOptions (problem.hpp)
   bool nlos_aware_initial_fix = true;      ///< see ProblemOptions (problem.hpp)
+  bool skew_adaptation = true;             ///< see SkewAdaptationOptions (problem.hpp)
 };
 
 /// One epoch of the run.
@@ -50,6 +51,7 @@ struct EpochOutcome {
   int n_downweighted = 0;  ///< final weight < 0.5
   bool clock_jump = false;
   bool lock_in_recovery = false;  ///< the lock-in guard's convex kernel was used for this epoch
+  bool clean_regime = false;      ///< skew's clean-regime parameters were used for this epoch
   double latency_us = 0;   ///< building the request + Smoother::update()
   UpdateStats stats;
   std::optional<Eigen::Vector3d> truth;
@@ -92,6 +94,7 @@ struct RunResult {
   std::map<std::string, long> failure_reasons;
   long clock_jumps = 0;
   long lock_in_recovery_epochs = 0;
+  long clean_regime_epochs = 0;
   std::vector<std::string> reader_issues;  ///< "file:line: ..." (at most what the reader kept)
   long reader_issue_count = 0;
   std::string truth_used;                  ///< path, empty without truth
