@@ -32,6 +32,8 @@ namespace fixlag {
 
 namespace {
 
+constexpr double kUnknownDelta = std::numeric_limits<double>::infinity();
+
 using Clock = std::chrono::steady_clock;
 
 double microsecondsSince(Clock::time_point t0) {
@@ -47,6 +49,10 @@ struct Variable {
   Eigen::VectorXd theta;  // linearization point (ambient)
   Eigen::VectorXd delta;  // current solution of the linear system (tangent)
   Eigen::VectorXd relin_threshold;  // per component
+  Eigen::VectorXd wildfire;         // per component
+  // The delta the cliques below last saw (back-substitution); +inf: unknown,
+  // so the next solve counts as a change.
+  Eigen::VectorXd delta_sent;
   std::vector<int> factors;
   int clique = -1;          // the clique where it is frontal
   std::uint64_t order = 0;  // elimination position; only comparisons matter
@@ -300,6 +306,12 @@ class BayesTreeSmoother final : public Smoother {
                        "variable " + name + ": relinearize_threshold needs one positive number per "
                        "tangent component (or none)",
                        {nv.key}};
+      if (nv.wildfire_threshold.size() != 0 &&
+          (nv.wildfire_threshold.size() != nv.type.dim || !(nv.wildfire_threshold.array() > 0).all()))
+        return Failure{UpdateStatus::kInvalidRequest,
+                       "variable " + name + ": wildfire_threshold needs one positive number per "
+                       "tangent component (or none, for the smoother's default)",
+                       {nv.key}};
       if (!manifold::isValid(nv.type, nv.initial.data()) || (!nv.is_static && !std::isfinite(nv.time)))
         return Failure{UpdateStatus::kNonFinite,
                        "variable " + name + ": initial value or time is not finite (or not a unit "
@@ -356,6 +368,10 @@ class BayesTreeSmoother final : public Smoother {
       x.relin_threshold = nv.relinearize_threshold.size() == nv.type.dim
                               ? nv.relinearize_threshold
                               : Eigen::VectorXd::Constant(nv.type.dim, options_.relinearize_threshold);
+      x.wildfire = nv.wildfire_threshold.size() == nv.type.dim
+                       ? nv.wildfire_threshold
+                       : Eigen::VectorXd::Constant(nv.type.dim, options_.wildfire_threshold);
+      x.delta_sent = Eigen::VectorXd::Constant(nv.type.dim, kUnknownDelta);
       x.clique = -1;
       x.order = 0;
       x.mark_stamp = pass_;
@@ -400,7 +416,7 @@ class BayesTreeSmoother final : public Smoother {
       result.stats.eliminate_us += microsecondsSince(t_elim);
       // 5. Back-substitute, wildfire-limited.
       const auto t_bs = Clock::now();
-      backSubstitute();
+      backSubstitute(result.stats);
       result.stats.backsubstitute_us += microsecondsSince(t_bs);
       ++result.stats.iterations;
       ++pass_;
@@ -497,6 +513,7 @@ class BayesTreeSmoother final : public Smoother {
       manifold::retract(x.type, x.theta.data(), x.delta.data(), moved.data());
       x.theta = moved;
       x.delta.setZero();
+      x.delta_sent.setConstant(kUnknownDelta);  // a new tangent space
       x.mark_stamp = pass_;
       for (int fi : x.factors) {
         if (!factors_[fi].dirty) {
@@ -589,7 +606,7 @@ class BayesTreeSmoother final : public Smoother {
     double w = 1;
     if (const RobustKernel* kernel = s.factor->kernel()) {
       double e = kernelArgument(*kernel, residual_);
-      if (anyDelta(s)) {
+      if (!kernel->hasConstantWeight() && anyDelta(s)) {
         if (!whitenedAtEstimate(s, estimate_residual_)) return nonFinite(fi, "residual");
         e = kernelArgument(*kernel, estimate_residual_);
       }
@@ -614,6 +631,14 @@ class BayesTreeSmoother final : public Smoother {
                    std::string("factor on ") + names + ": " + what +
                        " is not finite; the factor was refused and the smoother is unchanged",
                    keys};
+  }
+
+  // The time of a factor's newest non-static variable (-inf for statics only).
+  double newestTime(const FactorSlot& s) const {
+    double t = -std::numeric_limits<double>::infinity();
+    for (int v : s.vars)
+      if (!vars_[v].is_static) t = std::max(t, vars_[v].time);
+    return t;
   }
 
   bool anyDelta(const FactorSlot& s) const {
@@ -1029,7 +1054,7 @@ class BayesTreeSmoother final : public Smoother {
   }
 
   // ---------------------------------------------------- back-substitution
-  void backSubstitute() {
+  void backSubstitute(UpdateStats& stats) {
     const std::uint64_t stamp = ++scratch_stamp_;
     const double wildfire = options_.wildfire_threshold;
     std::vector<int> stack(roots_.begin(), roots_.end());
@@ -1047,6 +1072,7 @@ class BayesTreeSmoother final : public Smoother {
             break;
           }
       if (!recompute) continue;
+      ++stats.cliques_backsubstituted;
       rhs_ = q.d;
       int o = 0;
       for (int v : q.separator) {
@@ -1059,13 +1085,17 @@ class BayesTreeSmoother final : public Smoother {
       for (int v : q.frontals) {
         Variable& x = vars_[v];
         const int dv = x.type.dim;
-        const double change = (rhs_.segment(o, dv) - x.delta).cwiseAbs().maxCoeff();
         x.delta = rhs_.segment(o, dv);
         o += dv;
-        // wildfire_threshold <= 0 solves the whole window every update.
-        const bool changed = wildfire <= 0 || change > wildfire;
-        if (changed) x.changed_stamp = stamp;
-        if (changed || q.stamp == pass_) afterDeltaChange(v, checked);
+        // wildfire_threshold <= 0 solves the whole window every update. The
+        // test is written so that an unknown (infinite) delta_sent counts.
+        const bool changed =
+            wildfire <= 0 || !((x.delta - x.delta_sent).cwiseAbs().array() <= x.wildfire.array()).all();
+        if (changed) {
+          x.changed_stamp = stamp;
+          x.delta_sent = x.delta;
+        }
+        if (changed || q.stamp == pass_) afterDeltaChange(v, checked, stats);
       }
       for (int child : q.children) stack.push_back(child);
     }
@@ -1073,16 +1103,23 @@ class BayesTreeSmoother final : public Smoother {
 
   // Queue the variable for relinearization and its robust factors for
   // re-weighting when they moved far enough.
-  void afterDeltaChange(int v, std::uint64_t checked) {
+  void afterDeltaChange(int v, std::uint64_t checked, UpdateStats& stats) {
     Variable& x = vars_[v];
+    const double horizon = options_.relinearize_horizon > 0 ? newest_time_ - options_.relinearize_horizon
+                                                            : -std::numeric_limits<double>::infinity();
+    if (!x.is_static && x.time < horizon) return;  // frozen until it leaves the window
     if (!x.relin_queued && exceedance(x) > 1.0) {
       x.relin_queued = true;
       relin_queue_.push_back(v);
     }
     for (int fi : x.factors) {
       FactorSlot& s = factors_[fi];
-      if (s.linear || !s.factor->kernel() || s.reweight_queued || s.stamp == checked) continue;
+      if (s.linear || !s.factor->kernel() || s.factor->kernel()->hasConstantWeight() || s.reweight_queued ||
+          s.stamp == checked)
+        continue;
       s.stamp = checked;
+      if (newestTime(s) < horizon) continue;
+      ++stats.weights_checked;
       if (!whitenedAtEstimate(s, estimate_residual_)) continue;
       const double w = s.factor->kernel()->weight(kernelArgument(*s.factor->kernel(), estimate_residual_));
       if (std::isfinite(w) && std::abs(w - s.weight) > options_.reweight_threshold) {
@@ -1269,7 +1306,7 @@ class BayesTreeSmoother final : public Smoother {
     UpdateStats ignored;
     Journal saved = journal_;
     journal_ = Journal{};
-    if (!reeliminate(ignored)) backSubstitute();
+    if (!reeliminate(ignored)) backSubstitute(ignored);
     journal_ = saved;
     extra_marked_.clear();
     ++pass_;
@@ -1287,6 +1324,7 @@ class BayesTreeSmoother final : public Smoother {
     for (auto it = journal_.thetas.rbegin(); it != journal_.thetas.rend(); ++it) {
       vars_[it->var].theta = it->theta;
       vars_[it->var].delta = it->delta;
+      vars_[it->var].delta_sent.setConstant(kUnknownDelta);
     }
     journal_.factors.clear();
     journal_.thetas.clear();
@@ -1343,7 +1381,7 @@ class BayesTreeSmoother final : public Smoother {
     std::vector<NewVariable> survivors;
     for (int v : keep) {
       const Variable& x = vars_[v];
-      survivors.push_back({x.key, x.type, estimateOf(v), x.time, x.is_static, x.relin_threshold});
+      survivors.push_back({x.key, x.type, estimateOf(v), x.time, x.is_static, x.relin_threshold, x.wildfire});
     }
     clearAll();
     ++pass_;
@@ -1357,6 +1395,8 @@ class BayesTreeSmoother final : public Smoother {
       x.theta = nv.initial;
       x.delta = Eigen::VectorXd::Zero(nv.type.dim);
       x.relin_threshold = nv.relinearize_threshold;
+      x.wildfire = nv.wildfire_threshold;
+      x.delta_sent = Eigen::VectorXd::Constant(nv.type.dim, kUnknownDelta);
       x.mark_stamp = pass_;
       var_by_key_[nv.key] = v;
       if (!nv.is_static) by_time_.insert({x.time, v});
@@ -1366,7 +1406,7 @@ class BayesTreeSmoother final : public Smoother {
     journal_ = Journal{};
     UpdateStats ignored;
     if (auto failure = linearizeDirty(ignored)) return;
-    if (!reeliminate(ignored)) backSubstitute();
+    if (!reeliminate(ignored)) backSubstitute(ignored);
     unassigned_.clear();
     ++pass_;
   }

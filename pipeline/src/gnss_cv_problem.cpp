@@ -6,6 +6,7 @@
 #include "fixlag/factors/constant_velocity_factor.hpp"
 #include "fixlag/factors/prior_factor.hpp"
 #include "fixlag/factors/random_walk_factor.hpp"
+#include "fixlag/pipeline/backsubstitution.hpp"
 #include "fixlag/pipeline/relinearization.hpp"
 #include "gnss_problem_base.hpp"
 
@@ -138,10 +139,15 @@ class GnssCvProblem final : public GnssProblemBase {
     thr << Eigen::Vector3d::Constant(relinearization::kPosition), Eigen::Vector3d::Constant(relinearization::kLinear),
         relinearization::kLinear, relinearization::kLinear;
     plan.request.variables.back().relinearize_threshold = thr;
+    Eigen::VectorXd wf(cv_state::dim(0));
+    wf << Eigen::Vector3d::Constant(backsubstitution::kPosition), Eigen::Vector3d::Constant(backsubstitution::kVelocity),
+        backsubstitution::kClock, backsubstitution::kDrift;
+    plan.request.variables.back().wildfire_threshold = wf;
   }
   static void addIsb(EpochPlan& plan, Key key, double value) {
     plan.request.addVector(key, Eigen::VectorXd::Constant(1, value), plan.time);
     plan.request.variables.back().relinearize_threshold = Eigen::VectorXd::Constant(1, relinearization::kLinear);
+    plan.request.variables.back().wildfire_threshold = Eigen::VectorXd::Constant(1, backsubstitution::kClock);
   }
   static void addIsbPrior(EpochPlan& plan, Key key, double value) {
     plan.request.addFactor(std::make_shared<PriorFactor>(key, Eigen::VectorXd::Constant(1, value),

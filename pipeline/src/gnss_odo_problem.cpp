@@ -9,6 +9,7 @@
 #include "fixlag/factors/odometry_factor.hpp"
 #include "fixlag/factors/prior_factor.hpp"
 #include "fixlag/factors/yaw_rate_factor.hpp"
+#include "fixlag/pipeline/backsubstitution.hpp"
 #include "fixlag/pipeline/relinearization.hpp"
 #include "gnss_problem_base.hpp"
 
@@ -159,6 +160,10 @@ class GnssOdoProblem final : public GnssProblemBase {
     thr << Eigen::Vector3d::Constant(relinearization::kPosition), relinearization::kHeading,
         relinearization::kLinear, relinearization::kLinear;
     plan.request.variables.back().relinearize_threshold = thr;
+    Eigen::VectorXd wf(odo_state::kDim);
+    wf << Eigen::Vector3d::Constant(backsubstitution::kPosition), backsubstitution::kHeading, backsubstitution::kClock,
+        backsubstitution::kDrift;
+    plan.request.variables.back().wildfire_threshold = wf;
   }
 
   /// Static ISB variables for constellations seen for the first time.
@@ -172,6 +177,7 @@ class GnssOdoProblem final : public GnssProblemBase {
       const double guess = isbGuess(epoch, static_cast<int>(m.system), p, b, plan.clock_correction_m);
       plan.request.addStatic(key, VariableType::vector(1), Eigen::VectorXd::Constant(1, guess));
       plan.request.variables.back().relinearize_threshold = Eigen::VectorXd::Constant(1, relinearization::kLinear);
+      plan.request.variables.back().wildfire_threshold = Eigen::VectorXd::Constant(1, backsubstitution::kClock);
       plan.request.addFactor(std::make_shared<PriorFactor>(key, Eigen::VectorXd::Zero(1),
                                                            NoiseModel::isotropic(1, kIsbPriorSigma)));
       pending_isb_.emplace_back(slot, key);

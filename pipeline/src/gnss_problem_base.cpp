@@ -9,6 +9,7 @@
 #include "fixlag/kernels/m_estimators.hpp"
 #include "fixlag/kernels/skewed_kernel.hpp"
 #include "fixlag/kernels/switchable_factor.hpp"
+#include "fixlag/pipeline/backsubstitution.hpp"
 #include "fixlag/pipeline/relinearization.hpp"
 
 namespace fixlag::pipeline {
@@ -160,6 +161,7 @@ void GnssProblemBase::addPseudorange(EpochPlan& plan, const io::PseudorangeRecor
     pm.switch_key = symbol('s', switch_counter_++);
     plan.request.addVector(pm.switch_key, Eigen::VectorXd::Constant(1, sp.gamma), plan.time);
     plan.request.variables.back().relinearize_threshold = Eigen::VectorXd::Constant(1, relinearization::kSwitch);
+    plan.request.variables.back().wildfire_threshold = Eigen::VectorXd::Constant(1, backsubstitution::kSwitch);
     pm.request_index = plan.request.factors.size();
     plan.request.addFactor(std::make_shared<SwitchableFactor>(factor, pm.switch_key));
     plan.request.addFactor(std::make_shared<SwitchPriorFactor>(pm.switch_key, sp));

@@ -1,6 +1,7 @@
 #include "fixlag/pipeline/run.hpp"
 
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -68,14 +69,17 @@ class SmootherRun {
       return;
     }
     const UpdateResult update = smoother_.update(plan.request);
-    out.latency_us = microseconds(Clock::now() - start);
     out.stats = update.stats;
     if (!update.ok()) {
+      out.latency_us = microseconds(Clock::now() - start);
       problem_.reject(plan, epoch);
       fail(out, std::string("smoother: ") + toString(update.status));
       return;
     }
+    // Reading back what the next epoch's prediction and the safeguards need
+    // is part of the epoch's cost to a real-time user.
     problem_.accept(plan, update, smoother_);
+    out.latency_us = microseconds(Clock::now() - start);
 
     Eigen::VectorXd x = update.newest == plan.state_key ? update.newest_estimate
                                                          : smoother_.estimate(plan.state_key).value_or(Eigen::VectorXd());
@@ -348,6 +352,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   SmootherOptions smoother_options;
   smoother_options.lag = opt.lag;
   smoother_options.iterations = opt.iterations;
+  if (const char* h = std::getenv("FIXLAG_EXP_HORIZON")) smoother_options.relinearize_horizon = std::atof(h);
   std::unique_ptr<Smoother> smoother;
   std::unique_ptr<Problem> problem;
   std::optional<SmootherRun> smoother_run;

@@ -87,10 +87,21 @@ nlohmann::json summaryJson(const RunResult& r) {
   j["errors"] = {{"epochs_with_truth", n_truth},
                  {"filtered", errorsJson(r.filtered_errors)},
                  {"smoothed", errorsJson(r.smoothed_errors)}};
-  if (auto l = latencyStats(r)) j["latency_us"] = {{"p50", l->p50}, {"p99", l->p99}, {"max", l->max}, {"mean", l->mean}};
-  else j["latency_us"] = nullptr;
+  if (auto l = latencyStats(r)) {
+    j["latency_us"] = {{"p50", l->p50}, {"p99", l->p99}, {"max", l->max}, {"mean", l->mean}};
+    // The smoother's own share (Smoother::update), without building the request.
+    std::vector<double> u;
+    for (const auto& e : r.epochs)
+      if (e.solved) u.push_back(e.stats.total_us);
+    std::sort(u.begin(), u.end());
+    j["latency_us"]["update"] = {{"p50", io::quantileSorted(u, 0.5)}, {"p99", io::quantileSorted(u, 0.99)}};
+  } else {
+    j["latency_us"] = nullptr;
+  }
   j["updates"] = {
       {"cliques_reeliminated", meanMax(r, [](const UpdateStats& s) { return double(s.cliques_reeliminated); })},
+      {"cliques_backsubstituted", meanMax(r, [](const UpdateStats& s) { return double(s.cliques_backsubstituted); })},
+      {"weights_checked", meanMax(r, [](const UpdateStats& s) { return double(s.weights_checked); })},
       {"factors_relinearized", meanMax(r, [](const UpdateStats& s) { return double(s.factors_relinearized); })},
       {"variables_in_window", meanMax(r, [](const UpdateStats& s) { return double(s.variables_in_window); })}};
   if (r.fault_detection) {

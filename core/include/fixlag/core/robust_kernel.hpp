@@ -35,6 +35,9 @@ class RobustKernel {
   /// ever lengthen it); larger factors still pass the norm. ρ'(e)·e ≥ 0 must
   /// hold on both sides so that the IRLS weight stays non-negative.
   virtual bool isSigned() const { return false; }
+  /// True when weight() is the same for every e (the quadratic kernel): the
+  /// smoother then never re-evaluates it as the estimate moves.
+  virtual bool hasConstantWeight() const { return false; }
 };
 
 /// The argument the kernel takes for a whitened residual `e` (see isSigned()).
@@ -52,6 +55,7 @@ class QuadraticKernel final : public RobustKernel {
   double derivative(double e) const override { return e; }
   double weight(double) const override { return 1.0; }
   std::string name() const override { return "l2"; }
+  bool hasConstantWeight() const override { return true; }
 };
 
 }  // namespace fixlag

@@ -46,12 +46,21 @@ struct SmootherOptions {
   /// (On the Berlin drive 0.2 halves the work of 0.05 and moves the median
   /// error by less than 0.1 m.)
   double reweight_threshold = 0.2;
-  /// Partial back-substitution: stop descending where the solution changed
-  /// by less than this (tangent units). The newest state is always exact;
-  /// older ones may lag by about this much. 0 = solve the whole window.
+  /// Partial back-substitution: stop descending where the solution moved
+  /// by less than this (tangent units) from the value the cliques below last
+  /// saw, so staleness stays bounded by it however many small moves add up.
+  /// The newest state is always exact; older ones may lag by about this
+  /// much. 0 = solve the whole window every update.
   double wildfire_threshold = 1e-2;
   /// Gauss-Newton iterations per update (relinearize, re-eliminate, solve).
   int iterations = 1;
+  /// Relinearize and re-weight only what is younger than this (time units)
+  /// behind the newest variable; older states and their factors keep their
+  /// linearization and weights until they leave the window, where
+  /// marginalization freezes them anyway. On a chain every relinearization
+  /// or re-weighting re-eliminates the path from its clique to the root, so
+  /// this bounds the work per update whatever the lag. 0 = the whole window.
+  double relinearize_horizon = 0.0;
   /// Cap on variables relinearized per update (largest steps first), 0 = none.
   int max_relinearized_variables = 0;
   DegeneracyPolicy degeneracy_policy = DegeneracyPolicy::kError;
@@ -74,6 +83,12 @@ struct NewVariable {
   /// from how non-linear the variable's factors are: a pseudorange is linear
   /// in position to δ²/(2·range) ≈ 2.5e-8 m for δ = 1 m, a heading is not.
   Eigen::VectorXd relinearize_threshold;
+  /// Per-component partial back-substitution thresholds (tangent units);
+  /// empty = SmootherOptions::wildfire_threshold for every component. Set
+  /// them from what matters for the variable: a pseudorange smoother needs
+  /// its old positions to centimetres, not to the 1e-2 it needs for a heading.
+  /// Ignored when SmootherOptions::wildfire_threshold is 0.
+  Eigen::VectorXd wildfire_threshold;
 };
 
 /// Everything one epoch brings.
@@ -82,14 +97,14 @@ struct UpdateRequest {
   std::vector<FactorPtr> factors;
 
   void addVariable(Key key, VariableType type, Eigen::VectorXd initial, double time) {
-    variables.push_back({key, type, std::move(initial), time, false, {}});
+    variables.push_back({key, type, std::move(initial), time, false, {}, {}});
   }
   void addVector(Key key, Eigen::VectorXd initial, double time) {
     const int n = static_cast<int>(initial.size());
     addVariable(key, VariableType::vector(n), std::move(initial), time);
   }
   void addStatic(Key key, VariableType type, Eigen::VectorXd initial) {
-    variables.push_back({key, type, std::move(initial), 0.0, true, {}});
+    variables.push_back({key, type, std::move(initial), 0.0, true, {}, {}});
   }
   void addFactor(FactorPtr factor) { factors.push_back(std::move(factor)); }
 };
@@ -118,6 +133,11 @@ struct UpdateStats {
   int factors_relinearized = 0;
   int variables_relinearized = 0;
   int factors_reweighted = 0;
+  /// Cliques whose solution back-substitution recomputed, and robust factors
+  /// whose weight it re-evaluated (partial back-substitution keeps both to
+  /// what moved).
+  int cliques_backsubstituted = 0;
+  int weights_checked = 0;
   int variables_in_window = 0;
   int factors_in_window = 0;
   int cliques_in_tree = 0;
