@@ -79,8 +79,18 @@ struct FactorSlot {
   std::vector<int> vars;
   std::vector<int> offsets;  // column offset of each variable in A
   int total_dim = 0;
-  Eigen::MatrixXd A;  // nonlinear: √w W J; linear: information H
-  Eigen::VectorXd b;  // nonlinear: −√w W r; linear: g − H local(θ_lin, θ)
+  // Information form over [vars]: H = AᵀA and g = Aᵀb for a nonlinear
+  // factor (A = √w W J, b = −√w W r), kept from its linearization so that
+  // re-eliminating its clique only adds blocks; a linear one's H and
+  // g − H local(θ_lin, θ).
+  Eigen::MatrixXd A;
+  Eigen::VectorXd b;
+  // Scratch of this factor's evaluations, sized once when it is added so
+  // that relinearizing and re-weighting it allocate nothing.
+  std::vector<Eigen::MatrixXd> jacobian_blocks;
+  Eigen::MatrixXd jacobian;
+  Eigen::VectorXd residual;
+  mutable Eigen::VectorXd residual_at_estimate;
   double weight = 1;
   bool dirty = true;  // linearization out of date
   bool reweight_queued = false;
@@ -456,6 +466,14 @@ class BayesTreeSmoother final : public Smoother {
       vars_[v].factors.push_back(fi);
       vars_[v].mark_stamp = pass_;
     }
+    const int m = f->residualDim();
+    s.residual.resize(m);
+    s.residual_at_estimate.resize(m);
+    if (!s.linear) {
+      s.jacobian.resize(m, s.total_dim);
+      s.jacobian_blocks.resize(s.vars.size());
+      for (std::size_t i = 0; i < s.vars.size(); ++i) s.jacobian_blocks[i].resize(m, vars_[s.vars[i]].type.dim);
+    }
     factor_by_id_[s.id] = fi;
     unassigned_.push_back(fi);
     return fi;
@@ -579,7 +597,6 @@ class BayesTreeSmoother final : public Smoother {
 
   std::optional<Failure> linearize(int fi) {
     FactorSlot& s = factors_[fi];
-    const int m = s.factor->residualDim();
     if (s.linear) {
       // ½δᵀHδ − gᵀδ around θ_lin, re-expressed around θ: H stays, g moves.
       const LinearFactor& lf = *s.linear;
@@ -592,32 +609,32 @@ class BayesTreeSmoother final : public Smoother {
       return std::nullopt;
     }
     x_ptrs_.clear();
-    jacobians_.resize(s.vars.size());
     for (std::size_t i = 0; i < s.vars.size(); ++i) {
-      const Variable& x = vars_[s.vars[i]];
-      x_ptrs_.push_back(x.theta.data());
-      jacobians_[i].setZero(m, x.type.dim);
+      x_ptrs_.push_back(vars_[s.vars[i]].theta.data());
+      s.jacobian_blocks[i].setZero();
     }
-    residual_.setZero(m);
-    if (!s.factor->whitened(x_ptrs_, residual_, jacobians_) || !residual_.allFinite())
+    s.residual.setZero();
+    if (!s.factor->whitened(x_ptrs_, s.residual, s.jacobian_blocks) || !s.residual.allFinite())
       return nonFinite(fi, "residual");
-    for (const auto& J : jacobians_)
+    for (const auto& J : s.jacobian_blocks)
       if (!J.allFinite()) return nonFinite(fi, "Jacobian");
     double w = 1;
     if (const RobustKernel* kernel = s.factor->kernel()) {
-      double e = kernelArgument(*kernel, residual_);
+      double e = kernelArgument(*kernel, s.residual);
       if (!kernel->hasConstantWeight() && anyDelta(s)) {
-        if (!whitenedAtEstimate(s, estimate_residual_)) return nonFinite(fi, "residual");
-        e = kernelArgument(*kernel, estimate_residual_);
+        const Eigen::VectorXd* at_estimate = whitenedAtEstimate(s);
+        if (!at_estimate) return nonFinite(fi, "residual");
+        e = kernelArgument(*kernel, *at_estimate);
       }
       w = kernel->weight(e);
       if (!std::isfinite(w) || w < 0) return nonFinite(fi, "kernel weight");
     }
-    const double sw = std::sqrt(w);
-    s.A.resize(m, s.total_dim);
     for (std::size_t i = 0; i < s.vars.size(); ++i)
-      s.A.middleCols(s.offsets[i], jacobians_[i].cols()) = sw * jacobians_[i];
-    s.b = -sw * residual_;
+      s.jacobian.middleCols(s.offsets[i], s.jacobian_blocks[i].cols()) = s.jacobian_blocks[i];
+    s.A.resize(s.total_dim, s.total_dim);
+    s.A.noalias() = w * (s.jacobian.transpose() * s.jacobian);
+    s.b.resize(s.total_dim);
+    s.b.noalias() = -w * (s.jacobian.transpose() * s.residual);
     s.weight = w;
     s.dirty = false;
     return std::nullopt;
@@ -647,24 +664,31 @@ class BayesTreeSmoother final : public Smoother {
     return false;
   }
 
-  bool whitenedAtEstimate(const FactorSlot& s, Eigen::VectorXd& e) {
-    estimate_values_.resize(s.vars.size());
+  // The factor's whitened residual at the current estimate (in its slot's
+  // scratch), or null when it is not finite.
+  const Eigen::VectorXd* whitenedAtEstimate(const FactorSlot& s) {
+    std::size_t n = 0;
+    for (int v : s.vars) n += static_cast<std::size_t>(vars_[v].type.ambientDim());
+    if (estimate_values_.size() < n) estimate_values_.resize(n);
     est_ptrs_.clear();
-    for (std::size_t i = 0; i < s.vars.size(); ++i) {
-      const Variable& x = vars_[s.vars[i]];
-      estimate_values_[i].resize(x.type.ambientDim());
-      manifold::retract(x.type, x.theta.data(), x.delta.data(), estimate_values_[i].data());
-      est_ptrs_.push_back(estimate_values_[i].data());
+    double* out = estimate_values_.data();
+    for (int v : s.vars) {
+      const Variable& x = vars_[v];
+      manifold::retract(x.type, x.theta.data(), x.delta.data(), out);
+      est_ptrs_.push_back(out);
+      out += x.type.ambientDim();
     }
-    e.setZero(s.factor->residualDim());
-    return s.factor->whitened(est_ptrs_, e, {}) && e.allFinite();
+    Eigen::VectorXd& e = s.residual_at_estimate;
+    e.setZero();
+    return s.factor->whitened(est_ptrs_, e, {}) && e.allFinite() ? &e : nullptr;
   }
 
   bool stateAtEstimate(int fi, FactorState& state) const {
     auto* self = const_cast<BayesTreeSmoother*>(this);  // scratch buffers only
     const FactorSlot& s = factors_[fi];
-    Eigen::VectorXd e;
-    if (!self->whitenedAtEstimate(s, e)) return false;
+    const Eigen::VectorXd* at_estimate = self->whitenedAtEstimate(s);
+    if (!at_estimate) return false;
+    const Eigen::VectorXd& e = *at_estimate;
     state.whitened_norm = e.norm();
     if (e.size() == 1) state.whitened_value = e[0];
     state.weight = s.factor->kernel() ? s.factor->kernel()->weight(kernelArgument(*s.factor->kernel(), e)) : 1.0;
@@ -910,20 +934,10 @@ class BayesTreeSmoother final : public Smoother {
       const FactorSlot& s = factors_[fi];
       for (std::size_t i = 0; i < s.vars.size(); ++i) {
         const int oi = vars_[s.vars[i]].local, di = vars_[s.vars[i]].type.dim;
-        if (s.linear) {
-          g_.segment(oi, di) += s.b.segment(s.offsets[i], di);
-          for (std::size_t j = 0; j < s.vars.size(); ++j) {
-            const int oj = vars_[s.vars[j]].local, dj = vars_[s.vars[j]].type.dim;
-            H_.block(oi, oj, di, dj) += s.A.block(s.offsets[i], s.offsets[j], di, dj);
-          }
-        } else {
-          const auto Ai = s.A.middleCols(s.offsets[i], di);
-          g_.segment(oi, di).noalias() += Ai.transpose() * s.b;
-          for (std::size_t j = 0; j < s.vars.size(); ++j) {
-            const int oj = vars_[s.vars[j]].local, dj = vars_[s.vars[j]].type.dim;
-            H_.block(oi, oj, di, dj).noalias() +=
-                Ai.transpose() * s.A.middleCols(s.offsets[j], dj);
-          }
+        g_.segment(oi, di) += s.b.segment(s.offsets[i], di);
+        for (std::size_t j = 0; j < s.vars.size(); ++j) {
+          const int oj = vars_[s.vars[j]].local, dj = vars_[s.vars[j]].type.dim;
+          H_.block(oi, oj, di, dj) += s.A.block(s.offsets[i], s.offsets[j], di, dj);
         }
       }
     }
@@ -1073,19 +1087,23 @@ class BayesTreeSmoother final : public Smoother {
           }
       if (!recompute) continue;
       ++stats.cliques_backsubstituted;
-      rhs_ = q.d;
+      // A slice of one buffer: clique sizes alternate, and resizing a vector
+      // to each would allocate once a clique.
+      if (rhs_.size() < q.frontal_dim) rhs_.resize(std::max<Eigen::Index>(q.frontal_dim, 2 * rhs_.size()));
+      auto rhs = rhs_.head(q.frontal_dim);
+      rhs = q.d;
       int o = 0;
       for (int v : q.separator) {
         const int dv = vars_[v].type.dim;
-        rhs_.noalias() -= q.S.middleCols(o, dv) * vars_[v].delta;
+        rhs.noalias() -= q.S.middleCols(o, dv) * vars_[v].delta;
         o += dv;
       }
-      q.R.triangularView<Eigen::Upper>().solveInPlace(rhs_);
+      solveUpper(q.R, rhs);
       o = 0;
       for (int v : q.frontals) {
         Variable& x = vars_[v];
         const int dv = x.type.dim;
-        x.delta = rhs_.segment(o, dv);
+        x.delta = rhs.segment(o, dv);
         o += dv;
         // wildfire_threshold <= 0 solves the whole window every update. The
         // test is written so that an unknown (infinite) delta_sent counts.
@@ -1098,6 +1116,30 @@ class BayesTreeSmoother final : public Smoother {
         if (changed || q.stamp == pass_) afterDeltaChange(v, checked, stats);
       }
       for (int child : q.children) stack.push_back(child);
+    }
+  }
+
+  // R x = rhs in place; the frontal sizes of one epoch (1 to 9) through
+  // fixed-size types, which unroll (the dynamic solve costs several times more).
+  template <int N>
+  static void solveUpperFixed(const Eigen::MatrixXd& R, double* x) {
+    const Eigen::Map<const Eigen::Matrix<double, N, N>> Rm(R.data());
+    Eigen::Map<Eigen::Matrix<double, N, 1>> xm(x);
+    Rm.template triangularView<Eigen::Upper>().solveInPlace(xm);
+  }
+  template <class Vector>
+  static void solveUpper(const Eigen::MatrixXd& R, Vector&& x) {
+    switch (R.rows()) {
+      case 1: x[0] /= R(0, 0); break;
+      case 2: solveUpperFixed<2>(R, x.data()); break;
+      case 3: solveUpperFixed<3>(R, x.data()); break;
+      case 4: solveUpperFixed<4>(R, x.data()); break;
+      case 5: solveUpperFixed<5>(R, x.data()); break;
+      case 6: solveUpperFixed<6>(R, x.data()); break;
+      case 7: solveUpperFixed<7>(R, x.data()); break;
+      case 8: solveUpperFixed<8>(R, x.data()); break;
+      case 9: solveUpperFixed<9>(R, x.data()); break;
+      default: R.triangularView<Eigen::Upper>().solveInPlace(x); break;
     }
   }
 
@@ -1120,8 +1162,9 @@ class BayesTreeSmoother final : public Smoother {
       s.stamp = checked;
       if (newestTime(s) < horizon) continue;
       ++stats.weights_checked;
-      if (!whitenedAtEstimate(s, estimate_residual_)) continue;
-      const double w = s.factor->kernel()->weight(kernelArgument(*s.factor->kernel(), estimate_residual_));
+      const Eigen::VectorXd* at_estimate = whitenedAtEstimate(s);
+      if (!at_estimate) continue;
+      const double w = s.factor->kernel()->weight(kernelArgument(*s.factor->kernel(), *at_estimate));
       if (std::isfinite(w) && std::abs(w - s.weight) > options_.reweight_threshold) {
         s.reweight_queued = true;
         reweight_queue_.push_back(fi);
@@ -1452,9 +1495,8 @@ class BayesTreeSmoother final : public Smoother {
 
   // Scratch buffers reused by every update (no allocation once warm).
   std::vector<const double*> x_ptrs_, est_ptrs_;
-  std::vector<Eigen::MatrixXd> jacobians_;
-  std::vector<Eigen::VectorXd> estimate_values_;
-  Eigen::VectorXd residual_, estimate_residual_, rhs_, g_;
+  std::vector<double> estimate_values_;  // ambient values, one factor's variables after another
+  Eigen::VectorXd rhs_, g_;
   Eigen::MatrixXd H_, Hff_;
   std::vector<std::vector<int>> structures_, adjacency_, separators_;
 

@@ -20,6 +20,16 @@ std::vector<int> sortedByGroup(int n, const std::vector<int>& groups) {
 std::vector<int> constrainedOrdering(int num_vars, const std::vector<std::vector<int>>& structures,
                                      const std::vector<int>& groups) {
   if (num_vars <= 2) return sortedByGroup(num_vars, groups);
+  // With at most two variables a group there is nothing for CCOLAMD to
+  // choose that changes the fill (both end up in their epoch's clique), and
+  // its set-up costs more than the incremental update of a chain it orders.
+  {
+    std::vector<int> sorted(groups.begin(), groups.end());
+    std::sort(sorted.begin(), sorted.end());
+    bool small_groups = true;
+    for (std::size_t i = 2; i < sorted.size() && small_groups; ++i) small_groups = sorted[i] != sorted[i - 2];
+    if (small_groups) return sortedByGroup(num_vars, groups);
+  }
   // Columns are variables, rows are factors: CCOLAMD orders the columns of A
   // so that the Cholesky factor of AᵀA has little fill.
   std::vector<int> count(num_vars + 1, 0);
