@@ -1162,9 +1162,15 @@ class BayesTreeSmoother final : public Smoother {
       s.stamp = checked;
       if (newestTime(s) < horizon) continue;
       ++stats.weights_checked;
-      const Eigen::VectorXd* at_estimate = whitenedAtEstimate(s);
-      if (!at_estimate) continue;
-      const double w = s.factor->kernel()->weight(kernelArgument(*s.factor->kernel(), *at_estimate));
+      // The residual at the estimate to first order from the factor's last
+      // linearization: a trigger only (a re-weighted factor is relinearized
+      // exactly), and the relinearization thresholds bound what it leaves
+      // out; evaluating the factor itself here cost as much as the rest of
+      // the update.
+      Eigen::VectorXd& e = s.residual_at_estimate;
+      e = s.residual;
+      for (std::size_t i = 0; i < s.vars.size(); ++i) e.noalias() += s.jacobian_blocks[i] * vars_[s.vars[i]].delta;
+      const double w = s.factor->kernel()->weight(kernelArgument(*s.factor->kernel(), e));
       if (std::isfinite(w) && std::abs(w - s.weight) > options_.reweight_threshold) {
         s.reweight_queued = true;
         reweight_queue_.push_back(fi);
