@@ -19,6 +19,6 @@ inline constexpr double kVelocity = 0.2;  ///< m/s
 inline constexpr double kClock = 0.5;     ///< m (clock, ISB)
 inline constexpr double kDrift = 0.1;     ///< m/s
 inline constexpr double kHeading = 1e-3;   ///< rad
-inline constexpr double kSwitch = 0.01;
+inline constexpr double kSwitch = 0.05;
 
 }  // namespace fixlag::pipeline::backsubstitution
