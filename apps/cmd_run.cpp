@@ -137,6 +137,11 @@ void addRunCommand(CLI::App& app) {
                   "Cauchy fix with outlier rejection")
       ->transform(CLI::CheckedTransformer(std::map<std::string, std::string>{{"nlos", "1"}, {"cauchy", "0"}}, CLI::ignore_case))
       ->default_str("nlos");
+  cmd->add_option("--relinearize-horizon", a->options.relinearize_horizon,
+                  "Relinearize and re-weight only the last S seconds of the window (0: all of it); bounds the "
+                  "work per epoch whatever the lag, at some cost in robustness to faults")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--skew-adaptation", a->options.skew_adaptation,
                   "on: while no pseudorange comes in early by more than 3 sigma (NLOS delays only), the skew "
                   "kernel widens its early side 3x and narrows its late side to 0.8x; off: fixed parameters")

@@ -395,6 +395,7 @@ class BayesTreeSmoother final : public Smoother {
       }
       journal_.added_vars.push_back(v);
     }
+    update_newest_time_ = std::max(newest_time_, newest_time);
     result.factor_ids.reserve(request.factors.size());
     for (const FactorPtr& f : request.factors) {
       const int fi = addFactor(f);
@@ -1147,7 +1148,7 @@ class BayesTreeSmoother final : public Smoother {
   // re-weighting when they moved far enough.
   void afterDeltaChange(int v, std::uint64_t checked, UpdateStats& stats) {
     Variable& x = vars_[v];
-    const double horizon = options_.relinearize_horizon > 0 ? newest_time_ - options_.relinearize_horizon
+    const double horizon = options_.relinearize_horizon > 0 ? update_newest_time_ - options_.relinearize_horizon
                                                             : -std::numeric_limits<double>::infinity();
     if (!x.is_static && x.time < horizon) return;  // frozen until it leaves the window
     if (!x.relin_queued && exceedance(x) > 1.0) {
@@ -1498,6 +1499,7 @@ class BayesTreeSmoother final : public Smoother {
   std::uint64_t scratch_stamp_ = 1;
   std::uint64_t order_counter_ = 0;
   double newest_time_ = -std::numeric_limits<double>::infinity();
+  double update_newest_time_ = -std::numeric_limits<double>::infinity();  // including this update's
 
   // Scratch buffers reused by every update (no allocation once warm).
   std::vector<const double*> x_ptrs_, est_ptrs_;

@@ -352,7 +352,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   SmootherOptions smoother_options;
   smoother_options.lag = opt.lag;
   smoother_options.iterations = opt.iterations;
-  if (const char* h = std::getenv("FIXLAG_EXP_HORIZON")) smoother_options.relinearize_horizon = std::atof(h);
+  smoother_options.relinearize_horizon = opt.relinearize_horizon;
   std::unique_ptr<Smoother> smoother;
   std::unique_ptr<Problem> problem;
   std::optional<SmootherRun> smoother_run;

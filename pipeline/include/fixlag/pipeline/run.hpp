@@ -32,6 +32,7 @@ struct RunOptions {
   std::optional<long> max_epochs;          ///< stop after this many epochs (tests)
   bool strict_reader = false;              ///< stop at the first bad line instead of skipping it
   int iterations = 1;                      ///< SmootherOptions::iterations (Gauss-Newton/IRLS per update)
+  double relinearize_horizon = 0;          ///< SmootherOptions::relinearize_horizon, s (0: whole window)
   bool lock_in_guard = true;               ///< see LockInGuardOptions (problem.hpp)
   bool nlos_aware_initial_fix = true;      ///< see ProblemOptions (problem.hpp)
   bool skew_adaptation = true;             ///< see SkewAdaptationOptions (problem.hpp)
