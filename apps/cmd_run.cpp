@@ -127,26 +127,27 @@ void addRunCommand(CLI::App& app) {
                   "Gauss-Newton (IRLS) iterations per update; more help redescending kernels converge")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
-  cmd->add_option("--lock-in-guard", a->options.lock_in_guard,
-                  "on: when nearly every pseudorange is down-weighted for a while, new ones get a convex kernel "
-                  "until the estimate agrees with them again")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, std::string>{{"on", "1"}, {"off", "0"}}, CLI::ignore_case))
-      ->default_str("on");
-  cmd->add_option("--initial-fix", a->options.nlos_aware_initial_fix,
-                  "nlos: the epoch-0 fix ends with an IRLS pass under the skew kernel; cauchy: the robust "
-                  "Cauchy fix with outlier rejection")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, std::string>{{"nlos", "1"}, {"cauchy", "0"}}, CLI::ignore_case))
-      ->default_str("nlos");
+  addTwoWordOption(cmd, "--lock-in-guard", a->options.lock_in_guard, "on", "off",
+                   "on: when nearly every pseudorange is down-weighted for a while, new ones get a convex kernel "
+                   "until the estimate agrees with them again");
+  addTwoWordOption(cmd, "--initial-fix", a->options.nlos_aware_initial_fix, "nlos", "cauchy",
+                   "nlos: the epoch-0 fix ends with an IRLS pass under the skew kernel, and a redescending "
+                   "kernel other than skew starts with skew for --start-window seconds; cauchy: the robust "
+                   "Cauchy fix with outlier rejection, the kernel from the first epoch");
+  cmd->add_option("--start-window", a->options.start_window_s,
+                  "With --initial-fix nlos: seconds from the first fix during which a redescending kernel "
+                  "(not skew, l2 or huber) is replaced by skew, so that it starts in the right basin")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--relinearize-horizon", a->options.relinearize_horizon,
                   "Relinearize and re-weight only the last S seconds of the window (0: all of it); bounds the "
                   "work per epoch whatever the lag, at some cost in robustness to faults")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  cmd->add_option("--skew-adaptation", a->options.skew_adaptation,
-                  "on: while no pseudorange comes in early by more than 3 sigma (NLOS delays only), the skew "
-                  "kernel widens its early side 3x and narrows its late side to 0.8x; off: fixed parameters")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, std::string>{{"on", "1"}, {"off", "0"}}, CLI::ignore_case))
-      ->default_str("on");
+  addTwoWordOption(cmd, "--skew-adaptation", a->options.skew_adaptation, "on", "off",
+                   "on: while no pseudorange comes in early by more than 3 sigma (NLOS delays only), the skew "
+                   "kernel widens its early side 3x and narrows its late side to 1.2x the spread of the early "
+                   "inliers (when that is below 0.7 sigma); off: fixed parameters");
   cmd->callback([a] { runCommand(*a); });
 }
 

@@ -102,15 +102,15 @@ void addSweepCommand(CLI::App& app) {
   cmd->add_option("--solver", s.solver, "incremental | batch")
       ->check(CLI::IsMember({"incremental", "batch"}))
       ->capture_default_str();
-  cmd->add_option("--lock-in-guard", s.lock_in_guard, "on | off: as fixlag run --lock-in-guard")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, std::string>{{"on", "1"}, {"off", "0"}}, CLI::ignore_case))
-      ->default_str("on");
-  cmd->add_option("--initial-fix", s.nlos_aware_initial_fix, "nlos | cauchy: as fixlag run --initial-fix")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, std::string>{{"nlos", "1"}, {"cauchy", "0"}}, CLI::ignore_case))
-      ->default_str("nlos");
-  cmd->add_option("--skew-adaptation", s.skew_adaptation, "on | off: as fixlag run --skew-adaptation")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, std::string>{{"on", "1"}, {"off", "0"}}, CLI::ignore_case))
-      ->default_str("on");
+  addTwoWordOption(cmd, "--lock-in-guard", s.lock_in_guard, "on", "off",
+                   "on | off: as fixlag run --lock-in-guard");
+  addTwoWordOption(cmd, "--initial-fix", s.nlos_aware_initial_fix, "nlos", "cauchy",
+                   "nlos | cauchy: as fixlag run --initial-fix");
+  cmd->add_option("--start-window", s.start_window_s, "Seconds: as fixlag run --start-window")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  addTwoWordOption(cmd, "--skew-adaptation", s.skew_adaptation, "on", "off",
+                   "on | off: as fixlag run --skew-adaptation");
   cmd->add_option("--jobs", s.jobs, "Runs in parallel (worker threads)")->check(CLI::Range(1, 64))->capture_default_str();
   cmd->add_option("--out", s.out_dir, "Output directory")->capture_default_str();
   cmd->add_option("--max-epochs", s.max_epochs, "Only the first N epochs of each run (0: all)")

@@ -27,6 +27,11 @@ std::vector<std::string>& pluginPaths();
 /// Prints "fixlag: <message>" on stderr and ends the command with status 1.
 [[noreturn]] void fail(const std::string& message);
 
+/// A bool option given as one of two words (`on`/`off`, `nlos`/`cauchy`):
+/// `yes` sets it, `no` clears it; the help shows the current value's word.
+CLI::Option* addTwoWordOption(CLI::App* cmd, const std::string& name, bool& value, const std::string& yes,
+                              const std::string& no, const std::string& help);
+
 void addInspectCommand(CLI::App& app);
 void addKernelsCommand(CLI::App& app);  // cmd_kernels.cpp
 void addRunCommand(CLI::App& app);      // cmd_run.cpp

@@ -138,8 +138,14 @@ void GnssProblemBase::addPseudorange(EpochPlan& plan, const io::PseudorangeRecor
                                      Key state, Key isb_key, const GnssStateLayout& layout) {
   const Eigen::Vector3d s(m.satellite[0], m.satellite[1], m.satellite[2]);
   const double rho = m.pseudorange - correction;
-  const bool switched = options_.kernel.needsSwitchVariable() && !recovering_;
+  if (!start_time_) start_time_ = plan.time;
+  const bool starting = inStartWindow(plan.time);
+  const bool switched = options_.kernel.needsSwitchVariable() && !recovering_ && !starting;
   RobustKernelPtr kernel = switched ? nullptr : options_.kernel.kernel;
+  if (starting) {
+    plan.start_window = true;
+    kernel = startKernel();
+  }
   if (adapts() && early_monitor_.clean() && early_monitor_.earlySpread() < options_.skew_adaptation.max_early_spread &&
       !recovering_) {
     plan.clean_regime = true;
@@ -236,6 +242,18 @@ void GnssProblemBase::updateSkewAdaptation(const EpochPlan& plan, const UpdateRe
     if (const auto st = smoother.factorState(id)) residuals.push_back(st->whitened_value);
   monitor_epochs_.pop_front();
   early_monitor_.addEpoch(residuals);
+}
+
+bool GnssProblemBase::inStartWindow(double time) const {
+  if (!options_.nlos_aware_initial_fix || !(options_.start_window_s > 0) || !guarded()) return false;
+  const KernelInstance& k = options_.kernel;
+  if (k.descriptor && k.descriptor->name == "skew") return false;
+  return start_time_ && time - *start_time_ < options_.start_window_s;
+}
+
+RobustKernelPtr GnssProblemBase::startKernel() {
+  if (!start_kernel_) start_kernel_ = makeSkewKernel();
+  return start_kernel_;
 }
 
 // A convex kernel (l2, huber) has a single minimum to converge to: nothing to guard.

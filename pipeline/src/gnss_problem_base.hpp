@@ -67,6 +67,10 @@ class GnssProblemBase : public Problem {
   /// skew's clean-regime kernel for the monitor's current early spread.
   RobustKernelPtr cleanKernel();
 
+  /// The start window (ProblemOptions::start_window_s) is open at `time`.
+  bool inStartWindow(double time) const;
+  RobustKernelPtr startKernel();
+
   /// Commits the clock correction of an accepted plan.
   void acceptClock(const EpochPlan& plan) { clock_correction_ = plan.clock_correction_m; }
 
@@ -86,6 +90,8 @@ class GnssProblemBase : public Problem {
   bool adapts_ = false;
   RobustKernelPtr clean_kernel_;  ///< cached for clean_late_
   double clean_late_ = 0;
+  std::optional<double> start_time_;  ///< time of the first epoch with pseudoranges in the graph
+  RobustKernelPtr start_kernel_;
 
  private:
   int reference_ = -1;

@@ -96,6 +96,8 @@ class SmootherRun {
     if (plan.lock_in_recovery) ++result_.lock_in_recovery_epochs;
     out.clean_regime = plan.clean_regime;
     if (plan.clean_regime) ++result_.clean_regime_epochs;
+    out.start_window = plan.start_window;
+    if (plan.start_window) ++result_.start_window_epochs;
     state_of_epoch_[plan.state_key] = {epoch_index, plan.clock_correction_m};
 
     for (const auto& pm : plan.measurements) {
@@ -364,6 +366,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     ProblemOptions problem_options{*kernel.instance};
     problem_options.lock_in.enabled = opt.lock_in_guard;
     problem_options.nlos_aware_initial_fix = opt.nlos_aware_initial_fix;
+    problem_options.start_window_s = opt.start_window_s;
     problem_options.skew_adaptation.enabled = opt.skew_adaptation;
     problem = makeProblem(result.problem, problem_options);
     smoother_run.emplace(result, *problem, *smoother);

@@ -76,7 +76,7 @@ nlohmann::json summaryJson(const RunResult& r) {
   j["epochs"] = {{"read", r.epochs_read}, {"solved", r.epochs_solved}, {"failed", r.epochs_failed},
                  {"failure_reasons", r.failure_reasons}, {"clock_jumps", r.clock_jumps},
                  {"lock_in_recovery", r.lock_in_recovery_epochs},
-                 {"clean_regime", r.clean_regime_epochs}};
+                 {"clean_regime", r.clean_regime_epochs}, {"start_window", r.start_window_epochs}};
   long n_meas = 0, n_excl = 0, n_truth = 0;
   for (const auto& m : r.measurements) {
     ++n_meas;
@@ -117,7 +117,7 @@ nlohmann::json summaryJson(const RunResult& r) {
 
 const char* trajectoryCsvHeader() {
   static const std::string header = std::string(io::TrajectoryWriter::header()) +
-                                    ",solved,sx,sy,sz,s_err_2d,s_err_3d,s_clock_m,latency_us,clock_jump,lock_in_recovery,clean_regime";
+                                    ",solved,sx,sy,sz,s_err_2d,s_err_3d,s_clock_m,latency_us,clock_jump,lock_in_recovery,clean_regime,start_window";
   return header.c_str();
 }
 
@@ -142,7 +142,7 @@ std::string trajectoryCsvRow(const EpochOutcome& e) {
     row += ",";
   }
   row += "," + fixed(e.clock_smoothed_m, 4) + "," + fixed(e.latency_us, 2) + "," + (e.clock_jump ? "1" : "0") + "," +
-         (e.lock_in_recovery ? "1" : "0") + "," + (e.clean_regime ? "1" : "0");
+         (e.lock_in_recovery ? "1" : "0") + "," + (e.clean_regime ? "1" : "0") + "," + (e.start_window ? "1" : "0");
   return row;
 }
 

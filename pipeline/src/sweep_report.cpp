@@ -142,7 +142,9 @@ std::string formatSweepMarkdown(const SweepResult& r) {
   out << "- data: `" << o.data_path << "`, truth: `" << o.truth_path << "`\n";
   out << "- problem: " << r.problem << ", lag " << fmt(o.lag_s, "%g") << " s, solver " << o.solver
       << ", lock-in guard " << (o.lock_in_guard ? "on" : "off") << ", initial fix "
-      << (o.nlos_aware_initial_fix ? "nlos" : "cauchy") << ", skew adaptation " << (o.skew_adaptation ? "on" : "off");
+      << (o.nlos_aware_initial_fix ? "nlos" : "cauchy");
+  if (o.nlos_aware_initial_fix) out << ", start window " << fmt(o.start_window_s, "%g") << " s";
+  out << ", skew adaptation " << (o.skew_adaptation ? "on" : "off");
   if (o.max_epochs > 0) out << ", first " << o.max_epochs << " epochs";
   out << "\n";
   out << "- faults: each pseudorange with probability f gets N(0, " << fmt(o.sigma_m, "%g") << "² m²) added; f = "
@@ -227,7 +229,8 @@ nlohmann::json sweepToJson(const SweepResult& r) {
                   {"fault_levels", o.fault_levels}, {"sigma_m", o.sigma_m}, {"seeds", o.seeds},
                   {"faulted_dir", o.faulted_dir}, {"problem", o.problem}, {"lag_s", o.lag_s},
                   {"solver", o.solver}, {"lock_in_guard", o.lock_in_guard},
-                  {"nlos_aware_initial_fix", o.nlos_aware_initial_fix}, {"skew_adaptation", o.skew_adaptation},       {"jobs", o.jobs},          {"out_dir", o.out_dir},
+                  {"nlos_aware_initial_fix", o.nlos_aware_initial_fix}, {"start_window_s", o.start_window_s},
+                  {"skew_adaptation", o.skew_adaptation}, {"jobs", o.jobs}, {"out_dir", o.out_dir},
                   {"max_epochs", o.max_epochs}};
   j["problem"] = r.problem;
   j["wall_s"] = r.wall_s;

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "fixlag/io/load.hpp"
 #include "fixlag/pipeline/fault_injection.hpp"
 #include "fixlag/pipeline/run_output.hpp"
 #include "run_test_util.hpp"
@@ -30,24 +31,26 @@ std::string faultedBerlin(double f, std::uint64_t seed, const std::string& tag) 
 
 struct Errors {
   double median_2d, median_3d, mean_3d, rmse_3d, max_3d;
-  long solved, recovery_epochs, clean_regime_epochs;
+  long solved, recovery_epochs, clean_regime_epochs, start_window_epochs;
 };
 
 Errors runBerlin(const std::string& data, const std::string& kernel, bool guard = true, bool nlos_fix = true,
-                 bool adapt = true) {
+                 bool adapt = true, double start_window_s = 10.0) {
   RunOptions o = test::berlinOptions("gnss-odo", kernel, 0);
   o.max_epochs.reset();
   o.data_path = data;
   o.lock_in_guard = guard;
   o.nlos_aware_initial_fix = nlos_fix;
   o.skew_adaptation = adapt;
+  o.start_window_s = start_window_s;
   const RunResult r = run(o, test::registry());
   EXPECT_TRUE(r.ok) << r.error;
   const nlohmann::json j = summaryJson(r);
   const auto& f = j["errors"]["filtered"];
   return {f["2d"]["median"].get<double>(), f["3d"]["median"].get<double>(), f["3d"]["mean"].get<double>(),
           f["3d"]["rmse"].get<double>(),   f["3d"]["max"].get<double>(),    r.epochs_solved,
-          j["epochs"]["lock_in_recovery"].get<long>(), j["epochs"]["clean_regime"].get<long>()};
+          j["epochs"]["lock_in_recovery"].get<long>(), j["epochs"]["clean_regime"].get<long>(),
+          j["epochs"]["start_window"].get<long>()};
 }
 
 TEST(NlosRobustness, SkewBeatsTheNlosBiasCleanAndFaulted) {
@@ -92,11 +95,12 @@ TEST(NlosRobustness, SkewAdaptsToTheNlosOnlyRegime) {
 }
 
 TEST(NlosRobustness, LockInGuardBringsBackALostKernel) {
-  // DCS on this draw follows its odometry away from the drive (hundreds of
-  // metres) once every pseudorange looks like an outlier to it.
+  // DCS on this draw, started without the start window, follows its
+  // odometry away from the drive (hundreds of metres) once every
+  // pseudorange looks like an outlier to it.
   const std::string data = faultedBerlin(0.49, 1, "guard");
-  const Errors off = runBerlin(data, "dcs", false);
-  const Errors on = runBerlin(data, "dcs", true);
+  const Errors off = runBerlin(data, "dcs", false, true, true, 0.0);
+  const Errors on = runBerlin(data, "dcs", true, true, true, 0.0);
   EXPECT_GT(off.max_3d, 300.0) << "the draw no longer makes DCS lose track: pick another";
   EXPECT_EQ(off.recovery_epochs, 0);
   EXPECT_GT(on.recovery_epochs, 0);
@@ -110,6 +114,41 @@ TEST(NlosRobustness, NlosAwareInitialFixKeepsSwitchOnTrack) {
   // Measured 14 m against 108 m (3D median).
   EXPECT_LT(nlos_fix.median_3d, 30.0);
   EXPECT_LT(nlos_fix.median_3d, 0.5 * cauchy_fix.median_3d);
+}
+
+TEST(NlosRobustness, StartWindowPutsRedescendingKernelsInTheRightBasin) {
+  // On this draw three 50 m faults among the 17 ranges of the first epoch
+  // put its fix about 100 m off. DCS, switch and max-mixture started there
+  // stay in that basin, at or beyond l2's NLOS-biased error (measured 3D
+  // median 63.5, 89.5 and 78.1 m; l2 62.3 m); started with skew for the
+  // first 10 s, they come in at 18.0, 43.9 and 32.5 m.
+  const std::string data = faultedBerlin(0.2, 1, "start");
+  const Errors l2 = runBerlin(data, "l2");
+  for (const std::string kernel : {"dcs", "switch", "maxmix"}) {
+    SCOPED_TRACE(kernel);
+    const Errors off = runBerlin(data, kernel, true, true, true, 0.0);
+    const Errors on = runBerlin(data, kernel, true, true, true, 10.0);
+    EXPECT_EQ(off.start_window_epochs, 0);
+    EXPECT_GT(off.median_3d, 0.95 * l2.median_3d);
+    EXPECT_LT(on.median_3d, 0.8 * l2.median_3d);
+    EXPECT_LT(on.mean_3d, 0.8 * l2.mean_3d);
+    EXPECT_LT(on.median_3d, 0.75 * off.median_3d);
+    EXPECT_EQ(on.solved, 1372);
+  }
+}
+
+TEST(NlosRobustness, StartWindowCoversItsSecondsOnlyAndNotSkewOrConvexKernels) {
+  const io::LoadResult data = io::loadFile(test::berlinInput());
+  ASSERT_TRUE(data.ok);
+  long expected = 0;
+  for (const auto& e : data.epochs) expected += e.time - data.epochs.front().time < 10.0;
+  ASSERT_GT(expected, 20);
+  EXPECT_EQ(runBerlin(test::berlinInput(), "dcs").start_window_epochs, expected);
+  EXPECT_EQ(runBerlin(test::berlinInput(), "dcs", true, false).start_window_epochs, 0);  // cauchy initial fix
+  for (const std::string kernel : {"l2", "huber", "skew"}) {
+    SCOPED_TRACE(kernel);
+    EXPECT_EQ(runBerlin(test::berlinInput(), kernel).start_window_epochs, 0);
+  }
 }
 
 TEST(NlosRobustness, RecoveryIsReportedPerEpoch) {

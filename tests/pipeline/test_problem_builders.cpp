@@ -47,9 +47,12 @@ class ProblemBuilders : public ::testing::Test {
 
 TEST_F(ProblemBuilders, SwitchKernelAddsOneSwitchPerPseudorange) {
   for (const std::string name : {"gnss-cv", "gnss-odo"}) {
-    auto problem = makeProblem(name, ProblemOptions{reg_.registry.create("switch")});
+    ProblemOptions options{reg_.registry.create("switch")};
+    options.start_window_s = 0;  // else the first 10 s get skew, without switches
+    auto problem = makeProblem(name, options);
     ASSERT_TRUE(problem);
     const EpochPlan plan = problem->plan(epochs_[0]);
+    EXPECT_FALSE(plan.start_window);
     ASSERT_TRUE(plan.skip_reason.empty()) << plan.skip_reason;
     int switches = 0;
     for (const auto& v : plan.request.variables)
@@ -61,6 +64,24 @@ TEST_F(ProblemBuilders, SwitchKernelAddsOneSwitchPerPseudorange) {
       }
     EXPECT_EQ(switches, static_cast<int>(epochs_[0].pseudoranges.size()));
     EXPECT_EQ(plan.measurements.size(), epochs_[0].pseudoranges.size());
+  }
+}
+
+TEST_F(ProblemBuilders, StartWindowGivesSkewWithoutSwitches) {
+  for (const std::string name : {"gnss-cv", "gnss-odo"}) {
+    auto problem = makeProblem(name, ProblemOptions{reg_.registry.create("switch")});
+    ASSERT_TRUE(problem);
+    const EpochPlan plan = problem->plan(epochs_[0]);
+    ASSERT_TRUE(plan.skip_reason.empty()) << plan.skip_reason;
+    EXPECT_TRUE(plan.start_window);
+    for (const auto& v : plan.request.variables) EXPECT_NE(symbolLetter(v.key), 's');
+    ASSERT_EQ(plan.measurements.size(), epochs_[0].pseudoranges.size());
+    for (const auto& pm : plan.measurements) {
+      EXPECT_EQ(pm.switch_key, 0u);
+      const auto& f = plan.request.factors[pm.request_index];
+      ASSERT_TRUE(f->kernel());
+      EXPECT_EQ(f->kernel()->name(), "skew");
+    }
   }
 }
 

@@ -48,6 +48,7 @@ struct EpochPlan {
   bool clock_jump_detected = false;  ///< a new whole-ms jump was found at this epoch
   bool lock_in_recovery = false;     ///< pseudoranges added with the guard's convex kernel
   bool clean_regime = false;         ///< pseudoranges added with skew's clean-regime parameters
+  bool start_window = false;         ///< pseudoranges added with the start window's skew kernel
   std::optional<Eigen::Vector3d> guard_fix;  ///< the epoch's own fix, when the guard sampled one
   bool clock_reset = false;          ///< a non-ms discontinuity: clock step weakened
 };
@@ -116,6 +117,14 @@ struct ProblemOptions {
   /// delays only lengthen ranges), so the prior does not start on the
   /// delayed solution; false: the robust Cauchy fix with outlier rejection.
   bool nlos_aware_initial_fix = true;
+  /// With the NLOS-aware start, and for a kernel that is neither convex nor
+  /// `skew`: pseudoranges of the first start_window_s seconds get `skew`
+  /// (defaults, no switch variables). A redescending kernel settles in the
+  /// basin it starts in; one epoch's fix can be 100 m off under faults
+  /// (three 50 m faults out of 17 ranges move it that far on Berlin), and
+  /// skew, whose late side discounts NLOS delays, pulls it out within the
+  /// window. 0: the kernel from the first epoch.
+  double start_window_s = 10.0;
 };
 
 class Problem {

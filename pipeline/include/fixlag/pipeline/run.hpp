@@ -35,6 +35,7 @@ struct RunOptions {
   double relinearize_horizon = 0;          ///< SmootherOptions::relinearize_horizon, s (0: whole window)
   bool lock_in_guard = true;               ///< see LockInGuardOptions (problem.hpp)
   bool nlos_aware_initial_fix = true;      ///< see ProblemOptions (problem.hpp)
+  double start_window_s = 10.0;            ///< ProblemOptions::start_window_s, s
   bool skew_adaptation = true;             ///< see SkewAdaptationOptions (problem.hpp)
 };
 
@@ -53,6 +54,7 @@ struct EpochOutcome {
   bool clock_jump = false;
   bool lock_in_recovery = false;  ///< the lock-in guard's convex kernel was used for this epoch
   bool clean_regime = false;      ///< skew's clean-regime parameters were used for this epoch
+  bool start_window = false;      ///< the start window's skew kernel was used for this epoch
   double latency_us = 0;   ///< building the request + Smoother::update()
   UpdateStats stats;
   std::optional<Eigen::Vector3d> truth;
@@ -96,6 +98,7 @@ struct RunResult {
   long clock_jumps = 0;
   long lock_in_recovery_epochs = 0;
   long clean_regime_epochs = 0;
+  long start_window_epochs = 0;
   std::vector<std::string> reader_issues;  ///< "file:line: ..." (at most what the reader kept)
   long reader_issue_count = 0;
   std::string truth_used;                  ///< path, empty without truth
