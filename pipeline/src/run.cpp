@@ -1,7 +1,6 @@
 #include "fixlag/pipeline/run.hpp"
 
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -397,6 +396,16 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   // before it are still written.
   result.ok = opt.strict_reader ? reader.ok() : true;
   if (!result.ok) result.error = "bad input (--strict): " + reader.error()->toString();
+  if (result.ok && result.epochs_read == 0 && reader.ok() && (!opt.max_epochs || *opt.max_epochs > 0)) {
+    // Not one pseudorange3 line: a wrong file (a _GT.txt, odometry only) is
+    // far likelier than a drive with no GNSS at all, and empty outputs with
+    // exit status 0 would hide it.
+    result.ok = false;
+    result.error = opt.data_path + ": no pseudorange3 line";
+    if (result.reader_issue_count > 0)
+      result.error += " (" + std::to_string(result.reader_issue_count) + " lines skipped as bad)";
+    result.error += ": nothing to solve; is it a data file in the format of data/README.md?";
+  }
 
   if (opt.output_dir) {
     std::string why;

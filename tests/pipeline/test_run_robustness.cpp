@@ -126,6 +126,18 @@ TEST(RunRobustness, GarbageLinesAreReportedAndTheRunGoesOn) {
   EXPECT_GE(j["reader"]["issues"].get<long>(), 1);
 }
 
+TEST(RunRobustness, FileWithoutPseudorangesIsAnErrorThatNamesIt) {
+  // The ground-truth file instead of the data file: point3 lines only.
+  RunOptions o = test::berlinOptions("gnss-odo", "l2", 0);
+  o.max_epochs.reset();
+  o.data_path = test::berlinTruth();
+  const RunResult r = run(o, test::registry());
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.epochs_read, 0);
+  EXPECT_NE(r.error.find(test::berlinTruth()), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("no pseudorange3 line"), std::string::npos) << r.error;
+}
+
 TEST(RunRobustness, OutputFilesHaveTheDocumentedColumns) {
   RunOptions o = test::berlinOptions("gnss-odo", "switch", 80);
   o.output_dir = test::tempPath("out_switch");
