@@ -2,22 +2,16 @@
 # loader (fixlag_plugins) and the kernels fixlag itself ships as plug-ins.
 set(FIXLAG_PLUGIN_BUILD_DIR ${PROJECT_BINARY_DIR}/lib/fixlag/plugins)
 
-add_library(fixlag_plugins
-  src/plugin_kernel.cpp
-  src/plugin_loader.cpp
-)
-add_library(fixlag::plugins ALIAS fixlag_plugins)
-set_target_properties(fixlag_plugins PROPERTIES EXPORT_NAME plugins OUTPUT_NAME fixlag_plugins)
-target_include_directories(fixlag_plugins PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(fixlag_plugins PUBLIC fixlag::kernels PRIVATE ${CMAKE_DL_LIBS})
+fixlag_add_module(NAME plugins
+  SOURCES
+    src/plugin_kernel.cpp
+    src/plugin_loader.cpp
+  PUBLIC_DEPS fixlag::kernels
+  PRIVATE_DEPS ${CMAKE_DL_LIBS})
 # Where the loader looks by default: the install's plug-in directory, then this build tree.
 target_compile_definitions(fixlag_plugins PRIVATE
   FIXLAG_PLUGIN_INSTALL_PATH="${CMAKE_INSTALL_PREFIX}/${FIXLAG_PLUGIN_INSTALL_DIR}"
   FIXLAG_PLUGIN_BUILD_PATH="${FIXLAG_PLUGIN_BUILD_DIR}")
-fixlag_set_warnings(fixlag_plugins)
-install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 # fixlag_add_kernel_plugin(target SOURCES ... [OUTPUT_DIRECTORY dir] [OUTPUT_NAME name]):
 # a kernel plug-in as a dlopen-able module built the way plug-ins must be:

@@ -1,6 +1,7 @@
 // Small factors for the core tests: vector prior, constant-velocity motion,
-// position measurement, range to a beacon, single-component measurement, and
-// misbehaving factors. State layout: [position (d); velocity (d)].
+// position measurement, range to a beacon, single-component measurement,
+// scalar measurement with a kernel, and misbehaving factors. State layout:
+// [position (d); velocity (d)]. Also used by the plug-in tests.
 #pragma once
 
 #include <Eigen/Core>
@@ -134,6 +135,22 @@ class ComponentFactor final : public Factor {
 
  private:
   int dim_, index_;
+  double z_;
+};
+
+/// r = x − z on a scalar variable, with an optional kernel.
+class ScalarMeasurement final : public Factor {
+ public:
+  ScalarMeasurement(Key key, double z, double sigma, RobustKernelPtr kernel = nullptr)
+      : Factor({key}, NoiseModel::isotropic(1, sigma), std::move(kernel)), z_(z) {}
+  bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> r,
+                std::span<Eigen::MatrixXd> J) const override {
+    r[0] = x[0][0] - z_;
+    if (!J.empty()) J[0](0, 0) = 1.0;
+    return true;
+  }
+
+ private:
   double z_;
 };
 

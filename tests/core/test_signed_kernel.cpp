@@ -32,21 +32,6 @@ class AsymmetricQuadratic final : public RobustKernel {
   bool signed_;
 };
 
-// r = x − z with a kernel (test_factors' ComponentFactor has none).
-class Location final : public Factor {
- public:
-  Location(Key key, double z, RobustKernelPtr kernel) : Factor({key}, NoiseModel::isotropic(1, 1.0), std::move(kernel)), z_(z) {}
-  bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> r,
-                std::span<Eigen::MatrixXd> J) const override {
-    r[0] = x[0][0] - z_;
-    if (!J.empty()) J[0].setIdentity(1, 1);
-    return true;
-  }
-
- private:
-  double z_;
-};
-
 // r = x − z in 2D with a kernel.
 class Position2 final : public Factor {
  public:
@@ -85,7 +70,7 @@ TEST(SignedKernel, BatchSolverPassesTheSign) {
   for (bool is_signed : {true, false}) {
     auto kernel = std::make_shared<AsymmetricQuadratic>(kA, kB, is_signed);
     FactorGraph g;
-    for (double z : kZ) g.push_back(std::make_shared<Location>(key, z, kernel));
+    for (double z : kZ) g.push_back(std::make_shared<test::ScalarMeasurement>(key, z, 1.0, kernel));
     Values v;
     v.insertVector(key, Eigen::VectorXd::Constant(1, 5.0));
     BatchSolverOptions opt;
@@ -134,7 +119,7 @@ TEST_P(SignedKernelSmoother, ConvergesToTheExpectile) {
   auto kernel = std::make_shared<AsymmetricQuadratic>(kA, kB, true);
   UpdateRequest req;
   req.addVector(key, Eigen::VectorXd::Constant(1, 5.0), 0.0);
-  for (double z : kZ) req.addFactor(std::make_shared<Location>(key, z, kernel));
+  for (double z : kZ) req.addFactor(std::make_shared<test::ScalarMeasurement>(key, z, 1.0, kernel));
   const UpdateResult res = smoother->update(req);
   ASSERT_TRUE(res.ok()) << res.message;
   EXPECT_NEAR(res.newest_estimate[0], expectile(kZ, kA, kB), 1e-9);

@@ -14,22 +14,6 @@
 namespace fixlag {
 namespace {
 
-// z = x + noise on a scalar, with an optional kernel.
-class ScalarMeasurement final : public Factor {
- public:
-  ScalarMeasurement(Key key, double z, double sigma, RobustKernelPtr kernel)
-      : Factor({key}, NoiseModel::isotropic(1, sigma), std::move(kernel)), z_(z) {}
-  bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> r,
-                std::span<Eigen::MatrixXd> J) const override {
-    r[0] = x[0][0] - z_;
-    if (!J.empty()) J[0](0, 0) = 1.0;
-    return true;
-  }
-
- private:
-  double z_;
-};
-
 // x_k − x_{k−1} with unit-free σ.
 class RandomWalk final : public Factor {
  public:
@@ -71,7 +55,7 @@ UpdateRequest epoch(int k, RobustKernelPtr kernel = nullptr) {
     req.addFactor(std::make_shared<test::PriorFactor>(key(0), Eigen::VectorXd::Zero(1), NoiseModel::isotropic(1, 10.0)));
   else
     req.addFactor(std::make_shared<RandomWalk>(key(k - 1), key(k), 0.3));
-  req.addFactor(std::make_shared<ScalarMeasurement>(key(k), z + 0.5 * std::sin(1.7 * k), 1.0, kernel));
+  req.addFactor(std::make_shared<test::ScalarMeasurement>(key(k), z + 0.5 * std::sin(1.7 * k), 1.0, kernel));
   return req;
 }
 

@@ -11,7 +11,9 @@ foreach(src good/logistic good/trap bad/no_entry bad/wrong_abi bad/old_api bad/d
 endforeach()
 configure_file(bad/not_a_library.so.in ${FIXLAG_TEST_PLUGIN_DIR}/not_a_library.so COPYONLY)
 
+# Both test programs below use the core tests' factors (tests/core/test_factors.hpp).
 fixlag_add_test(test_plugins SOURCES test_plugin_loader.cpp LIBS fixlag::plugins fixlag::core)
+target_include_directories(test_plugins PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
 target_compile_definitions(test_plugins PRIVATE FIXLAG_TEST_PLUGIN_DIR="${FIXLAG_TEST_PLUGIN_DIR}")
 add_dependencies(test_plugins ${test_plugins})
 
@@ -36,6 +38,7 @@ set_tests_properties(plugin_template_build PROPERTIES
 
 add_executable(test_plugin_template test_plugin_template.cpp)
 target_link_libraries(test_plugin_template PRIVATE fixlag::plugins fixlag::core GTest::gtest GTest::gtest_main)
+target_include_directories(test_plugin_template PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
 fixlag_set_warnings(test_plugin_template)
 add_test(NAME plugin_template_run COMMAND test_plugin_template)
 set_tests_properties(plugin_template_run PROPERTIES

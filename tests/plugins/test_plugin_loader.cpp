@@ -9,6 +9,7 @@
 
 #include "fixlag/core/smoother.hpp"
 #include "fixlag/plugins/plugin_loader.hpp"
+#include "test_factors.hpp"
 
 namespace fixlag {
 namespace {
@@ -217,20 +218,9 @@ TEST(PluginLoader, UnknownNameSaysWhereItLooked) {
 }
 
 // A prior x ~ N(z, 1) with the kernel under test, on a 1-D variable per update.
-class PriorFactor final : public Factor {
- public:
-  PriorFactor(Key key, double z, RobustKernelPtr kernel)
-      : Factor({key}, NoiseModel::isotropic(1, 1.0), std::move(kernel)), z_(z) {}
-  bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> r,
-                std::span<Eigen::MatrixXd> J) const override {
-    r[0] = x[0][0] - z_;
-    if (!J.empty()) J[0](0, 0) = 1.0;
-    return true;
-  }
-
- private:
-  double z_;
-};
+FactorPtr prior(Key key, double z, RobustKernelPtr kernel) {
+  return std::make_shared<test::ScalarMeasurement>(key, z, 1.0, std::move(kernel));
+}
 
 TEST(PluginLoader, AKernelFailingInsideASmootherIsReportedAndTheSmootherGoesOn) {
   KernelRegistry r = defaultRegistry();
@@ -241,13 +231,13 @@ TEST(PluginLoader, AKernelFailingInsideASmootherIsReportedAndTheSmootherGoesOn) 
 
   UpdateRequest first;
   first.addVector(x, Eigen::VectorXd::Zero(1), 0.0);
-  first.addFactor(std::make_shared<PriorFactor>(x, 0.0, trap));
+  first.addFactor(prior(x, 0.0, trap));
   const UpdateResult started = smoother->update(first);
   ASSERT_TRUE(started.ok()) << started.message;
 
   // Whitened residual 2.07 at the estimate: the plug-in fails; the update is refused.
   UpdateRequest bad;
-  bad.addFactor(std::make_shared<PriorFactor>(x, 2.07, trap));
+  bad.addFactor(prior(x, 2.07, trap));
   const UpdateResult refused = smoother->update(bad);
   EXPECT_FALSE(refused.ok());
   EXPECT_EQ(refused.status, UpdateStatus::kNonFinite) << refused.message;
@@ -256,7 +246,7 @@ TEST(PluginLoader, AKernelFailingInsideASmootherIsReportedAndTheSmootherGoesOn) 
   EXPECT_FALSE(PluginLoader().load(testPlugin("wrong_abi"), r).ok);
 
   UpdateRequest good;
-  good.addFactor(std::make_shared<PriorFactor>(x, 1.0, r.create("cauchy").kernel));
+  good.addFactor(prior(x, 1.0, r.create("cauchy").kernel));
   const UpdateResult ok = smoother->update(good);
   ASSERT_TRUE(ok.ok()) << ok.message;
   const double estimate = (*smoother->estimate(x))[0];

@@ -10,6 +10,7 @@
 
 #include "fixlag/core/smoother.hpp"
 #include "fixlag/plugins/plugin_loader.hpp"
+#include "test_factors.hpp"
 
 namespace fixlag {
 namespace {
@@ -47,22 +48,6 @@ TEST(PluginTemplate, LoadsByNameFromThePluginPath) {
   ASSERT_TRUE(res.ok) << res.error;
   EXPECT_EQ(res.path, env("FIXLAG_TEMPLATE_PLUGIN"));
 }
-
-// x_k ~ N(z_k, σ²) with the kernel under test.
-class Measurement final : public Factor {
- public:
-  Measurement(Key key, double z, RobustKernelPtr kernel)
-      : Factor({key}, NoiseModel::isotropic(1, 0.1), std::move(kernel)), z_(z) {}
-  bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> r,
-                std::span<Eigen::MatrixXd> J) const override {
-    r[0] = x[0][0] - z_;
-    if (!J.empty()) J[0](0, 0) = 1.0;
-    return true;
-  }
-
- private:
-  double z_;
-};
 
 // x_k − x_{k−1} ~ N(v Δ, q).
 class Motion final : public Factor {
@@ -103,7 +88,8 @@ TEST_P(PluginTemplateSmoother, DrivesAFixedLagSmoother) {
     req.addVector(x, Eigen::VectorXd::Constant(1, k == 0 ? 0.0 : 0.2 * k), k);
     const bool outlier = k % 5 == 3;
     for (int m = 0; m < 3; ++m)
-      req.addFactor(std::make_shared<Measurement>(x, truth + noise(rng) + (outlier && m == 0 ? 25.0 : 0.0), fair));
+      req.addFactor(std::make_shared<test::ScalarMeasurement>(  // x_k ~ N(z_k, 0.1²) with the kernel under test
+          x, truth + noise(rng) + (outlier && m == 0 ? 25.0 : 0.0), 0.1, fair));
     if (k > 0) req.addFactor(std::make_shared<Motion>(symbol('x', k - 1), x, 0.2));
     const UpdateResult res = smoother->update(req);
     ASSERT_TRUE(res.ok()) << k << ": " << res.message;
