@@ -20,7 +20,7 @@ option(FIXLAG_WERROR "Treat warnings as errors in fixlag's own code" OFF)
 option(FIXLAG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 include(GNUInstallDirs)
-include(FixlagWarnings)
+include(FixlagModules)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SuiteSparse REQUIRED)        # cmake/FindSuiteSparse.cmake: CHOLMOD, CCOLAMD

@@ -1,3 +1,4 @@
+# The build functions every module uses: warnings, and one library per module.
 # fixlag_set_warnings(target): the project's own code builds warning-free with these.
 function(fixlag_set_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
