@@ -12,6 +12,7 @@
 // caches of its children, so an update re-eliminates just the top of the
 // tree that its new and relinearized factors touch.
 #include <algorithm>
+#include <iterator>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -133,6 +134,30 @@ struct Clique {
   }
 };
 
+// A list whose cleared entries keep their storage: the journal records
+// matrices of the same few sizes every update, and re-assigning an entry of
+// the right size allocates nothing.
+template <class T>
+class ReusableList {
+ public:
+  T& add() {
+    if (n_ == items_.size()) items_.emplace_back();
+    return items_[n_++];
+  }
+  void clear() { n_ = 0; }
+  std::size_t size() const { return n_; }
+  T* begin() { return items_.data(); }
+  T* end() { return items_.data() + n_; }
+  const T* begin() const { return items_.data(); }
+  const T* end() const { return items_.data() + n_; }
+  std::reverse_iterator<T*> rbegin() { return std::reverse_iterator<T*>(end()); }
+  std::reverse_iterator<T*> rend() { return std::reverse_iterator<T*>(begin()); }
+
+ private:
+  std::vector<T> items_;
+  std::size_t n_ = 0;
+};
+
 // One entry per change to undo if an update fails.
 struct Journal {
   struct ThetaChange {
@@ -149,10 +174,20 @@ struct Journal {
   };
   std::vector<int> added_vars;
   std::vector<int> added_factors;
-  std::vector<ThetaChange> thetas;
-  std::vector<FactorChange> factors;
+  ReusableList<ThetaChange> thetas;
+  ReusableList<FactorChange> factors;
   std::vector<int> relin_queue;
   std::vector<int> reweight_queue;
+
+  /// Empty, keeping the storage.
+  void reset() {
+    added_vars.clear();
+    added_factors.clear();
+    thetas.clear();
+    factors.clear();
+    relin_queue.clear();
+    reweight_queue.clear();
+  }
 };
 
 class Failure {
@@ -178,7 +213,7 @@ class BayesTreeSmoother final : public Smoother {
     UpdateResult result;
     const auto t0 = Clock::now();
     try {
-      journal_ = Journal{};
+      journal_.reset();
       journal_.relin_queue = relin_queue_;
       journal_.reweight_queue = reweight_queue_;
       if (auto failure = validate(request)) {
@@ -500,7 +535,12 @@ class BayesTreeSmoother final : public Smoother {
 
   void journalFactor(int fi) {
     const FactorSlot& s = factors_[fi];
-    journal_.factors.push_back({fi, s.A, s.b, s.weight, s.dirty});
+    Journal::FactorChange& c = journal_.factors.add();
+    c.factor = fi;
+    c.A = s.A;
+    c.b = s.b;
+    c.weight = s.weight;
+    c.dirty = s.dirty;
   }
 
   bool applyRelinearization(UpdateStats& stats) {
@@ -527,10 +567,14 @@ class BayesTreeSmoother final : public Smoother {
     }
     for (int v : take) {
       Variable& x = vars_[v];
-      journal_.thetas.push_back({v, x.theta, x.delta, false});
-      Eigen::VectorXd moved(x.type.ambientDim());
-      manifold::retract(x.type, x.theta.data(), x.delta.data(), moved.data());
-      x.theta = moved;
+      Journal::ThetaChange& c = journal_.thetas.add();
+      c.var = v;
+      c.theta = x.theta;
+      c.delta = x.delta;
+      c.queued = false;
+      moved_.resize(x.type.ambientDim());
+      manifold::retract(x.type, x.theta.data(), x.delta.data(), moved_.data());
+      x.theta = moved_;
       x.delta.setZero();
       x.delta_sent.setConstant(kUnknownDelta);  // a new tangent space
       x.mark_stamp = pass_;
@@ -633,9 +677,17 @@ class BayesTreeSmoother final : public Smoother {
     for (std::size_t i = 0; i < s.vars.size(); ++i)
       s.jacobian.middleCols(s.offsets[i], s.jacobian_blocks[i].cols()) = s.jacobian_blocks[i];
     s.A.resize(s.total_dim, s.total_dim);
-    s.A.noalias() = w * (s.jacobian.transpose() * s.jacobian);
     s.b.resize(s.total_dim);
-    s.b.noalias() = -w * (s.jacobian.transpose() * s.residual);
+    if (s.jacobian.rows() == 1) {
+      // One row (a pseudorange): an outer product, without the general
+      // matrix product's set-up and workspace.
+      const auto j = s.jacobian.row(0);
+      s.A.noalias() = (w * j.transpose()) * j;
+      s.b.noalias() = (-w * s.residual[0]) * j.transpose();
+    } else {
+      s.A.noalias() = w * (s.jacobian.transpose() * s.jacobian);
+      s.b.noalias() = -w * (s.jacobian.transpose() * s.residual);
+    }
     s.weight = w;
     s.dirty = false;
     return std::nullopt;
@@ -1355,7 +1407,7 @@ class BayesTreeSmoother final : public Smoother {
       if (vars_[v].alive) extra_marked_.push_back(v);
     UpdateStats ignored;
     Journal saved = journal_;
-    journal_ = Journal{};
+    journal_.reset();
     if (!reeliminate(ignored)) backSubstitute(ignored);
     journal_ = saved;
     extra_marked_.clear();
@@ -1453,7 +1505,7 @@ class BayesTreeSmoother final : public Smoother {
       extra_marked_.push_back(v);
     }
     for (const auto& p : priors) addFactor(p);
-    journal_ = Journal{};
+    journal_.reset();
     UpdateStats ignored;
     if (auto failure = linearizeDirty(ignored)) return;
     if (!reeliminate(ignored)) backSubstitute(ignored);
@@ -1503,6 +1555,7 @@ class BayesTreeSmoother final : public Smoother {
 
   // Scratch buffers reused by every update (no allocation once warm).
   std::vector<const double*> x_ptrs_, est_ptrs_;
+  Eigen::VectorXd moved_;  // applyRelinearization: the retracted value
   std::vector<double> estimate_values_;  // ambient values, one factor's variables after another
   Eigen::VectorXd rhs_, g_;
   Eigen::MatrixXd H_, Hff_;
