@@ -1221,8 +1221,15 @@ class BayesTreeSmoother final : public Smoother {
       // out; evaluating the factor itself here cost as much as the rest of
       // the update.
       Eigen::VectorXd& e = s.residual_at_estimate;
-      e = s.residual;
-      for (std::size_t i = 0; i < s.vars.size(); ++i) e.noalias() += s.jacobian_blocks[i] * vars_[s.vars[i]].delta;
+      if (s.residual.size() == 1) {  // a pseudorange: dot products, not the general product's set-up
+        double r = s.residual[0];
+        for (std::size_t i = 0; i < s.vars.size(); ++i) r += s.jacobian_blocks[i].row(0).dot(vars_[s.vars[i]].delta);
+        e.resize(1);
+        e[0] = r;
+      } else {
+        e = s.residual;
+        for (std::size_t i = 0; i < s.vars.size(); ++i) e.noalias() += s.jacobian_blocks[i] * vars_[s.vars[i]].delta;
+      }
       const double w = s.factor->kernel()->weight(kernelArgument(*s.factor->kernel(), e));
       if (std::isfinite(w) && std::abs(w - s.weight) > options_.reweight_threshold) {
         s.reweight_queued = true;
