@@ -140,6 +140,13 @@ struct Clique {
 template <class T>
 class ReusableList {
  public:
+  ReusableList() = default;
+  ReusableList(const ReusableList&) = default;
+  ReusableList& operator=(const ReusableList&) = default;
+  // A moved-from vector is empty while n_ would stay: no moves.
+  ReusableList(ReusableList&&) = delete;
+  ReusableList& operator=(ReusableList&&) = delete;
+
   T& add() {
     if (n_ == items_.size()) items_.emplace_back();
     return items_[n_++];
@@ -682,7 +689,7 @@ class BayesTreeSmoother final : public Smoother {
       // One row (a pseudorange): an outer product, without the general
       // matrix product's set-up and workspace.
       const auto j = s.jacobian.row(0);
-      s.A.noalias() = (w * j.transpose()) * j;
+      s.A.noalias() = w * (j.transpose() * j);  // w·(j_i·j_k): exactly symmetric
       s.b.noalias() = (-w * s.residual[0]) * j.transpose();
     } else {
       s.A.noalias() = w * (s.jacobian.transpose() * s.jacobian);

@@ -138,8 +138,7 @@ void GnssProblemBase::addPseudorange(EpochPlan& plan, const io::PseudorangeRecor
                                      Key state, Key isb_key, const GnssStateLayout& layout) {
   const Eigen::Vector3d s(m.satellite[0], m.satellite[1], m.satellite[2]);
   const double rho = m.pseudorange - correction;
-  if (!start_time_) start_time_ = plan.time;
-  const bool starting = inStartWindow(plan.time);
+  const bool starting = inStartWindow(plan.time) && !recovering_;
   const bool switched = options_.kernel.needsSwitchVariable() && !recovering_ && !starting;
   RobustKernelPtr kernel = switched ? nullptr : options_.kernel.kernel;
   if (starting) {
@@ -248,7 +247,8 @@ bool GnssProblemBase::inStartWindow(double time) const {
   if (!options_.nlos_aware_initial_fix || !(options_.start_window_s > 0) || !guarded()) return false;
   const KernelInstance& k = options_.kernel;
   if (k.descriptor && k.descriptor->name == "skew") return false;
-  return start_time_ && time - *start_time_ < options_.start_window_s;
+  // Until an epoch with pseudoranges is accepted, this one would be the first.
+  return !start_time_ || time - *start_time_ < options_.start_window_s;
 }
 
 RobustKernelPtr GnssProblemBase::startKernel() {

@@ -71,8 +71,12 @@ class GnssProblemBase : public Problem {
   bool inStartWindow(double time) const;
   RobustKernelPtr startKernel();
 
-  /// Commits the clock correction of an accepted plan.
-  void acceptClock(const EpochPlan& plan) { clock_correction_ = plan.clock_correction_m; }
+  /// Commits the clock correction of an accepted plan (and the start
+  /// window's origin, at the first accepted epoch with pseudoranges).
+  void acceptClock(const EpochPlan& plan) {
+    clock_correction_ = plan.clock_correction_m;
+    if (!start_time_ && !plan.measurements.empty()) start_time_ = plan.time;
+  }
 
   ProblemOptions options_;
   double clock_correction_ = 0;  ///< m, whole-ms jumps removed so far
@@ -90,7 +94,7 @@ class GnssProblemBase : public Problem {
   bool adapts_ = false;
   RobustKernelPtr clean_kernel_;  ///< cached for clean_late_
   double clean_late_ = 0;
-  std::optional<double> start_time_;  ///< time of the first epoch with pseudoranges in the graph
+  std::optional<double> start_time_;  ///< time of the first accepted epoch with pseudoranges
   RobustKernelPtr start_kernel_;
 
  private:

@@ -128,7 +128,7 @@ std::string trajectoryCsvRow(const EpochOutcome& e) {
     for (int i = 0; i < 14; ++i) row += ",";  // x .. n_downweighted
     row += ",0";                              // solved
     for (int i = 0; i < 6; ++i) row += ",";   // sx .. s_clock_m
-    row += "," + fixed(e.latency_us, 2) + ",0";
+    row += "," + fixed(e.latency_us, 2) + ",0,0,0,0";  // clock_jump .. start_window
     return row;
   }
   const io::TrajectoryRow filtered = io::makeTrajectoryRow(e.time, e.filtered, e.truth, e.clock_filtered_m, e.n_used,

@@ -71,8 +71,10 @@ TEST_P(SmootherRollback, RefusedUpdatesLeaveNoTrace) {
 
     if (k > 0 && k % 3 == 0) {
       UpdateRequest bad = req;
+      const Values before = a->estimates();
       if (k % 2 == 0) {
-        // Refused at linearization: the NaN factor is the first one linearized.
+        // Refused at linearization of the new factors, after the queued
+        // relinearization and re-weighting were applied.
         bad.addFactor(std::make_shared<test::NanFactor>(key, 4));
       } else {
         // Refused at elimination, after every dirty factor was relinearized
@@ -84,12 +86,15 @@ TEST_P(SmootherRollback, RefusedUpdatesLeaveNoTrace) {
       const UpdateResult r = a->update(bad);
       ASSERT_FALSE(r.ok()) << "epoch " << k;
       ++refused;
+      relinearized += r.stats.variables_relinearized;
+      reweighted += r.stats.factors_reweighted;
+      const Values after = a->estimates();
+      ASSERT_EQ(after.size(), before.size());
+      for (const auto& [vk, entry] : before.entries()) EXPECT_EQ(after.at(vk), entry.value) << keyToString(vk);
     }
     const UpdateResult ra = a->update(req);
     const UpdateResult rb = b->update(req);
     ASSERT_TRUE(ra.ok() && rb.ok()) << "epoch " << k << ": " << ra.message << " / " << rb.message;
-    relinearized += rb.stats.variables_relinearized;
-    reweighted += rb.stats.factors_reweighted;
     const Values ea = a->estimates(), eb = b->estimates();
     ASSERT_EQ(ea.size(), eb.size()) << "epoch " << k;
     for (const auto& [vk, entry] : eb.entries()) {
@@ -100,7 +105,8 @@ TEST_P(SmootherRollback, RefusedUpdatesLeaveNoTrace) {
     last = rb.newest_estimate;
   }
   EXPECT_EQ(refused, 19);
-  // The refused updates had something to undo.
+  // The refused updates had something to undo (the batch smoother has no
+  // queues to replay).
   if (GetParam().name == "Incremental") {
     EXPECT_GT(relinearized, 20);
     EXPECT_GT(reweighted, 5);

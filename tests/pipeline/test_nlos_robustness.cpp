@@ -109,8 +109,9 @@ TEST(NlosRobustness, LockInGuardBringsBackALostKernel) {
 }
 
 TEST(NlosRobustness, NlosAwareInitialFixKeepsSwitchOnTrack) {
-  const Errors cauchy_fix = runBerlin(test::berlinInput(), "switch", true, false);
-  const Errors nlos_fix = runBerlin(test::berlinInput(), "switch", true, true);
+  // Without the start window, which would hide what the fix alone does.
+  const Errors cauchy_fix = runBerlin(test::berlinInput(), "switch", true, false, true, 0.0);
+  const Errors nlos_fix = runBerlin(test::berlinInput(), "switch", true, true, true, 0.0);
   // Measured 14 m against 108 m (3D median).
   EXPECT_LT(nlos_fix.median_3d, 30.0);
   EXPECT_LT(nlos_fix.median_3d, 0.5 * cauchy_fix.median_3d);

@@ -138,6 +138,20 @@ TEST(RunRobustness, FileWithoutPseudorangesIsAnErrorThatNamesIt) {
   EXPECT_NE(r.error.find("no pseudorange3 line"), std::string::npos) << r.error;
 }
 
+TEST(RunRobustness, UnsolvedEpochRowsHaveEveryColumn) {
+  EpochOutcome unsolved;
+  unsolved.time = 12.5;
+  unsolved.solved = false;
+  unsolved.failure = "epoch time not after the previous epoch";
+  EpochOutcome solved;
+  solved.time = 12.7;
+  solved.solved = true;
+  solved.filtered = solved.smoothed = Eigen::Vector3d(3785108.1, 899901.5, 5037234.5);
+  const std::size_t columns = test::splitCsv(trajectoryCsvHeader()).size();
+  EXPECT_EQ(test::splitCsv(trajectoryCsvRow(unsolved)).size(), columns) << trajectoryCsvRow(unsolved);
+  EXPECT_EQ(test::splitCsv(trajectoryCsvRow(solved)).size(), columns) << trajectoryCsvRow(solved);
+}
+
 TEST(RunRobustness, OutputFilesHaveTheDocumentedColumns) {
   RunOptions o = test::berlinOptions("gnss-odo", "switch", 80);
   o.output_dir = test::tempPath("out_switch");
