@@ -57,7 +57,10 @@ GnssProblemBase::GnssProblemBase(const ProblemOptions& options)
     : options_(options), early_monitor_(options.skew_adaptation.monitor) {
   const KernelInstance& k = options_.kernel;
   const SkewAdaptationOptions& a = options_.skew_adaptation;
-  adapts_ = a.enabled && k.kernel && k.descriptor && k.descriptor->name == "skew";
+  const bool skew = k.kernel && k.descriptor && k.descriptor->name == "skew";
+  adapts_ = a.enabled && skew;
+  // Decided once: plan() asks for every pseudorange of every epoch.
+  has_start_window_ = options_.nlos_aware_initial_fix && options_.start_window_s > 0 && guarded() && !skew;
 }
 
 RobustKernelPtr GnssProblemBase::cleanKernel() {
@@ -244,9 +247,7 @@ void GnssProblemBase::updateSkewAdaptation(const EpochPlan& plan, const UpdateRe
 }
 
 bool GnssProblemBase::inStartWindow(double time) const {
-  if (!options_.nlos_aware_initial_fix || !(options_.start_window_s > 0) || !guarded()) return false;
-  const KernelInstance& k = options_.kernel;
-  if (k.descriptor && k.descriptor->name == "skew") return false;
+  if (!has_start_window_) return false;
   // Until an epoch with pseudoranges is accepted, this one would be the first.
   return !start_time_ || time - *start_time_ < options_.start_window_s;
 }

@@ -94,6 +94,7 @@ class GnssProblemBase : public Problem {
   bool adapts_ = false;
   RobustKernelPtr clean_kernel_;  ///< cached for clean_late_
   double clean_late_ = 0;
+  bool has_start_window_ = false;     ///< the kernel is one the start window replaces
   std::optional<double> start_time_;  ///< time of the first accepted epoch with pseudoranges
   RobustKernelPtr start_kernel_;
 
