@@ -24,7 +24,10 @@ constexpr GnssStateLayout kRangeLayout{cv_state::dim(0), cv_state::kPosition, cv
 
 class GnssCvProblem final : public GnssProblemBase {
  public:
-  explicit GnssCvProblem(const ProblemOptions& options) : GnssProblemBase(options) {}
+  explicit GnssCvProblem(const ProblemOptions& options) : GnssProblemBase(options) {
+    const RobustKernelPtr& k = options.kernel.kernel;
+    if (!(k && k->isSigned())) fix_distance_m_ = options.lock_in.cv_fix_distance_m;
+  }
 
   std::string name() const override { return "gnss-cv"; }
   Eigen::Vector3d position(const Eigen::VectorXd& x) const override { return x.head<3>(); }

@@ -54,7 +54,7 @@ RobustKernelPtr recoveryKernel() {
 }  // namespace
 
 GnssProblemBase::GnssProblemBase(const ProblemOptions& options)
-    : options_(options), early_monitor_(options.skew_adaptation.monitor) {
+    : options_(options), fix_distance_m_(options.lock_in.fix_distance_m), early_monitor_(options.skew_adaptation.monitor) {
   const KernelInstance& k = options_.kernel;
   const SkewAdaptationOptions& a = options_.skew_adaptation;
   const bool skew = k.kernel && k.descriptor && k.descriptor->name == "skew";
@@ -196,8 +196,8 @@ void GnssProblemBase::updateLockIn(const EpochPlan& plan, const UpdateResult& re
       std::vector<double> d(fix_distances_.begin(), fix_distances_.end());
       std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
       const double median = d[d.size() / 2];
-      if (median > guard.fix_distance_m) distance_alarm_ = true;
-      else if (median < 0.5 * guard.fix_distance_m) distance_alarm_ = false;
+      if (median > fix_distance_m_) distance_alarm_ = true;
+      else if (median < 0.5 * fix_distance_m_) distance_alarm_ = false;
     }
   }
   if (static_cast<int>(guard_epochs_.size()) <= std::max(0, guard.delay_epochs)) {

@@ -86,6 +86,7 @@ class GnssProblemBase : public Problem {
   /// Per recent epoch, what to read the weights from: (factor id, switch key).
   std::deque<std::vector<std::pair<FactorId, Key>>> guard_epochs_;
   std::deque<double> fix_distances_;  ///< filtered vs single-epoch fix, m, newest last
+  double fix_distance_m_;              ///< the guard's distance (LockInGuardOptions), set by the problem
   bool share_alarm_ = false, distance_alarm_ = false;
   std::uint64_t guard_epoch_counter_ = 0;
   bool recovering_ = false;

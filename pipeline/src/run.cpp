@@ -364,6 +364,8 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     smoother = opt.solver == "batch" ? makeBatchSmoother(smoother_options) : makeIncrementalSmoother(smoother_options);
     ProblemOptions problem_options{*kernel.instance};
     problem_options.lock_in.enabled = opt.lock_in_guard;
+    if (opt.guard_fix_distance_m)
+      problem_options.lock_in.fix_distance_m = problem_options.lock_in.cv_fix_distance_m = *opt.guard_fix_distance_m;
     problem_options.nlos_aware_initial_fix = opt.nlos_aware_initial_fix;
     problem_options.start_window_s = opt.start_window_s;
     problem_options.skew_adaptation.enabled = opt.skew_adaptation;

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "fixlag/io/load.hpp"
@@ -106,6 +107,45 @@ TEST(NlosRobustness, LockInGuardBringsBackALostKernel) {
   EXPECT_GT(on.recovery_epochs, 0);
   EXPECT_LT(on.max_3d, 300.0);
   EXPECT_LT(on.median_3d, 0.5 * off.median_3d);
+}
+
+// gnss-cv on a data file, lag 10 s, every safeguard on; `distance` overrides
+// the guard's fix distance (unset: the problem's default).
+Errors runBerlinCv(const std::string& data, const std::string& kernel, std::optional<double> distance = {}) {
+  RunOptions o = test::berlinOptions("gnss-cv", kernel, 0);
+  o.max_epochs.reset();
+  o.data_path = data;
+  o.guard_fix_distance_m = distance;
+  const RunResult r = run(o, test::registry());
+  EXPECT_TRUE(r.ok) << r.error;
+  const nlohmann::json j = summaryJson(r);
+  const auto& f = j["errors"]["filtered"];
+  return {f["2d"]["median"].get<double>(), f["3d"]["median"].get<double>(), f["3d"]["mean"].get<double>(),
+          f["3d"]["rmse"].get<double>(),   f["3d"]["max"].get<double>(),    r.epochs_solved,
+          j["epochs"]["lock_in_recovery"].get<long>(), j["epochs"]["clean_regime"].get<long>(),
+          j["epochs"]["start_window"].get<long>()};
+}
+
+TEST(NlosRobustness, CvGuardDistanceFitsHowFarEachKernelIsFromTheFixes) {
+  // The sweep's own draw (seed 7) at f = 0.4. Without odometry switch drifts
+  // up with the clock; at the 150 m that suits gnss-odo the guard does not see
+  // it (measured 80.0 / 69.7 m 3D median / mean against l2's 73.7 / 73.3),
+  // at gnss-cv's 90 m it does (41.5 / 48.1 m).
+  const std::string data = faultedBerlin(0.4, 7, "cvguard");
+  const Errors l2 = runBerlinCv(data, "l2");
+  const Errors wide = runBerlinCv(data, "switch", 150.0);
+  const Errors cv = runBerlinCv(data, "switch");
+  EXPECT_GT(wide.median_3d, l2.median_3d) << "the draw no longer loses switch at 150 m: pick another";
+  EXPECT_GT(cv.recovery_epochs, wide.recovery_epochs);
+  EXPECT_LT(cv.median_3d, 0.8 * l2.median_3d);
+  EXPECT_LT(cv.mean_3d, 0.8 * l2.mean_3d);
+  EXPECT_EQ(cv.solved, 1372);
+  // skew (signed) keeps 150 m: it is 20 m off, the fixes 30-80 m, and at 90 m
+  // their own errors raise false alarms (measured 20.7 against 28.2 m).
+  const Errors skew = runBerlinCv(data, "skew");
+  const Errors skew_narrow = runBerlinCv(data, "skew", 90.0);
+  EXPECT_LT(skew.median_3d, 0.85 * skew_narrow.median_3d);
+  EXPECT_LT(skew.recovery_epochs, skew_narrow.recovery_epochs);
 }
 
 TEST(NlosRobustness, NlosAwareInitialFixKeepsSwitchOnTrack) {

@@ -67,8 +67,16 @@ struct EpochPlan {
 /// A second, independent check: every `fix_interval_epochs` epochs the epoch
 /// is also solved alone (the NLOS-aware single-epoch fix); when the median
 /// distance between the filtered position and the last `fix_samples` such
-/// fixes exceeds `fix_distance_m`, the guard steps in too, until that median
-/// is below half of it.
+/// fixes exceeds the problem's distance, the guard steps in too, until that
+/// median is below half of it. The distance is `fix_distance_m`, except for
+/// a kernel that is not signed under `gnss-cv` (`cv_fix_distance_m`):
+/// without odometry, such a kernel's filtered position is hardly better than
+/// the fixes it is compared with (Berlin: 45-80 m 3D median against the
+/// fixes' 30-80 m), so a smaller gap already means it has drifted off. With
+/// odometry, or with the signed `skew` (which discounts NLOS delays and is
+/// 10-40 m off), the estimate is well ahead of the fixes, the gap is mostly
+/// the fixes' own error, and the smaller distance raises false alarms (on
+/// Berlin it costs gnss-odo DCS and switch 5-15 m, skew on gnss-cv 2-11 m).
 struct LockInGuardOptions {
   bool enabled = true;
   int delay_epochs = 10;
@@ -77,7 +85,8 @@ struct LockInGuardOptions {
   double smoothing = 0.1;  ///< weight of the newest epoch in the moving average
   int fix_interval_epochs = 10;   ///< 0: no single-epoch check
   int fix_samples = 5;
-  double fix_distance_m = 150.0;  ///< 3D; Berlin's single-epoch fixes are 30-80 m off (median)
+  double fix_distance_m = 150.0;    ///< 3D; Berlin's single-epoch fixes are 30-80 m off (median)
+  double cv_fix_distance_m = 90.0;  ///< 3D; gnss-cv, kernels that are not signed
 };
 
 /// Adaptation of the `skew` kernel to the error regime. While the

@@ -34,6 +34,9 @@ struct RunOptions {
   int iterations = 1;                      ///< SmootherOptions::iterations (Gauss-Newton/IRLS per update)
   double relinearize_horizon = 0;          ///< SmootherOptions::relinearize_horizon, s (0: whole window)
   bool lock_in_guard = true;               ///< see LockInGuardOptions (problem.hpp)
+  /// The guard's fix distance, m, on every problem and kernel (unset: the
+  /// defaults of LockInGuardOptions, which depend on the problem and kernel).
+  std::optional<double> guard_fix_distance_m;
   bool nlos_aware_initial_fix = true;      ///< see ProblemOptions (problem.hpp)
   double start_window_s = 10.0;            ///< ProblemOptions::start_window_s, s
   bool skew_adaptation = true;             ///< see SkewAdaptationOptions (problem.hpp)
