@@ -35,6 +35,18 @@ struct Errors {
   long solved, recovery_epochs, clean_regime_epochs, start_window_epochs;
 };
 
+Errors runErrors(const RunOptions& o) {
+  const RunResult r = run(o, test::registry());
+  EXPECT_TRUE(r.ok) << r.error;
+  const nlohmann::json j = summaryJson(r);
+  const auto& f = j["errors"]["filtered"];
+  return {f["2d"]["median"].get<double>(), f["3d"]["median"].get<double>(), f["3d"]["mean"].get<double>(),
+          f["3d"]["rmse"].get<double>(),   f["3d"]["max"].get<double>(),    r.epochs_solved,
+          j["epochs"]["lock_in_recovery"].get<long>(), j["epochs"]["clean_regime"].get<long>(),
+          j["epochs"]["start_window"].get<long>()};
+}
+
+// gnss-odo on the whole of a data file, lag 10 s.
 Errors runBerlin(const std::string& data, const std::string& kernel, bool guard = true, bool nlos_fix = true,
                  bool adapt = true, double start_window_s = 10.0) {
   RunOptions o = test::berlinOptions("gnss-odo", kernel, 0);
@@ -44,14 +56,7 @@ Errors runBerlin(const std::string& data, const std::string& kernel, bool guard 
   o.nlos_aware_initial_fix = nlos_fix;
   o.skew_adaptation = adapt;
   o.start_window_s = start_window_s;
-  const RunResult r = run(o, test::registry());
-  EXPECT_TRUE(r.ok) << r.error;
-  const nlohmann::json j = summaryJson(r);
-  const auto& f = j["errors"]["filtered"];
-  return {f["2d"]["median"].get<double>(), f["3d"]["median"].get<double>(), f["3d"]["mean"].get<double>(),
-          f["3d"]["rmse"].get<double>(),   f["3d"]["max"].get<double>(),    r.epochs_solved,
-          j["epochs"]["lock_in_recovery"].get<long>(), j["epochs"]["clean_regime"].get<long>(),
-          j["epochs"]["start_window"].get<long>()};
+  return runErrors(o);
 }
 
 TEST(NlosRobustness, SkewBeatsTheNlosBiasCleanAndFaulted) {
@@ -116,14 +121,7 @@ Errors runBerlinCv(const std::string& data, const std::string& kernel, std::opti
   o.max_epochs.reset();
   o.data_path = data;
   o.guard_fix_distance_m = distance;
-  const RunResult r = run(o, test::registry());
-  EXPECT_TRUE(r.ok) << r.error;
-  const nlohmann::json j = summaryJson(r);
-  const auto& f = j["errors"]["filtered"];
-  return {f["2d"]["median"].get<double>(), f["3d"]["median"].get<double>(), f["3d"]["mean"].get<double>(),
-          f["3d"]["rmse"].get<double>(),   f["3d"]["max"].get<double>(),    r.epochs_solved,
-          j["epochs"]["lock_in_recovery"].get<long>(), j["epochs"]["clean_regime"].get<long>(),
-          j["epochs"]["start_window"].get<long>()};
+  return runErrors(o);
 }
 
 TEST(NlosRobustness, CvGuardDistanceFitsHowFarEachKernelIsFromTheFixes) {
