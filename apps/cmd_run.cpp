@@ -141,7 +141,8 @@ void addRunCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--relinearize-horizon", a->options.relinearize_horizon,
                   "Relinearize and re-weight only the last S seconds of the window (0: all of it); bounds the "
-                  "work per epoch whatever the lag, at some cost in robustness to faults")
+                  "work per epoch whatever the lag (the default changes nothing up to a 10 s lag; shorter "
+                  "horizons cost robustness to faults)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   addTwoWordOption(cmd, "--skew-adaptation", a->options.skew_adaptation, "on", "off",

@@ -111,6 +111,9 @@ void addSweepCommand(CLI::App& app) {
       ->capture_default_str();
   addTwoWordOption(cmd, "--skew-adaptation", s.skew_adaptation, "on", "off",
                    "on | off: as fixlag run --skew-adaptation");
+  cmd->add_option("--relinearize-horizon", s.relinearize_horizon, "Seconds: as fixlag run --relinearize-horizon")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--jobs", s.jobs, "Runs in parallel (worker threads)")->check(CLI::Range(1, 64))->capture_default_str();
   cmd->add_option("--out", s.out_dir, "Output directory")->capture_default_str();
   cmd->add_option("--max-epochs", s.max_epochs, "Only the first N epochs of each run (0: all)")

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   const std::vector<double> lags = quick ? std::vector<double>{10.0} : std::vector<double>{1.0, 10.0, 30.0, 60.0};
   const long batch_epochs = 300;
 
+  std::printf("relinearize horizon %g s (fixlag run's default)\n", pipeline::RunOptions{}.relinearize_horizon);
   std::printf("%-9s %-14s %5s %10s %10s %10s %8s %8s\n", "problem", "kernel", "lag", "p50_us", "p99_us", "max_us",
               "2d_med", "3d_med");
   for (const std::string problem : {"gnss-cv", "gnss-odo"}) {

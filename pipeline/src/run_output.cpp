@@ -72,6 +72,7 @@ nlohmann::json summaryJson(const RunResult& r) {
   j["kernel"] = r.kernel;
   j["kernel_spec"] = r.options.kernel;
   j["lag"] = r.options.lag;
+  j["relinearize_horizon"] = r.options.relinearize_horizon;
   j["solver"] = r.problem == "spp" ? "single-epoch" : r.options.solver;
   j["epochs"] = {{"read", r.epochs_read}, {"solved", r.epochs_solved}, {"failed", r.epochs_failed},
                  {"failure_reasons", r.failure_reasons}, {"clock_jumps", r.clock_jumps},

@@ -145,6 +145,8 @@ std::string formatSweepMarkdown(const SweepResult& r) {
       << (o.nlos_aware_initial_fix ? "nlos" : "cauchy");
   if (o.nlos_aware_initial_fix) out << ", start window " << fmt(o.start_window_s, "%g") << " s";
   out << ", skew adaptation " << (o.skew_adaptation ? "on" : "off");
+  if (o.relinearize_horizon > 0 && o.relinearize_horizon < o.lag_s)
+    out << ", relinearize horizon " << fmt(o.relinearize_horizon, "%g") << " s";
   if (o.max_epochs > 0) out << ", first " << o.max_epochs << " epochs";
   out << "\n";
   out << "- faults: each pseudorange with probability f gets N(0, " << fmt(o.sigma_m, "%g") << "² m²) added; f = "
@@ -230,7 +232,8 @@ nlohmann::json sweepToJson(const SweepResult& r) {
                   {"faulted_dir", o.faulted_dir}, {"problem", o.problem}, {"lag_s", o.lag_s},
                   {"solver", o.solver}, {"lock_in_guard", o.lock_in_guard},
                   {"nlos_aware_initial_fix", o.nlos_aware_initial_fix}, {"start_window_s", o.start_window_s},
-                  {"skew_adaptation", o.skew_adaptation}, {"jobs", o.jobs}, {"out_dir", o.out_dir},
+                  {"skew_adaptation", o.skew_adaptation}, {"relinearize_horizon_s", o.relinearize_horizon},
+                  {"jobs", o.jobs}, {"out_dir", o.out_dir},
                   {"max_epochs", o.max_epochs}};
   j["problem"] = r.problem;
   j["wall_s"] = r.wall_s;

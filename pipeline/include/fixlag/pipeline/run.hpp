@@ -32,7 +32,12 @@ struct RunOptions {
   std::optional<long> max_epochs;          ///< stop after this many epochs (tests)
   bool strict_reader = false;              ///< stop at the first bad line instead of skipping it
   int iterations = 1;                      ///< SmootherOptions::iterations (Gauss-Newton/IRLS per update)
-  double relinearize_horizon = 0;          ///< SmootherOptions::relinearize_horizon, s (0: whole window)
+  /// SmootherOptions::relinearize_horizon, s (0: the whole window). The
+  /// default changes nothing up to a 10 s lag and keeps a longer window's
+  /// cost near the 10 s one's: on Berlin at lag 60 s the filtered errors stay
+  /// within a few percent of the whole-window ones (mostly lower under
+  /// faults), while switch costs 5x less per epoch.
+  double relinearize_horizon = 10.0;
   bool lock_in_guard = true;               ///< see LockInGuardOptions (problem.hpp)
   /// The guard's fix distance, m, on every problem and kernel (unset: the
   /// defaults of LockInGuardOptions, which depend on the problem and kernel).
