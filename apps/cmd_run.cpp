@@ -128,8 +128,9 @@ void addRunCommand(CLI::App& app) {
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
   addTwoWordOption(cmd, "--lock-in-guard", a->options.lock_in_guard, "on", "off",
-                   "on: when nearly every pseudorange is down-weighted for a while, new ones get a convex kernel "
-                   "until the estimate agrees with them again");
+                   "on: when nearly every pseudorange is down-weighted for a while, or the estimate stays far "
+                   "from the epochs' own single-epoch fixes (150 m; 90 m under gnss-cv for kernels that are not "
+                   "signed), new ones get a convex kernel until the estimate agrees with them again");
   addTwoWordOption(cmd, "--initial-fix", a->options.nlos_aware_initial_fix, "nlos", "cauchy",
                    "nlos: the epoch-0 fix ends with an IRLS pass under the skew kernel, and a redescending "
                    "kernel other than skew starts with skew for --start-window seconds; cauchy: the robust "

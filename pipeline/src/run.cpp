@@ -322,6 +322,14 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     result.error = "the lag must be a finite number of seconds >= 0";
     return;
   }
+  if (!(opt.relinearize_horizon >= 0) || !std::isfinite(opt.relinearize_horizon)) {
+    result.error = "the relinearization horizon must be a finite number of seconds >= 0 (0: the whole window)";
+    return;
+  }
+  if (opt.guard_fix_distance_m && !(*opt.guard_fix_distance_m > 0 && std::isfinite(*opt.guard_fix_distance_m))) {
+    result.error = "the lock-in guard's fix distance must be a finite number of metres > 0";
+    return;
+  }
   io::ReaderOptions reader_options;
   reader_options.strict = opt.strict_reader;
   io::DataReader reader(opt.data_path, reader_options);

@@ -72,7 +72,12 @@ nlohmann::json summaryJson(const RunResult& r) {
   j["kernel"] = r.kernel;
   j["kernel_spec"] = r.options.kernel;
   j["lag"] = r.options.lag;
-  j["relinearize_horizon"] = r.options.relinearize_horizon;
+  // Only the incremental smoother relinearizes selectively.
+  j["relinearize_horizon"] = r.problem != "spp" && r.options.solver == "incremental"
+                                 ? nlohmann::json(r.options.relinearize_horizon)
+                                 : nlohmann::json(nullptr);
+  j["guard_fix_distance_m"] =
+      r.options.guard_fix_distance_m ? nlohmann::json(*r.options.guard_fix_distance_m) : nlohmann::json(nullptr);
   j["solver"] = r.problem == "spp" ? "single-epoch" : r.options.solver;
   j["epochs"] = {{"read", r.epochs_read}, {"solved", r.epochs_solved}, {"failed", r.epochs_failed},
                  {"failure_reasons", r.failure_reasons}, {"clock_jumps", r.clock_jumps},

@@ -138,6 +138,37 @@ TEST(RunRobustness, FileWithoutPseudorangesIsAnErrorThatNamesIt) {
   EXPECT_NE(r.error.find("no pseudorange3 line"), std::string::npos) << r.error;
 }
 
+TEST(RunRobustness, BadHorizonOrGuardDistanceIsAnErrorThatSaysWhatIsAllowed) {
+  for (double h : {-1.0, std::nan("")}) {
+    RunOptions o = test::berlinOptions("gnss-odo", "l2", 5);
+    o.relinearize_horizon = h;
+    const RunResult r = run(o, test::registry());
+    EXPECT_FALSE(r.ok);
+    EXPECT_NE(r.error.find("relinearization horizon"), std::string::npos) << r.error;
+  }
+  for (double d : {0.0, -5.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    RunOptions o = test::berlinOptions("gnss-cv", "dcs", 5);
+    o.guard_fix_distance_m = d;
+    const RunResult r = run(o, test::registry());
+    EXPECT_FALSE(r.ok);
+    EXPECT_NE(r.error.find("fix distance"), std::string::npos) << r.error;
+  }
+}
+
+TEST(RunRobustness, SummaryRecordsTheHorizonOnlyWhereItActs) {
+  RunOptions o = test::berlinOptions("gnss-odo", "l2", 20);
+  o.relinearize_horizon = 4.0;
+  o.guard_fix_distance_m = 120.0;
+  nlohmann::json j = summaryJson(run(o, test::registry()));
+  EXPECT_EQ(j["relinearize_horizon"], 4.0);
+  EXPECT_EQ(j["guard_fix_distance_m"], 120.0);
+  o.solver = "batch";
+  o.guard_fix_distance_m.reset();
+  j = summaryJson(run(o, test::registry()));
+  EXPECT_TRUE(j["relinearize_horizon"].is_null());  // the batch solver relinearizes everything
+  EXPECT_TRUE(j["guard_fix_distance_m"].is_null());
+}
+
 TEST(RunRobustness, UnsolvedEpochRowsHaveEveryColumn) {
   EpochOutcome unsolved;
   unsolved.time = 12.5;

@@ -106,6 +106,7 @@ TEST(Sweep, TinyBerlinSweepWritesEveryFile) {
   o.max_epochs = 150;
   o.out_dir = out.string();
   o.jobs = 2;
+  o.relinearize_horizon = 4.0;  // reaches every run
   std::size_t last_done = 0, calls = 0;
   const SweepResult r = runSweep(o, [&](std::size_t done, std::size_t total) {
     EXPECT_EQ(total, 4u);
@@ -192,6 +193,9 @@ TEST(Sweep, TinyBerlinSweepWritesEveryFile) {
   const auto json = nlohmann::json::parse(readAll(out / "sweep.json"));
   EXPECT_EQ(json["cells"].size(), 4u);
   EXPECT_EQ(json["runs"].size(), 4u);
+  EXPECT_EQ(json["options"]["relinearize_horizon_s"], 4.0);
+  for (const char* run : {"l2_f0.00_s7", "huber_f0.30_s7"})
+    EXPECT_EQ(nlohmann::json::parse(readAll(out / "runs" / run / "summary.json"))["relinearize_horizon"], 4.0) << run;
   fs::remove_all(out);
 }
 

@@ -34,9 +34,10 @@ struct RunOptions {
   int iterations = 1;                      ///< SmootherOptions::iterations (Gauss-Newton/IRLS per update)
   /// SmootherOptions::relinearize_horizon, s (0: the whole window). The
   /// default changes nothing up to a 10 s lag and keeps a longer window's
-  /// cost near the 10 s one's: on Berlin at lag 60 s the filtered errors stay
-  /// within a few percent of the whole-window ones (mostly lower under
-  /// faults), while switch costs 5x less per epoch.
+  /// cost near the 10 s one's: on Berlin at lag 60 s the filtered 3D median
+  /// moves by less than 4 % for l2 and skew, drops for dcs and switch under
+  /// gnss-odo and rises 9 % for dcs under gnss-cv, while switch costs 4-6x
+  /// fewer instructions per epoch (README). Only the incremental solver reads it.
   double relinearize_horizon = 10.0;
   bool lock_in_guard = true;               ///< see LockInGuardOptions (problem.hpp)
   /// The guard's fix distance, m, on every problem and kernel (unset: the
