@@ -57,7 +57,7 @@ void runKernels(bool json) {
     for (const auto& d : loaded.registry.descriptors()) out["kernels"].push_back(kernelJson(*d));
     out["plugin_errors"] = loaded.errors;
     out["plugin_search_path"] = PluginLoader::defaultSearchPath();
-    std::cout << out.dump(2) << '\n';
+    std::cout << out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
     return;
   }
   for (const auto& d : loaded.registry.descriptors()) {

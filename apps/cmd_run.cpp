@@ -98,7 +98,7 @@ void runCommand(RunArgs& a) {
   for (std::size_t i = 0; i < shown; ++i) std::cerr << "fixlag: skipped: " << r.reader_issues[i] << '\n';
   if (r.reader_issue_count > static_cast<long>(shown))
     std::cerr << "fixlag: ... " << r.reader_issue_count - static_cast<long>(shown) << " more input problems\n";
-  if (a.json) std::cout << pipeline::summaryJson(r).dump(2) << '\n';
+  if (a.json) std::cout << pipeline::summaryJson(r).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   else printHuman(r);
 }
 

@@ -59,7 +59,7 @@ void runSweepCommand(SweepCliOptions& opt) {
     j["files"] = files;
     j["plot_warnings"] = plots.warnings;
     j["gnuplot_found"] = plots.gnuplot_found;
-    std::cout << j.dump(2) << '\n';
+    std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
     return;
   }
   std::cout << "problem " << result.problem << ", lag " << o.lag_s << " s, " << result.runs.size() << " runs in "

@@ -82,6 +82,12 @@ class FieldParser {
     return true;
   }
 
+  // A number inside [lo, hi]; `what` says why the range (for the message).
+  bool inRange(int i, double value, double lo, double hi, const char* what) {
+    if (value >= lo && value <= hi) return true;
+    return fail(i, formatNumber(value) + " is outside " + formatNumber(lo) + " .. " + formatNumber(hi) + " (" + what + ")");
+  }
+
   bool integer(int i, long& value) {
     const std::string_view w = words_[static_cast<std::size_t>(i) + 1];
     const char* first = w.data();
@@ -136,6 +142,18 @@ void parsePseudorange(const std::vector<std::string_view>& w, ParsedLine& out,
       !p.variance(2, r.variance) || !numbers(p, 3, r.satellite) || !p.integer(6, id) ||
       !p.integer(7, system))
     return;
+  // Plausibility, so that one absurd value cannot throw the estimate off
+  // the planet: a GNSS pseudorange is 1.9e7-4.2e7 m plus at most a few
+  // receiver-clock milliseconds; every navigation satellite orbits at a
+  // radius of 2.5e7-4.3e7 m; a range's σ is millimetres to kilometres.
+  if (!p.inRange(1, r.pseudorange, 1.0e6, 1.0e8, "not a GNSS pseudorange, m") ||
+      !p.inRange(2, r.variance, 1.0e-6, 1.0e8, "a pseudorange variance, m^2"))
+    return;
+  const double radius = std::hypot(r.satellite[0], r.satellite[1], r.satellite[2]);
+  if (!(radius >= 1.0e7 && radius <= 1.0e8)) {
+    p.fail(3, "satellite at " + formatNumber(radius) + " m from the earth's centre (an orbit is 1e7 .. 1e8 m)");
+    return;
+  }
   if (!isValidConstellationCode(system)) {
     p.fail(7, "unknown constellation code " + std::to_string(system) +
                   " (valid: 1, 2, 4, 8, 16, 32)");
@@ -151,13 +169,20 @@ void parsePseudorange(const std::vector<std::string_view>& w, ParsedLine& out,
 template <typename R>
 void parseSixPlusSix(const std::vector<std::string_view>& w, const char* const* names,
                      ParsedLine& out, const std::string& file, int line,
-                     std::array<double, 3> R::*first, std::array<double, 3> R::*second) {
+                     std::array<double, 3> R::*first, std::array<double, 3> R::*second, double first_limit,
+                     double second_limit, const char* first_what, const char* second_what) {
   FieldParser p(w, names, 13, out, file, line);
   R r;
   r.line = line;
   if (!p.checkCount() || !p.number(0, r.time) || !numbers(p, 1, r.*first) ||
       !numbers(p, 4, r.*second) || !variances(p, 7, r.variances))
     return;
+  for (int k = 0; k < 3; ++k)
+    if (!p.inRange(1 + k, (r.*first)[k], -first_limit, first_limit, first_what) ||
+        !p.inRange(4 + k, (r.*second)[k], -second_limit, second_limit, second_what))
+      return;
+  for (int k = 0; k < 6; ++k)
+    if (!p.inRange(7 + k, r.variances[k], 1e-16, 1e12, "a variance of this record")) return;
   out.kind = ParsedLine::Kind::kRecord;
   out.record = r;
 }
@@ -202,11 +227,13 @@ ParsedLine parseLine(std::string_view text, const std::string& file, int line_nu
   if (out.type == "pseudorange3") {
     parsePseudorange(words, out, file, line_number);
   } else if (out.type == "odom3") {
-    parseSixPlusSix<OdometryRecord>(words, kOdometryFields, out, file, line_number,
-                                    &OdometryRecord::velocity, &OdometryRecord::turn_rate);
+    parseSixPlusSix<OdometryRecord>(words, kOdometryFields, out, file, line_number, &OdometryRecord::velocity,
+                                    &OdometryRecord::turn_rate, 1e3, 1e2, "a vehicle speed, m/s",
+                                    "a vehicle turn rate, rad/s");
   } else if (out.type == "imu") {
-    parseSixPlusSix<ImuRecord>(words, kImuFields, out, file, line_number,
-                               &ImuRecord::specific_force, &ImuRecord::angular_rate);
+    parseSixPlusSix<ImuRecord>(words, kImuFields, out, file, line_number, &ImuRecord::specific_force,
+                               &ImuRecord::angular_rate, 1e4, 1e3, "a specific force, m/s^2",
+                               "an angular rate, rad/s");
   } else if (out.type == "point3") {
     parsePoint(words, out, file, line_number);
   } else {

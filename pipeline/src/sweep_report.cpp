@@ -290,7 +290,7 @@ std::vector<std::string> writeSweepReports(const SweepResult& r, const std::stri
   };
   write("sweep.md", formatSweepMarkdown(r));
   write("sweep.csv", formatSweepCsv(r));
-  write("sweep.json", sweepToJson(r).dump(2) + "\n");
+  write("sweep.json", sweepToJson(r).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   return written;
 }
 

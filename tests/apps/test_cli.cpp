@@ -137,6 +137,24 @@ TEST(Cli, RunSkipsBadLinesAndFailsStrict) {
             std::string::npos) << strict.err;
 }
 
+TEST(Cli, RunJsonSurvivesABadLineThatIsNotUtf8) {
+  // The skipped line is quoted in the report; its bytes must not break --json.
+  const std::string path = testing::TempDir() + "fixlag_cli_not_utf8.txt";
+  {
+    FILE* f = fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    fputs("pseudorange3 0 19949087.65382 25 14567933.924248 2809850.9686675 21875628.068424 12 1 85.1 49\n", f);
+    fputs("pseudorange3 0 1994\xff\xfe87.6 25 14567933.924248 2809850.9686675 21875628.068424 13 1 85.1 49\n", f);
+    fputs("pseudorange3 0.2 19949088.1 25 14567933.924248 2809850.9686675 21875628.068424 12 1 85.1 49\n", f);
+    fclose(f);
+  }
+  const CliRun r = fixlag("run --json --problem gnss-cv --data '" + path + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("epochs").at("read"), 2);
+  EXPECT_NE(r.err.find("fixlag_cli_not_utf8.txt:2: field 'pseudorange'"), std::string::npos) << r.err;
+}
+
 TEST(Cli, ExplicitTruthAndPluginOptionParse) {
   const CliRun r = fixlag("--plugin a.so --plugin b.so inspect --json --truth '" + kData +
                        "/Berlin_Potsdamer_Platz_RTK_GT.txt' '" + kBerlin + "'");

@@ -58,8 +58,8 @@ void expectIssue(const Issue& issue, const Expected& x) {
 }
 
 TEST(BadInput, CorpusIsComplete) {
-  // One case per kind of problem the reader must catch; the table lists 13.
-  EXPECT_EQ(readExpected().size(), 13u);
+  // One case per kind of problem the reader must catch; the table lists 16.
+  EXPECT_EQ(readExpected().size(), 16u);
 }
 
 TEST(BadInput, StrictStopsAtTheListedProblem) {
