@@ -33,6 +33,20 @@ struct TrackedMeasurement {
   bool done = false;  ///< left the window
 };
 
+// A receiver's position, m from the earth's centre: from 1,400 km below the
+// surface to beyond the geostationary orbit. Anything else is an estimate
+// thrown off by bad data, which no later epoch will bring back.
+bool plausiblePosition(const Eigen::Vector3d& p) {
+  const double r = p.norm();
+  return std::isfinite(r) && r > 5.0e6 && r < 5.0e7;
+}
+
+std::string formatTime(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", t);
+  return buf;
+}
+
 bool fileHasOdometry(const std::string& path) {
   std::ifstream in(path);
   std::string line;
@@ -46,8 +60,13 @@ bool fileHasOdometry(const std::string& path) {
 /// Everything the smoother-based run keeps between epochs.
 class SmootherRun {
  public:
-  SmootherRun(RunResult& result, Problem& problem, Smoother& smoother)
-      : result_(result), problem_(problem), smoother_(smoother) {}
+  SmootherRun(RunResult& result, Problem& problem, Smoother& smoother, int restart_after_failures)
+      : result_(result), problem_(problem), smoother_(smoother), restart_after_failures_(restart_after_failures) {}
+
+  /// The smoother cannot go on from its state: `restart_after_failures`
+  /// epochs in a row failed, or an estimate left the plausible positions.
+  bool needsRestart() const { return !restart_reason_.empty(); }
+  const std::string& restartReason() const { return restart_reason_; }
 
   void addEpoch(const io::Epoch& epoch) {
     EpochOutcome out;
@@ -83,6 +102,12 @@ class SmootherRun {
     Eigen::VectorXd x = update.newest == plan.state_key ? update.newest_estimate
                                                          : smoother_.estimate(plan.state_key).value_or(Eigen::VectorXd());
     if (x.size() == 0) x = plan.request.variables.front().initial;
+    if (!x.allFinite() || !plausiblePosition(problem_.position(x))) {
+      fail(out, "implausible estimate (not a position on or near the earth)");
+      restart_reason_ = "implausible estimate at t=" + formatTime(epoch.time);
+      return;
+    }
+    consecutive_failures_ = 0;
     out.solved = true;
     out.filtered = problem_.position(x);
     out.smoothed = out.filtered;
@@ -140,10 +165,14 @@ class SmootherRun {
   };
 
   void fail(EpochOutcome& out, const std::string& reason) {
+    const double t = out.time;
     out.failure = reason;
     ++result_.epochs_failed;
     ++result_.failure_reasons[reason];
     result_.epochs.push_back(std::move(out));
+    if (restart_after_failures_ > 0 && ++consecutive_failures_ >= restart_after_failures_ && restart_reason_.empty())
+      restart_reason_ = std::to_string(consecutive_failures_) + " epochs in a row failed up to t=" + formatTime(t) +
+                        " (last: " + reason + ")";
   }
 
   void setSmoothed(const EpochInfo& info, const Eigen::VectorXd& x) {
@@ -198,6 +227,9 @@ class SmootherRun {
   RunResult& result_;
   Problem& problem_;
   Smoother& smoother_;
+  int restart_after_failures_ = 0;
+  int consecutive_failures_ = 0;
+  std::string restart_reason_;  ///< empty until a restart is needed
   std::vector<TrackedMeasurement> tracked_;
   std::unordered_map<FactorId, std::size_t> by_id_;
   std::unordered_map<Key, EpochInfo> state_of_epoch_;  ///< epochs still in the window
@@ -225,11 +257,13 @@ class SppRun {
     if (last_) o.initial_position = *last_;
     const SingleEpochFix fix = solveSingleEpochFix(meas, o);
     out.latency_us = microseconds(Clock::now() - start);
-    if (!fix.ok()) {
-      out.failure = "single-epoch fix: " + toString(fix.status);
+    if (!fix.ok() || !plausiblePosition(fix.position)) {
+      out.failure = fix.ok() ? "single-epoch fix: implausible position (not on or near the earth)"
+                             : "single-epoch fix: " + toString(fix.status);
       ++result_.epochs_failed;
       ++result_.failure_reasons[out.failure];
       result_.epochs.push_back(std::move(out));
+      last_.reset();  // the next fix starts afresh, not from a bad one
       return;
     }
     last_ = fix.position;
@@ -362,32 +396,43 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   smoother_options.lag = opt.lag;
   smoother_options.iterations = opt.iterations;
   smoother_options.relinearize_horizon = opt.relinearize_horizon;
+  ProblemOptions problem_options{*kernel.instance};
+  problem_options.lock_in.enabled = opt.lock_in_guard;
+  if (opt.guard_fix_distance_m)
+    problem_options.lock_in.fix_distance_m = problem_options.lock_in.cv_fix_distance_m = *opt.guard_fix_distance_m;
+  problem_options.nlos_aware_initial_fix = opt.nlos_aware_initial_fix;
+  problem_options.start_window_s = opt.start_window_s;
+  problem_options.skew_adaptation.enabled = opt.skew_adaptation;
   std::unique_ptr<Smoother> smoother;
   std::unique_ptr<Problem> problem;
   std::optional<SmootherRun> smoother_run;
   std::optional<SppRun> spp_run;
-  if (result.problem == "spp") {
-    spp_run.emplace(result);
-  } else {
+  // A fresh smoother and problem: the next epoch starts from its own fix.
+  const auto start = [&] {
+    smoother_run.reset();
     smoother = opt.solver == "batch" ? makeBatchSmoother(smoother_options) : makeIncrementalSmoother(smoother_options);
-    ProblemOptions problem_options{*kernel.instance};
-    problem_options.lock_in.enabled = opt.lock_in_guard;
-    if (opt.guard_fix_distance_m)
-      problem_options.lock_in.fix_distance_m = problem_options.lock_in.cv_fix_distance_m = *opt.guard_fix_distance_m;
-    problem_options.nlos_aware_initial_fix = opt.nlos_aware_initial_fix;
-    problem_options.start_window_s = opt.start_window_s;
-    problem_options.skew_adaptation.enabled = opt.skew_adaptation;
     problem = makeProblem(result.problem, problem_options);
-    smoother_run.emplace(result, *problem, *smoother);
-  }
+    smoother_run.emplace(result, *problem, *smoother, opt.restart_after_failed_epochs);
+  };
+  if (result.problem == "spp") spp_run.emplace(result);
+  else start();
 
   io::Epoch epoch;
   while (!opt.max_epochs || result.epochs_read < *opt.max_epochs) {
     const io::ReadStatus status = reader.nextEpoch(epoch);
     if (status != io::ReadStatus::kOk) break;
     ++result.epochs_read;
-    if (spp_run) spp_run->addEpoch(epoch);
-    else smoother_run->addEpoch(epoch);
+    if (spp_run) {
+      spp_run->addEpoch(epoch);
+    } else {
+      smoother_run->addEpoch(epoch);
+      if (smoother_run->needsRestart()) {
+        result.warnings.push_back("restarted the smoother: " + smoother_run->restartReason());
+        ++result.restarts;
+        smoother_run->finish();  // what was in the window keeps its last estimate
+        start();
+      }
+    }
     if (progress) progress(result.epochs_read);
   }
   if (smoother_run) smoother_run->finish();

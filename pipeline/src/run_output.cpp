@@ -82,7 +82,8 @@ nlohmann::json summaryJson(const RunResult& r) {
   j["epochs"] = {{"read", r.epochs_read}, {"solved", r.epochs_solved}, {"failed", r.epochs_failed},
                  {"failure_reasons", r.failure_reasons}, {"clock_jumps", r.clock_jumps},
                  {"lock_in_recovery", r.lock_in_recovery_epochs},
-                 {"clean_regime", r.clean_regime_epochs}, {"start_window", r.start_window_epochs}};
+                 {"clean_regime", r.clean_regime_epochs}, {"start_window", r.start_window_epochs},
+                 {"restarts", r.restarts}};
   long n_meas = 0, n_excl = 0, n_truth = 0;
   for (const auto& m : r.measurements) {
     ++n_meas;

@@ -144,7 +144,7 @@ TEST(Cli, RunJsonSurvivesABadLineThatIsNotUtf8) {
     FILE* f = fopen(path.c_str(), "w");
     ASSERT_NE(f, nullptr);
     fputs("pseudorange3 0 19949087.65382 25 14567933.924248 2809850.9686675 21875628.068424 12 1 85.1 49\n", f);
-    fputs("pseudorange3 0 1994\xff\xfe87.6 25 14567933.924248 2809850.9686675 21875628.068424 13 1 85.1 49\n", f);
+    fputs("pseudorange3 0 1994\xff\xfe" "87.6 25 14567933.924248 2809850.9686675 21875628.068424 13 1 85.1 49\n", f);
     fputs("pseudorange3 0.2 19949088.1 25 14567933.924248 2809850.9686675 21875628.068424 12 1 85.1 49\n", f);
     fclose(f);
   }

@@ -30,19 +30,19 @@ TEST(LineParser, ImuWithCrLfAndTabs) {
 }
 
 TEST(LineParser, IssueText) {
-  const ParsedLine p = parseLine("pseudorange3 1 2e7 -3 1 2 3 5 1 40 45", "data.txt", 12);
+  const ParsedLine p = parseLine("pseudorange3 1 2e7 -3 2e7 1e7 1e7 5 1 40 45", "data.txt", 12);
   ASSERT_EQ(p.kind, ParsedLine::Kind::kInvalid);
   EXPECT_EQ(p.issue.toString(), "data.txt:12: field 'variance' (column 4): negative value -3");
 }
 
 TEST(LineParser, EveryConstellationCode) {
   for (int code : {1, 2, 4, 8, 16, 32}) {
-    const ParsedLine p = parseLine("pseudorange3 1 2e7 3 1 2 3 5 " + std::to_string(code) + " 40 45", "f", 1);
+    const ParsedLine p = parseLine("pseudorange3 1 2e7 3 2e7 1e7 1e7 5 " + std::to_string(code) + " 40 45", "f", 1);
     ASSERT_EQ(p.kind, ParsedLine::Kind::kRecord);
     EXPECT_EQ(static_cast<int>(std::get<PseudorangeRecord>(p.record).system), code);
   }
   for (int code : {0, 3, 64, -1})
-    EXPECT_EQ(parseLine("pseudorange3 1 2e7 3 1 2 3 5 " + std::to_string(code) + " 40 45", "f", 1).kind,
+    EXPECT_EQ(parseLine("pseudorange3 1 2e7 3 2e7 1e7 1e7 5 " + std::to_string(code) + " 40 45", "f", 1).kind,
               ParsedLine::Kind::kInvalid);
 }
 
@@ -55,8 +55,8 @@ TEST(Epochs, InterleavedImuGoesToTheRightEpoch) {
     const double t = k * 0.01;
     s << "imu " << t << " 0 0 9.8 0 0 0 1 1 1 1 1 1\n";
     if (k % 10 == 0) {
-      s << "pseudorange3 " << t << " 2e7 4 1 2 3 5 1 40 45\n";
-      s << "pseudorange3 " << t << " 2e7 4 1 2 3 6 8 40 45\n";
+      s << "pseudorange3 " << t << " 2e7 4 2e7 1e7 1e7 5 1 40 45\n";
+      s << "pseudorange3 " << t << " 2e7 4 2e7 1e7 1e7 6 8 40 45\n";
       s << "sbas_msg " << t << " whatever\n";
     }
   }
@@ -83,9 +83,9 @@ TEST(Epochs, InterleavedImuGoesToTheRightEpoch) {
 
 TEST(Epochs, OdometryAfterTheLastEpochIsCountedAsTrailing) {
   std::stringstream s("odom3 0.5 1 0 0 0 0 0 1 1 1 1 1 1\n"
-                      "pseudorange3 0 2e7 4 1 2 3 5 1 40 45\n"
+                      "pseudorange3 0 2e7 4 2e7 1e7 1e7 5 1 40 45\n"
                       "odom3 1.5 1 0 0 0 0 0 1 1 1 1 1 1\n"
-                      "pseudorange3 1 2e7 4 1 2 3 5 1 40 45\n");
+                      "pseudorange3 1 2e7 4 2e7 1e7 1e7 5 1 40 45\n");
   DataReader reader(s, "mem");
   Epoch e;
   ASSERT_EQ(reader.nextEpoch(e), ReadStatus::kOk);

@@ -169,6 +169,52 @@ TEST(RunRobustness, SummaryRecordsTheHorizonOnlyWhereItActs) {
   EXPECT_TRUE(j["guard_fix_distance_m"].is_null());
 }
 
+/// `file` with every line after time `after` moved `shift` seconds later.
+std::string timeShifted(const std::string& file, double after, double shift, const std::string& name) {
+  const std::string out = test::tempPath(name);
+  test::copyEdited(file, out, [&](const std::string& line, int) {
+    auto f = fields(line);
+    if (f.size() < 2 || f[0].front() == '#' || !(std::stod(f[1]) > after)) return line;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.6f", std::stod(f[1]) + shift);
+    f[1] = buf;
+    return join(f);
+  });
+  return out;
+}
+
+TEST(RunRobustness, ASmootherThatCannotGoOnStartsAfresh) {
+  // A 10,000 s outage leaves gnss-odo's state with no information that
+  // holds (the heading and clock have drifted without bound): the updates
+  // after it fail as rank deficient. Without a restart none recovers.
+  RunOptions o = test::berlinOptions("gnss-odo", "skew", 120);
+  o.data_path = timeShifted(test::berlinInput(), 12.0, 1e4, "gap_input.txt");
+  o.truth_path = timeShifted(test::berlinTruth(), 12.0, 1e4, "gap_truth.txt");
+  o.restart_after_failed_epochs = 0;
+  const RunResult stuck = run(o, test::registry());
+  ASSERT_TRUE(stuck.ok) << stuck.error;
+  ASSERT_EQ(stuck.epochs_read, 120);
+  EXPECT_GT(stuck.epochs_failed, 40) << "the outage no longer breaks the smoother: pick another";
+  EXPECT_EQ(stuck.restarts, 0);
+
+  o.restart_after_failed_epochs = 10;
+  const RunResult r = run(o, test::registry());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_GE(r.restarts, 1);
+  EXPECT_LE(r.epochs_failed, 20);
+  // The tail is solved, as well as a fresh start allows (one epoch's fix on
+  // this drive is 30-100 m off, and the restart is 10 s old; measured 65-69 m).
+  for (std::size_t i = r.epochs.size() - 30; i < r.epochs.size(); ++i) {
+    ASSERT_TRUE(r.epochs[i].solved) << "t=" << r.epochs[i].time << ": " << r.epochs[i].failure;
+    ASSERT_TRUE(r.epochs[i].truth.has_value());
+    EXPECT_LT((r.epochs[i].filtered - *r.epochs[i].truth).norm(), 150.0) << "t=" << r.epochs[i].time;
+  }
+  bool warned = false;
+  for (const auto& w : r.warnings) warned = warned || w.find("restarted the smoother") != std::string::npos;
+  EXPECT_TRUE(warned);
+  EXPECT_EQ(summaryJson(r)["epochs"]["restarts"], r.restarts);
+}
+
 TEST(RunRobustness, UnsolvedEpochRowsHaveEveryColumn) {
   EpochOutcome unsolved;
   unsolved.time = 12.5;

@@ -46,6 +46,10 @@ struct RunOptions {
   bool nlos_aware_initial_fix = true;      ///< see ProblemOptions (problem.hpp)
   double start_window_s = 10.0;            ///< ProblemOptions::start_window_s, s
   bool skew_adaptation = true;             ///< see SkewAdaptationOptions (problem.hpp)
+  /// After this many failed epochs in a row, or one estimate that is not a
+  /// position near the earth, the smoother and problem start afresh from the
+  /// next epoch's own fix (a warning and `epochs.restarts` say so); 0: never.
+  int restart_after_failed_epochs = 10;
 };
 
 /// One epoch of the run.
@@ -108,6 +112,7 @@ struct RunResult {
   long lock_in_recovery_epochs = 0;
   long clean_regime_epochs = 0;
   long start_window_epochs = 0;
+  long restarts = 0;  ///< see RunOptions::restart_after_failed_epochs
   std::vector<std::string> reader_issues;  ///< "file:line: ..." (at most what the reader kept)
   long reader_issue_count = 0;
   std::string truth_used;                  ///< path, empty without truth
