@@ -8,7 +8,7 @@ namespace fixlag::io {
 namespace {
 
 void append(std::string& s, const char* fmt, double v) {
-  char buf[64];
+  char buf[512];  // "%.4f" of 1e308 is 314 characters: no value is ever cut
   std::snprintf(buf, sizeof buf, fmt, v);
   s += buf;
 }

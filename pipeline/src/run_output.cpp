@@ -20,7 +20,7 @@ std::string number(double v) {
 }
 std::string fixed(double v, int digits) {
   if (!std::isfinite(v)) return "nan";
-  char buf[64];
+  char buf[512];  // "%.*f" of 1e308 is over 300 characters: no value is ever cut
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
   return buf;
 }
