@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <istream>
+#include <streambuf>
 
 namespace fixlag::io {
 namespace {
@@ -78,11 +80,40 @@ bool DataReader::checkTimeOrder(const Record& record, const std::string& type, i
   return true;
 }
 
+namespace {
+
+// One line, ended by "\n", "\r\n" or a lone "\r" (classic Mac files would
+// otherwise read as one line). Sets eof (and fail when nothing was read).
+bool readLine(std::istream& in, std::string& line) {
+  line.clear();
+  std::streambuf* sb = in.rdbuf();
+  if (!sb) {
+    in.setstate(std::ios::badbit);
+    return false;
+  }
+  using Traits = std::char_traits<char>;
+  for (bool any = false;; any = true) {
+    const Traits::int_type c = sb->sbumpc();
+    if (Traits::eq_int_type(c, Traits::eof())) {
+      in.setstate(any ? std::ios::eofbit : std::ios::eofbit | std::ios::failbit);
+      return any;
+    }
+    if (c == '\n') return true;
+    if (c == '\r') {
+      if (Traits::eq_int_type(sb->sgetc(), Traits::to_int_type('\n'))) sb->sbumpc();
+      return true;
+    }
+    line.push_back(Traits::to_char_type(c));
+  }
+}
+
+}  // namespace
+
 ReadStatus DataReader::next(Record& out) noexcept {
   try {
     while (true) {
       if (error_) return ReadStatus::kError;
-      if (!in_ || !std::getline(*in_, buffer_)) {
+      if (!in_ || !readLine(*in_, buffer_)) {
         if (in_ && in_->bad()) {
           error_ = Issue{name_, line_number_, "", 0, "read error"};
           return ReadStatus::kError;

@@ -97,5 +97,30 @@ TEST(Epochs, OdometryAfterTheLastEpochIsCountedAsTrailing) {
   EXPECT_EQ(reader.stats().trailing_records, 1);
 }
 
+
+TEST(Epochs, EveryLineEndingReadsTheSame) {
+  // "\n" (Unix), "\r\n" (Windows) and a lone "\r" (classic Mac).
+  const std::string lines[] = {"# comment", "odom3 0 1 0 0 0 0 0 1 1 1 1 1 1",
+                               "pseudorange3 0 2e7 4 2e7 1e7 1e7 5 1 40 45",
+                               "pseudorange3 0 2e7 4 2e7 1e7 1e7 6 1 40 45", "",
+                               "pseudorange3 1 2e7 4 2e7 1e7 1e7 5 1 40 45"};
+  for (const char* eol : {"\n", "\r\n", "\r"}) {
+    SCOPED_TRACE(testing::PrintToString(std::string(eol)));
+    std::string text;
+    for (const auto& l : lines) text += l + eol;
+    std::stringstream s(text);
+    DataReader reader(s, "mem");
+    Epoch e;
+    ASSERT_EQ(reader.nextEpoch(e), ReadStatus::kOk);
+    EXPECT_EQ(e.pseudoranges.size(), 2u);
+    EXPECT_EQ(e.odometry.size(), 1u);
+    ASSERT_EQ(reader.nextEpoch(e), ReadStatus::kOk);
+    EXPECT_EQ(e.pseudoranges.size(), 1u);
+    EXPECT_EQ(reader.nextEpoch(e), ReadStatus::kEndOfInput);
+    EXPECT_EQ(reader.stats().lines, 6);
+    EXPECT_TRUE(reader.issues().empty());
+  }
+}
+
 }  // namespace
 }  // namespace fixlag::io
