@@ -104,7 +104,7 @@ class SmootherRun {
     if (x.size() == 0) x = plan.request.variables.front().initial;
     if (!x.allFinite() || !plausiblePosition(problem_.position(x))) {
       fail(out, "implausible estimate (not a position on or near the earth)");
-      restart_reason_ = "implausible estimate at t=" + formatTime(epoch.time);
+      if (restart_after_failures_ > 0) restart_reason_ = "implausible estimate at t=" + formatTime(epoch.time);
       return;
     }
     consecutive_failures_ = 0;
