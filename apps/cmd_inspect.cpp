@@ -129,6 +129,7 @@ void runInspect(const InspectOptions& opt) {
     j["imu"] = {{"present", s.imu > 0}, {"count", s.imu}};
     j["late_records"] = st.late_records;
     j["trailing_records"] = st.trailing_records;
+    j["out_of_sequence_lines"] = st.out_of_sequence;
     j["unknown_line_types"] = st.unknown_types;
     if (truth) {
       j["ground_truth"] = {{"file", truth_file},

@@ -67,17 +67,100 @@ bool DataReader::report(Issue issue) {
   return true;
 }
 
-bool DataReader::checkTimeOrder(const Record& record, const std::string& type, int line) {
+bool DataReader::checkTimeOrder(Record& record, const std::string& type, int line) {
+  TypeClock& c = clocks_[type];
   const double t = recordTime(record);
-  const auto it = last_time_.find(type);
-  if (it != last_time_.end() && t < it->second) {
+  if (t >= c.last) {
+    if (!c.held.empty()) reportHeld(type);  // the step was real: the held lines are late
+    if (t > c.last) {
+      c.before_step = c.last;
+      c.step_line = line;
+      c.since_step = 0;
+      c.last = t;
+    }
+    ++c.since_step;
+    return true;
+  }
+  const bool goes_on = options_.resequence_after > 0 && !options_.strict && t >= c.before_step &&
+                       (c.held.empty() || t >= recordTime(c.held.back().record));
+  if (!goes_on) {
     report(Issue{name_, line, "time", 2,
-                 "time goes backwards: " + formatTime(t) + " after " + formatTime(it->second) +
+                 "time goes backwards: " + formatTime(t) + " after " + formatTime(c.last) +
                      " in an earlier " + type + " line"});
     return false;
   }
-  last_time_[type] = t;
-  return true;
+  c.held.push_back(HeldRecord{std::move(record), line});
+  if (c.held.size() < static_cast<std::size_t>(options_.resequence_after)) return false;
+
+  // Enough lines go on from before the step: the step was the corrupted time.
+  report(Issue{name_, c.step_line, "time", 2,
+               "time " + formatTime(c.last) + " is out of sequence: the next " +
+                   std::to_string(c.held.size()) + " " + type + " lines go on from " +
+                   formatTime(c.before_step) + ", so its line is skipped"});
+  const int kind = static_cast<int>(c.held.front().record.index());
+  retraction_ = Retraction{kind, c.step_line};
+  stats_.invalid_lines += c.since_step - 1;  // report() counted one
+  stats_.out_of_sequence += c.since_step;
+  long& yielded = kind == 0 ? stats_.pseudoranges : kind == 1 ? stats_.odometry : stats_.imu;
+  yielded -= c.since_step;
+
+  // Rebuild the clock from the held lines, which are yielded next.
+  c.last = -std::numeric_limits<double>::infinity();
+  const double before = c.before_step;
+  for (HeldRecord& h : c.held) {
+    const double th = recordTime(h.record);
+    if (th > c.last) {
+      c.before_step = c.last > before ? c.last : before;
+      c.step_line = h.line;
+      c.since_step = 0;
+      c.last = th;
+    }
+    ++c.since_step;
+    replay_.push_back(std::move(h.record));
+  }
+  c.held.clear();
+  return false;
+}
+
+void DataReader::reportHeld(const std::string& type) {
+  TypeClock& c = clocks_[type];
+  for (const HeldRecord& h : c.held) {
+    report(Issue{name_, h.line, "time", 2,
+                 "time goes backwards: " + formatTime(recordTime(h.record)) + " after " +
+                     formatTime(c.last) + " in an earlier " + type + " line"});
+  }
+  c.held.clear();
+}
+
+void DataReader::countYielded(const Record& record) {
+  switch (record.index()) {
+    case 0: ++stats_.pseudoranges; break;
+    case 1: ++stats_.odometry; break;
+    case 2: ++stats_.imu; break;
+    default: ++stats_.points; break;
+  }
+}
+
+void DataReader::dropRetracted(Epoch& epoch, bool& open) {
+  if (!retraction_) return;
+  const Retraction r = *retraction_;
+  retraction_.reset();
+  const auto drop = [&r](auto& records) {
+    records.erase(std::remove_if(records.begin(), records.end(),
+                                 [&r](const auto& x) { return x.line >= r.from_line; }),
+                  records.end());
+  };
+  if (r.kind == 0 && open) {
+    drop(epoch.pseudoranges);
+    if (epoch.pseudoranges.empty()) {
+      open = false;
+      epoch = Epoch{};
+    }
+  } else if (r.kind == 1) {
+    drop(pending_odometry_);
+  } else if (r.kind == 2) {
+    drop(pending_imu_);
+  }
 }
 
 namespace {
@@ -113,10 +196,19 @@ ReadStatus DataReader::next(Record& out) noexcept {
   try {
     while (true) {
       if (error_) return ReadStatus::kError;
+      if (!replay_.empty()) {
+        out = std::move(replay_.front());
+        replay_.erase(replay_.begin());
+        countYielded(out);
+        return ReadStatus::kOk;
+      }
       if (!in_ || !readLine(*in_, buffer_)) {
         if (in_ && in_->bad()) {
           error_ = Issue{name_, line_number_, "", 0, "read error"};
           return ReadStatus::kError;
+        }
+        for (auto& [type, clock] : clocks_) {
+          if (!clock.held.empty()) reportHeld(type);
         }
         return ReadStatus::kEndOfInput;
       }
@@ -140,12 +232,7 @@ ReadStatus DataReader::next(Record& out) noexcept {
         if (error_) return ReadStatus::kError;
         continue;
       }
-      switch (parsed.record.index()) {
-        case 0: ++stats_.pseudoranges; break;
-        case 1: ++stats_.odometry; break;
-        case 2: ++stats_.imu; break;
-        default: ++stats_.points; break;
-      }
+      countYielded(parsed.record);
       out = std::move(parsed.record);
       return ReadStatus::kOk;
     }
@@ -169,6 +256,7 @@ ReadStatus DataReader::nextEpoch(Epoch& out) noexcept {
         const ReadStatus st = next(r);
         if (st == ReadStatus::kError) return st;
         if (st == ReadStatus::kEndOfInput) break;
+        dropRetracted(out, open);
       }
       if (const auto* pr = std::get_if<PseudorangeRecord>(&r)) {
         if (!open) {

@@ -40,6 +40,7 @@ struct ReaderStats {
   long late_records = 0;      ///< odometry/IMU at or before an already emitted epoch
   long trailing_records = 0;  ///< odometry/IMU after the last epoch
   long points_ignored = 0;    ///< point3 lines in a measurement file
+  long out_of_sequence = 0;   ///< lines dropped for a corrupted time that later lines disproved
 };
 
 class DataReader {
@@ -56,7 +57,9 @@ class DataReader {
   ~DataReader();
 
   /// The next valid record of any type, in file order. Use either next() or
-  /// nextEpoch() on one reader, not both.
+  /// nextEpoch() on one reader, not both. A record whose time later lines
+  /// show to be corrupted (ReaderOptions::resequence_after) has already been
+  /// yielded by next(); the issue names its line. nextEpoch() drops it.
   ReadStatus next(Record& out) noexcept;
 
   /// The next epoch: all pseudoranges of the next timestamp, plus the
@@ -80,7 +83,13 @@ class DataReader {
   /// Records the issue; in strict mode it becomes the error. Returns true if
   /// reading may go on.
   bool report(Issue issue);
-  bool checkTimeOrder(const Record& record, const std::string& type, int line);
+  /// Delivers a record in time order, holds it as evidence against the
+  /// latest forward step, or reports it; true when `record` may be yielded.
+  bool checkTimeOrder(Record& record, const std::string& type, int line);
+  void reportHeld(const std::string& type);
+  void countYielded(const Record& record);
+  /// Applies a retraction from next() to the epoch being assembled.
+  void dropRetracted(Epoch& epoch, bool& open);
 
   std::unique_ptr<std::ifstream> owned_;
   std::istream* in_ = nullptr;
@@ -92,8 +101,25 @@ class DataReader {
   int line_number_ = 0;
   std::string buffer_;
 
-  // Last time per record type, to detect time going backwards.
-  std::map<std::string, double> last_time_;
+  // Time order per record type, to detect time going backwards.
+  struct HeldRecord {
+    Record record;
+    int line = 0;
+  };
+  struct TypeClock {
+    double last = -std::numeric_limits<double>::infinity();
+    double before_step = -std::numeric_limits<double>::infinity();  // `last` before its latest rise
+    int step_line = 0;      // the line of that rise
+    long since_step = 0;    // records yielded since then
+    std::vector<HeldRecord> held;  // lines that go on from before_step
+  };
+  std::map<std::string, TypeClock> clocks_;
+  std::vector<Record> replay_;  // held records found good, yielded next (front first)
+  struct Retraction {
+    int kind = 0;  // Record index: 0 pseudorange, 1 odometry, 2 imu
+    int from_line = 0;
+  };
+  std::optional<Retraction> retraction_;
 
   // Epoch assembly state.
   std::optional<Record> lookahead_;

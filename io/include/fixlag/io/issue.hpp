@@ -25,6 +25,12 @@ struct ReaderOptions {
   /// At most this many issues are kept (all are counted), so that a garbage
   /// file of a million lines cannot exhaust memory.
   std::size_t max_stored_issues = 1000;
+  /// Lenient mode: when this many lines of one type in a row go back in time
+  /// but carry on in order from before the latest forward step, that step
+  /// was a corrupted time (a flipped digit, 1e300): its lines are dropped and
+  /// reading goes on, instead of rejecting the rest of the file as "time goes
+  /// backwards". 0 turns this off.
+  int resequence_after = 3;
 };
 
 }  // namespace fixlag::io

@@ -1,0 +1,132 @@
+// Time order in the reader: a line with a corrupted time (a flipped digit,
+// 1e300) must cost that line, not the rest of the file; a line that really
+// is late is still reported and skipped.
+#include <gtest/gtest.h>
+
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "fixlag/io/data_reader.hpp"
+
+namespace fixlag::io {
+namespace {
+
+// Epochs at 0, 0.2, ..., 1.8 s: two pseudoranges each, odometry interleaved
+// just before its epoch. `insert_after` puts `extra` after that many lines.
+std::string drive(int insert_after = -1, const std::string& extra = "") {
+  std::vector<std::string> lines;
+  for (int k = 0; k < 10; ++k) {
+    const std::string t = std::to_string(0.2 * k);
+    lines.push_back("odom3 " + t + " 5 0 0 0 0 0.01 0.01 0.01 0.01 1e-4 1e-4 1e-4");
+    lines.push_back("pseudorange3 " + t + " 2e7 4 2e7 1e7 1e7 5 1 40 45");
+    lines.push_back("pseudorange3 " + t + " 2.1e7 4 1e7 2e7 1e7 6 1 40 45");
+  }
+  std::string text;
+  for (int i = 0; i < static_cast<int>(lines.size()); ++i) {
+    text += lines[static_cast<std::size_t>(i)] + "\n";
+    if (i + 1 == insert_after) text += extra + "\n";
+  }
+  return text;
+}
+
+struct Read {
+  std::vector<Epoch> epochs;
+  std::vector<Issue> issues;
+  ReaderStats stats;
+};
+
+Read readAll(const std::string& text, ReaderOptions options = {}) {
+  std::stringstream s(text);
+  DataReader reader(s, "mem", options);
+  Read r;
+  Epoch e;
+  while (reader.nextEpoch(e) == ReadStatus::kOk) r.epochs.push_back(e);
+  r.issues = reader.issues();
+  r.stats = reader.stats();
+  return r;
+}
+
+std::size_t odometryCount(const Read& r) {
+  std::size_t n = 0;
+  for (const Epoch& e : r.epochs) n += e.odometry.size();
+  return n;
+}
+
+TEST(TimeOrder, CleanDriveHasTenEpochsWithOdometry) {
+  const Read r = readAll(drive());
+  ASSERT_EQ(r.epochs.size(), 10u);
+  EXPECT_EQ(odometryCount(r), 10u);
+  EXPECT_TRUE(r.issues.empty());
+}
+
+TEST(TimeOrder, APseudorangeWithACorruptedTimeCostsOnlyItsLine) {
+  for (const char* t : {"1e300", "5.0", "1.9"}) {  // absurd, a shifted digit, just past the end
+    SCOPED_TRACE(t);
+    // After the first line of epoch 0.8 (line 14): that epoch is cut short.
+    const std::string bad = std::string("pseudorange3 ") + t + " 2e7 4 2e7 1e7 1e7 7 1 40 45";
+    const Read r = readAll(drive(14, bad));
+    ASSERT_EQ(r.epochs.size(), 10u);
+    for (int k = 0; k < 10; ++k) EXPECT_NEAR(r.epochs[static_cast<std::size_t>(k)].time, 0.2 * k, 1e-12);
+    // Only the bad line and the one pseudorange of epoch 0.8 after it are lost.
+    std::size_t prs = 0;
+    for (const Epoch& e : r.epochs) prs += e.pseudoranges.size();
+    EXPECT_EQ(prs, 19u);
+    EXPECT_EQ(r.stats.pseudoranges, 19);
+    EXPECT_EQ(r.stats.out_of_sequence, 1);
+    ASSERT_FALSE(r.issues.empty());
+    EXPECT_EQ(r.issues.front().line, 15);
+    EXPECT_EQ(r.issues.front().field, "time");
+    EXPECT_NE(r.issues.front().message.find("out of sequence"), std::string::npos)
+        << r.issues.front().toString();
+  }
+}
+
+TEST(TimeOrder, WithoutResequencingTheRestOfTheFileWouldBeLost) {
+  // The same corrupted line with the recovery off: what the reader used to do.
+  const Read r = readAll(drive(14, "pseudorange3 1e300 2e7 4 2e7 1e7 1e7 7 1 40 45"),
+                         ReaderOptions{.resequence_after = 0});
+  // 0 .. 0.8 (cut short), then the bad epoch; everything after it is lost.
+  ASSERT_EQ(r.epochs.size(), 6u);
+  EXPECT_EQ(r.epochs.back().time, 1e300);
+}
+
+TEST(TimeOrder, AnOdometryRecordWithACorruptedTimeCostsOnlyItsLine) {
+  // After epoch 0.4 (line 9), before the odometry of 0.6.
+  const Read r = readAll(drive(9, "odom3 1e300 5 0 0 0 0 0.01 0.01 0.01 0.01 1e-4 1e-4 1e-4"));
+  ASSERT_EQ(r.epochs.size(), 10u);
+  EXPECT_EQ(r.stats.out_of_sequence, 1);
+  EXPECT_EQ(r.stats.trailing_records, 0);  // the bad record is not left pending
+  // The three records that showed the time wrong arrived while it was held
+  // back; epochs 0.6 and 0.8 got none, later ones all theirs.
+  for (std::size_t k = 5; k < 10; ++k) EXPECT_EQ(r.epochs[k].odometry.size(), 1u) << k;
+  EXPECT_GE(odometryCount(r), 7u);
+}
+
+TEST(TimeOrder, ARealStrayLateLineIsStillReportedAndSkipped) {
+  // One late line between epochs 0.6 and 0.8 (t = 0.5): the next line goes on
+  // after 0.6, so 0.6 was right and the stray line is what is skipped.
+  const Read r = readAll(drive(12, "pseudorange3 0.5 2e7 4 2e7 1e7 1e7 7 1 40 45"));
+  ASSERT_EQ(r.epochs.size(), 10u);
+  EXPECT_EQ(r.stats.out_of_sequence, 0);
+  ASSERT_EQ(r.issues.size(), 1u);
+  EXPECT_EQ(r.issues.front().line, 13);
+  EXPECT_NE(r.issues.front().message.find("time goes backwards: 0.5 after 0.6"), std::string::npos)
+      << r.issues.front().toString();
+}
+
+TEST(TimeOrder, StrictModeStopsAtTheFirstLineThatGoesBack) {
+  std::stringstream s(drive(14, "pseudorange3 1e300 2e7 4 2e7 1e7 1e7 7 1 40 45"));
+  DataReader reader(s, "mem", ReaderOptions{.strict = true});
+  Epoch e;
+  ReadStatus st;
+  while ((st = reader.nextEpoch(e)) == ReadStatus::kOk) {
+  }
+  EXPECT_EQ(st, ReadStatus::kError);
+  ASSERT_TRUE(reader.error().has_value());
+  EXPECT_EQ(reader.error()->line, 16);
+  EXPECT_NE(reader.error()->message.find("time goes backwards"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fixlag::io
