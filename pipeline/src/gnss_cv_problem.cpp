@@ -24,10 +24,12 @@ constexpr GnssStateLayout kRangeLayout{cv_state::dim(0), cv_state::kPosition, cv
 
 class GnssCvProblem final : public GnssProblemBase {
  public:
-  explicit GnssCvProblem(const ProblemOptions& options) : GnssProblemBase(options) {
-    const RobustKernelPtr& k = options.kernel.kernel;
-    if (!(k && k->isSigned())) fix_distance_m_ = options.lock_in.cv_fix_distance_m;
-  }
+  // Without odometry, a symmetric kernel's estimate is little better than
+  // the fixes the guard compares it with, so its guard distance is shorter.
+  explicit GnssCvProblem(const ProblemOptions& options)
+      : GnssProblemBase(options, options.kernel.kernel && options.kernel.kernel->isSigned()
+                                     ? options.lock_in.fix_distance_m
+                                     : options.lock_in.cv_fix_distance_m) {}
 
   std::string name() const override { return "gnss-cv"; }
   Eigen::Vector3d position(const Eigen::VectorXd& x) const override { return x.head<3>(); }
@@ -51,10 +53,7 @@ class GnssCvProblem final : public GnssProblemBase {
     Eigen::VectorXd x = prev;
     x.head<3>() += dt * prev.segment<3>(cv_state::kVelocity);
     x[cv_state::kClock] += dt * prev[cv_state::kDrift];
-    std::vector<double> isb_pred(numSlots(), kNaN);
-    for (int c = 0; c < numSlots() && c < static_cast<int>(isb_keys_.size()); ++c)
-      if (isb_keys_[c] != 0) isb_pred[c] = isb_values_[c];
-    const ClockJumpCheck jump = checkClock(epoch, x.head<3>(), x[cv_state::kClock], isb_pred, plan);
+    const ClockJumpCheck jump = checkClock(epoch, x.head<3>(), x[cv_state::kClock], knownIsbs(isb_keys_, isb_values_), plan);
     ConstantVelocityNoise noise;
     if (jump.discontinuity) {
       // Not a whole-ms jump: let this step's clock move freely.

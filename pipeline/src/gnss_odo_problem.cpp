@@ -16,7 +16,6 @@
 namespace fixlag::pipeline {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr GnssStateLayout kLayout = GnssStateLayout::odometry(1);
 constexpr double kIsbPriorSigma = 10.0;
 
@@ -49,7 +48,8 @@ OdometryStep average(const std::vector<io::OdometryRecord>& records) {
 
 class GnssOdoProblem final : public GnssProblemBase {
  public:
-  explicit GnssOdoProblem(const ProblemOptions& options) : GnssProblemBase(options) {}
+  explicit GnssOdoProblem(const ProblemOptions& options)
+      : GnssProblemBase(options, options.lock_in.fix_distance_m) {}
 
   std::string name() const override { return "gnss-odo"; }
   Eigen::Vector3d position(const Eigen::VectorXd& x) const override { return x.head<3>(); }
@@ -81,10 +81,7 @@ class GnssOdoProblem final : public GnssProblemBase {
     x.head<3>() += dt * ecef_to_enu_.transpose() * (OdometryFactor::enuToBody(psi).transpose() * step.velocity);
     x[odo_state::kHeading] += dt * step.yaw_rate;
     x[odo_state::kClock] += dt * prev[odo_state::kDrift];
-    std::vector<double> isb_pred(numSlots(), kNaN);
-    for (int c = 0; c < numSlots() && c < static_cast<int>(isb_keys_.size()); ++c)
-      if (isb_keys_[c] != 0) isb_pred[c] = isb_values_[c];
-    const ClockJumpCheck jump = checkClock(epoch, x.head<3>(), x[odo_state::kClock], isb_pred, plan);
+    const ClockJumpCheck jump = checkClock(epoch, x.head<3>(), x[odo_state::kClock], knownIsbs(isb_keys_, isb_values_), plan);
     ClockNoise clock_noise;
     if (jump.discontinuity) {
       x[odo_state::kClock] += jump.remaining_m;

@@ -53,8 +53,8 @@ RobustKernelPtr recoveryKernel() {
 
 }  // namespace
 
-GnssProblemBase::GnssProblemBase(const ProblemOptions& options)
-    : options_(options), fix_distance_m_(options.lock_in.fix_distance_m), early_monitor_(options.skew_adaptation.monitor) {
+GnssProblemBase::GnssProblemBase(const ProblemOptions& options, double guard_fix_distance_m)
+    : options_(options), fix_distance_m_(guard_fix_distance_m), early_monitor_(options.skew_adaptation.monitor) {
   const KernelInstance& k = options_.kernel;
   const SkewAdaptationOptions& a = options_.skew_adaptation;
   const bool skew = k.kernel && k.descriptor && k.descriptor->name == "skew";
@@ -120,6 +120,14 @@ ClockJumpCheck GnssProblemBase::checkClock(const io::Epoch& epoch, const Eigen::
   plan.clock_jump_detected = check.jump_ms != 0;
   plan.clock_reset = check.discontinuity;
   return check;
+}
+
+std::vector<double> GnssProblemBase::knownIsbs(const std::vector<Key>& keys,
+                                               const std::vector<double>& values) const {
+  std::vector<double> out(static_cast<std::size_t>(numSlots()), std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t c = 0; c < out.size() && c < keys.size() && c < values.size(); ++c)
+    if (keys[c] != 0) out[c] = values[c];
+  return out;
 }
 
 double GnssProblemBase::isbGuess(const io::Epoch& epoch, int system, const Eigen::Vector3d& p, double b,

@@ -18,7 +18,8 @@ namespace fixlag::pipeline {
 
 class GnssProblemBase : public Problem {
  protected:
-  explicit GnssProblemBase(const ProblemOptions& options);
+  /// `guard_fix_distance_m`: the lock-in guard's distance for this problem.
+  GnssProblemBase(const ProblemOptions& options, double guard_fix_distance_m);
 
   /// Sets the reference on the first pseudorange ever seen and gives every
   /// other new constellation the next ISB slot.
@@ -37,6 +38,10 @@ class GnssProblemBase : public Problem {
   /// plan.clock_correction_m / clock_jump_detected / clock_reset.
   ClockJumpCheck checkClock(const io::Epoch& epoch, const Eigen::Vector3d& p_pred, double b_pred,
                             const std::vector<double>& isb_pred, EpochPlan& plan) const;
+
+  /// Per ISB slot, the value of `keys[slot]` from `values`, NaN where the
+  /// constellation has no ISB variable yet: checkClock's `isb_pred`.
+  std::vector<double> knownIsbs(const std::vector<Key>& keys, const std::vector<double>& values) const;
 
   /// Median of ρ − J − (range + clock) over the epoch's measurements of
   /// `system`: an ISB guess for a constellation seen for the first time.
@@ -86,7 +91,7 @@ class GnssProblemBase : public Problem {
   /// Per recent epoch, what to read the weights from: (factor id, switch key).
   std::deque<std::vector<std::pair<FactorId, Key>>> guard_epochs_;
   std::deque<double> fix_distances_;  ///< filtered vs single-epoch fix, m, newest last
-  double fix_distance_m_;              ///< the guard's distance (LockInGuardOptions), set by the problem
+  const double fix_distance_m_;        ///< the guard's distance (LockInGuardOptions), chosen by the problem
   bool share_alarm_ = false, distance_alarm_ = false;
   std::uint64_t guard_epoch_counter_ = 0;
   bool recovering_ = false;
