@@ -126,6 +126,41 @@ TEST(RunRobustness, GarbageLinesAreReportedAndTheRunGoesOn) {
   EXPECT_GE(j["reader"]["issues"].get<long>(), 1);
 }
 
+TEST(RunRobustness, ACorruptedTimeCostsOneLineNotTheRestOfTheDrive) {
+  // One pseudorange line with its time turned into 1e300 among the 150
+  // epochs: the reader drops that line (and the rest of the epoch it cut
+  // short), every epoch is solved, and after a few epochs the trajectory is
+  // the clean run's.
+  const std::string out = test::tempPath("corrupted_time_Input.txt");
+  int bad_line = 0;
+  test::copyEdited(test::berlinInput(), out, [&](const std::string& line, int n) {
+    auto f = fields(line);
+    if (bad_line == 0 && f.size() > 2 && f[0] == "pseudorange3" && std::stod(f[1]) > 15.0) {
+      bad_line = n;
+      f[1] = "1e300";
+      return join(f);
+    }
+    return line;
+  });
+  ASSERT_GT(bad_line, 0);
+  const RunResult clean = run(test::berlinOptions("gnss-odo", "skew", 150), test::registry());
+  RunOptions o = test::berlinOptions("gnss-odo", "skew", 150);
+  o.data_path = out;
+  const RunResult r = run(o, test::registry());
+  ASSERT_TRUE(clean.ok) << clean.error;
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.epochs_read, 150);
+  EXPECT_EQ(r.epochs_failed, 0);
+  ASSERT_EQ(r.epochs.size(), clean.epochs.size());
+  for (std::size_t k = 0; k < r.epochs.size(); ++k) EXPECT_EQ(r.epochs[k].time, clean.epochs[k].time) << k;
+  // The epoch cut short moves the estimate a little; 5 s later it is gone.
+  double worst = 0;
+  for (std::size_t k = 0; k < r.epochs.size(); ++k)
+    if (r.epochs[k].time > 20.0) worst = std::max(worst, (r.epochs[k].filtered - clean.epochs[k].filtered).norm());
+  EXPECT_LT(worst, 0.5);
+  EXPECT_GE(r.reader_issue_count, 1);
+}
+
 TEST(RunRobustness, FileWithoutPseudorangesIsAnErrorThatNamesIt) {
   // The ground-truth file instead of the data file: point3 lines only.
   RunOptions o = test::berlinOptions("gnss-odo", "l2", 0);
