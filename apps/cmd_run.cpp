@@ -21,7 +21,7 @@ namespace {
 struct RunArgs {
   pipeline::RunOptions options;
   bool json = false;
-  std::string truth, faults, out;
+  std::string truth, faults, nav, out;
   long max_epochs = 0;
 };
 
@@ -68,6 +68,9 @@ void printHuman(const pipeline::RunResult& r) {
   if (r.fault_detection)
     std::cout << "  fault detection: precision " << std::setprecision(3) << r.fault_detection->precision
               << ", recall " << r.fault_detection->recall << " (" << r.fault_detection->faults << " faults)\n";
+  if (r.group_delay)
+    std::cout << "  group delays from " << r.group_delay->file << ": " << r.group_delay->corrected
+              << " GPS pseudoranges corrected (" << r.group_delay->satellites << " satellites)\n";
   if (r.reader_issue_count) std::cout << "  " << r.reader_issue_count << " input lines skipped (see summary.json)\n";
   if (r.options.output_dir) std::cout << "  outputs in " << *r.options.output_dir << '\n';
 }
@@ -82,6 +85,7 @@ void runCommand(RunArgs& a) {
   pipeline::RunOptions& o = a.options;
   if (!a.truth.empty()) o.truth_path = a.truth;
   if (!a.faults.empty()) o.faults_path = a.faults;
+  if (!a.nav.empty()) o.nav_path = a.nav;
   if (!a.out.empty()) o.output_dir = a.out;
   if (a.max_epochs > 0) o.max_epochs = a.max_epochs;
 
@@ -119,6 +123,10 @@ void addRunCommand(CLI::App& app) {
       ->check(CLI::IsMember({"incremental", "batch"}))
       ->capture_default_str();
   cmd->add_option("--faults", a->faults, "List of injected faults (_faults.txt) to score fault detection");
+  cmd->add_option("--nav", a->nav,
+                  "RINEX navigation file: subtract each GPS satellite's broadcast group delay (c*TGD) from its "
+                  "pseudoranges, for receiver data that left it out (not for RTKLIB-processed files)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--out", a->out, "Directory for trajectory.csv, measurements.csv, summary.json");
   cmd->add_flag("--json", a->json, "Print the JSON summary on stdout");
   cmd->add_option("--max-epochs", a->max_epochs, "Stop after N epochs");

@@ -111,6 +111,7 @@ void addSweepCommand(CLI::App& app) {
       ->capture_default_str();
   addTwoWordOption(cmd, "--skew-adaptation", s.skew_adaptation, "on", "off",
                    "on | off: as fixlag run --skew-adaptation");
+  cmd->add_option("--nav", s.nav_path, "RINEX navigation file: as fixlag run --nav")->check(CLI::ExistingFile);
   cmd->add_option("--relinearize-horizon", s.relinearize_horizon, "Seconds: as fixlag run --relinearize-horizon")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();

@@ -8,6 +8,7 @@ fixlag_add_module(NAME io
     src/load.cpp
     src/truth.cpp
     src/geodesy.cpp
+    src/rinex_nav.cpp
     src/trajectory_writer.cpp
     src/summary_writer.cpp
   PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json)

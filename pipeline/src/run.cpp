@@ -12,6 +12,7 @@
 #include "fixlag/io/truth.hpp"
 #include "fixlag/kernels/switchable_factor.hpp"
 #include "fixlag/pipeline/fault_injection.hpp"
+#include "fixlag/pipeline/group_delay.hpp"
 #include "fixlag/pipeline/problem.hpp"
 #include "fixlag/pipeline/run_output.hpp"
 
@@ -392,6 +393,22 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     else result.warnings.push_back("faults file not used: " + f.error);
   }
 
+  std::optional<GroupDelayCorrection> group_delay;
+  if (opt.nav_path) {
+    std::string why;
+    std::vector<std::string> skipped;
+    group_delay = GroupDelayCorrection::fromNavFile(*opt.nav_path, why, &skipped);
+    if (!group_delay) {
+      result.error = "group delays (--nav): " + why;
+      return;
+    }
+    for (const auto& s : skipped) result.warnings.push_back("navigation record skipped: " + s);
+    if (!group_delay->varying().empty())
+      result.warnings.push_back("TGD changes within " + *opt.nav_path + " for " +
+                                std::to_string(group_delay->varying().size()) +
+                                " satellite(s); each gets the value most of its records carry");
+  }
+
   SmootherOptions smoother_options;
   smoother_options.lag = opt.lag;
   smoother_options.iterations = opt.iterations;
@@ -422,6 +439,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     const io::ReadStatus status = reader.nextEpoch(epoch);
     if (status != io::ReadStatus::kOk) break;
     ++result.epochs_read;
+    if (group_delay) group_delay->apply(epoch);
     if (spp_run) {
       spp_run->addEpoch(epoch);
     } else {
@@ -443,6 +461,10 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   result.filtered_errors = errorsOf(result.epochs, false);
   result.smoothed_errors = errorsOf(result.epochs, true);
   if (faults_ok) result.fault_detection = scoreFaults(faults, result.measurements);
+  if (group_delay)
+    result.group_delay = GroupDelaySummary{*opt.nav_path, static_cast<int>(group_delay->tgd().size()),
+                                           group_delay->corrected(), group_delay->uncorrected(),
+                                           group_delay->varying()};
 
   for (const auto& issue : reader.issues()) result.reader_issues.push_back(issue.toString());
   result.reader_issue_count = reader.stats().issues;

@@ -118,6 +118,13 @@ nlohmann::json summaryJson(const RunResult& r) {
                 {"false_positives", f.false_positives}};
   }
   j["reader"] = {{"issues", r.reader_issue_count}, {"messages", r.reader_issues}};
+  if (r.group_delay) {
+    const GroupDelaySummary& g = *r.group_delay;
+    j["group_delay"] = {{"nav", g.file}, {"satellites", g.satellites}, {"corrected", g.corrected},
+                        {"uncorrected_gps", g.uncorrected_gps}, {"varying", g.varying}};
+  } else {
+    j["group_delay"] = nullptr;
+  }
   j["warnings"] = r.warnings;
   return j;
 }

@@ -2,6 +2,7 @@
 // aggregation into cells. Reports and plots are in sweep_report.cpp and
 // sweep_plots.cpp; the adapter to pipeline::run() in sweep_runner.cpp.
 #include "fixlag/pipeline/sweep.hpp"
+#include "fixlag/pipeline/group_delay.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -207,6 +208,11 @@ SweepResult runSweep(const SweepOptions& options, const SweepProgress& progress,
         }
       }
     registries.push_back(std::move(loaded.registry));
+  }
+
+  if (!o.nav_path.empty()) {  // also checked once up front
+    std::string why;
+    if (!GroupDelayCorrection::fromNavFile(o.nav_path, why)) throw std::invalid_argument("group delays (--nav): " + why);
   }
 
   std::vector<SweepJob> jobs = planSweepJobs(o);

@@ -148,6 +148,7 @@ std::string formatSweepMarkdown(const SweepResult& r) {
   if (o.relinearize_horizon > 0 && o.relinearize_horizon < o.lag_s)
     out << ", relinearize horizon " << fmt(o.relinearize_horizon, "%g") << " s";
   if (o.max_epochs > 0) out << ", first " << o.max_epochs << " epochs";
+  if (!o.nav_path.empty()) out << ", GPS group delays (TGD) from `" << o.nav_path << "`";
   out << "\n";
   out << "- faults: each pseudorange with probability f gets N(0, " << fmt(o.sigma_m, "%g") << "² m²) added; f = "
       << joinLevels(o.fault_levels) << "; seeds";
@@ -233,6 +234,7 @@ nlohmann::json sweepToJson(const SweepResult& r) {
                   {"solver", o.solver}, {"lock_in_guard", o.lock_in_guard},
                   {"nlos_aware_initial_fix", o.nlos_aware_initial_fix}, {"start_window_s", o.start_window_s},
                   {"skew_adaptation", o.skew_adaptation}, {"relinearize_horizon_s", o.relinearize_horizon},
+                  {"nav", o.nav_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.nav_path)},
                   {"jobs", o.jobs}, {"out_dir", o.out_dir},
                   {"max_epochs", o.max_epochs}};
   j["problem"] = r.problem;

@@ -56,6 +56,7 @@ JobRunner pipelineJobRunner() {
     ro.nlos_aware_initial_fix = o.nlos_aware_initial_fix;
     ro.start_window_s = o.start_window_s;
     ro.relinearize_horizon = o.relinearize_horizon;
+    if (!o.nav_path.empty()) ro.nav_path = o.nav_path;
     ro.skew_adaptation = o.skew_adaptation;
     if (!job.faults_path.empty()) ro.faults_path = job.faults_path;
     ro.output_dir = job.run_dir;

@@ -28,6 +28,10 @@ struct RunOptions {
   std::string problem = "auto";            ///< auto | gnss-cv | gnss-odo | spp
   std::string solver = "incremental";      ///< incremental | batch
   std::optional<std::string> faults_path;  ///< `_faults.txt` list, for fault-detection scores
+  /// RINEX navigation file: subtract each GPS satellite's broadcast group
+  /// delay c·TGD from its pseudoranges, for receiver data that left it out
+  /// (GroupDelayCorrection, group_delay.hpp). Unset: ranges as read.
+  std::optional<std::string> nav_path;
   std::optional<std::string> output_dir;   ///< write trajectory.csv, measurements.csv, summary.json
   std::optional<long> max_epochs;          ///< stop after this many epochs (tests)
   bool strict_reader = false;              ///< stop at the first bad line instead of skipping it
@@ -98,6 +102,15 @@ struct FaultDetection {
   double recall = 0;        ///< TP / faults
 };
 
+/// What RunOptions::nav_path did.
+struct GroupDelaySummary {
+  std::string file;
+  int satellites = 0;        ///< GPS satellites with a TGD in the file
+  long corrected = 0;        ///< pseudoranges corrected
+  long uncorrected_gps = 0;  ///< GPS pseudoranges of satellites the file does not list
+  std::vector<int> varying;  ///< PRNs whose TGD changes within the file
+};
+
 struct RunResult {
   bool ok = false;     ///< false: nothing could be run (`error` says why)
   std::string error;
@@ -121,6 +134,7 @@ struct RunResult {
   std::vector<MeasurementOutcome> measurements;
   ErrorSummary filtered_errors, smoothed_errors;
   std::optional<FaultDetection> fault_detection;
+  std::optional<GroupDelaySummary> group_delay;  ///< with RunOptions::nav_path
 };
 
 /// Called after every epoch with the number of epochs done.

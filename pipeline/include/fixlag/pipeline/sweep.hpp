@@ -36,6 +36,7 @@ struct SweepOptions {
   bool lock_in_guard = true;          ///< RunOptions::lock_in_guard of every run
   bool nlos_aware_initial_fix = true; ///< RunOptions::nlos_aware_initial_fix of every run
   double start_window_s = 10.0;       ///< RunOptions::start_window_s of every run
+  std::string nav_path;  ///< RunOptions::nav_path of every run (empty: none)
   double relinearize_horizon = 10.0;  ///< RunOptions::relinearize_horizon of every run, s
   bool skew_adaptation = true;        ///< RunOptions::skew_adaptation of every run
   int jobs = 2;                  ///< worker threads

@@ -1,0 +1,246 @@
+#include "fixlag/io/rinex_nav.hpp"
+
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <exception>
+#include <fstream>
+
+namespace fixlag::io {
+namespace {
+
+// Where the values of a record's lines start, per version: RINEX 2 puts the
+// first broadcast-orbit value at column 4, RINEX 3 at column 5 (1-based).
+struct Layout {
+  int first_value;  ///< 0-based column of the epoch line's first clock value
+  int orbit_value;  ///< 0-based column of an orbit line's first value
+};
+constexpr Layout kRinex2{22, 3};
+constexpr Layout kRinex3{23, 4};
+constexpr int kWidth = 19;
+
+const char* const kOrbitNames[28] = {
+    "IODE", "Crs",  "delta_n", "M0",     "Cuc",          "e",         "Cus",        "sqrt_A",
+    "toe",  "Cic",  "OMEGA0",  "Cis",    "i0",           "Crc",       "omega",      "OMEGA_DOT",
+    "IDOT", "L2_codes", "gps_week", "L2_P_flag", "sv_accuracy", "sv_health", "TGD", "IODC",
+    "transmission_time", "fit_interval", "spare1", "spare2"};
+
+std::string trim(const std::string& s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
+  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+  return s.substr(a, b - a);
+}
+
+std::string field(const std::string& line, int column, int width) {
+  if (column >= static_cast<int>(line.size())) return "";
+  return line.substr(static_cast<std::size_t>(column), static_cast<std::size_t>(width));
+}
+
+// A Fortran-style number ("0.2270D-04", "-.5E+01"); blank is 0, as RINEX
+// writes unknown or spare values.
+std::optional<double> number(const std::string& text) {
+  std::string s = trim(text);
+  if (s.empty()) return 0.0;
+  for (char& c : s)
+    if (c == 'D' || c == 'd') c = 'E';
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end != s.c_str() + s.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+std::optional<int> integer(const std::string& text) {
+  const std::string s = trim(text);
+  if (s.empty()) return std::nullopt;
+  char* end = nullptr;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (end != s.c_str() + s.size() || v < -100000 || v > 100000) return std::nullopt;
+  return static_cast<int>(v);
+}
+
+// Lines a RINEX 3 record takes, by its system letter (0: unknown).
+int recordLines(char system) {
+  switch (system) {
+    case 'G': case 'E': case 'J': case 'C': case 'I': return 8;
+    case 'R': case 'S': return 4;
+    default: return 0;
+  }
+}
+
+class NavParser {
+ public:
+  NavParser(const std::string& path, NavLoadResult& out) : path_(path), out_(out) {}
+
+  void run() {
+    std::ifstream in(path_);
+    if (!in) return fail(0, "", 0, "cannot open the file for reading");
+    std::string line;
+    while (std::getline(in, line)) {
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      lines_.push_back(line);
+    }
+    if (lines_.empty()) return fail(0, "", 0, "empty file: not a RINEX navigation file");
+    if (!readHeader()) return;
+    const bool v3 = out_.version >= 3.0;
+    std::size_t i = header_lines_;
+    while (i < lines_.size()) {
+      if (trim(lines_[i]).empty()) {
+        ++i;
+        continue;
+      }
+      i = v3 ? readRecord3(i) : readRecord2(i);
+    }
+    out_.ok = true;
+  }
+
+ private:
+  void fail(int line, const std::string& field_name, int column, const std::string& message) {
+    out_.error = Issue{path_, line, field_name, column, message};
+  }
+  void skip(int line, const std::string& field_name, int column, const std::string& message) {
+    out_.issues.push_back(Issue{path_, line, field_name, column, message + "; the record is skipped"});
+  }
+
+  bool readHeader() {
+    const std::string& first = lines_[0];
+    if (first.find("RINEX VERSION / TYPE") == std::string::npos)
+      return fail(1, "", 0, "no 'RINEX VERSION / TYPE' header line: not a RINEX file"), false;
+    const auto version = number(field(first, 0, 9));
+    if (!version || *version < 2.0 || *version >= 4.0)
+      return fail(1, "version", 1, "RINEX version '" + trim(field(first, 0, 9)) + "': versions 2.x and 3.x are read"), false;
+    out_.version = *version;
+    const char type = field(first, 20, 1).empty() ? ' ' : first[20];
+    if (type != 'N')
+      return fail(1, "file_type", 21,
+                  std::string("file type '") + type + "': not a GPS navigation file (a GLONASS one is 'G' in RINEX 2)"),
+             false;
+    if (*version >= 3.0) {
+      const char system = field(first, 40, 1).empty() ? ' ' : first[40];
+      if (system != 'G' && system != 'M')
+        return fail(1, "satellite_system", 41,
+                    std::string("satellite system '") + system + "': no GPS records (G or M expected)"),
+               false;
+    }
+    for (std::size_t i = 0; i < lines_.size(); ++i) {
+      if (lines_[i].find("END OF HEADER") != std::string::npos) {
+        header_lines_ = i + 1;
+        return true;
+      }
+    }
+    return fail(static_cast<int>(lines_.size()), "", 0, "no 'END OF HEADER' line"), false;
+  }
+
+  // Reads the values of lines [i+1, i+7] into e.orbit; false after reporting.
+  bool readOrbit(std::size_t i, int orbit_value, GpsEphemeris& e) {
+    if (i + 8 > lines_.size())
+      return skip(static_cast<int>(i + 1), "", 0, "the record is cut short (8 lines expected)"), false;
+    for (int k = 0; k < 7; ++k) {
+      const std::string& l = lines_[i + 1 + static_cast<std::size_t>(k)];
+      for (int j = 0; j < 4; ++j) {
+        const int idx = 4 * k + j;
+        const int column = orbit_value + kWidth * j;
+        const auto v = number(field(l, column, kWidth));
+        if (!v) {
+          skip(static_cast<int>(i + 2 + static_cast<std::size_t>(k)), kOrbitNames[idx], column + 1,
+               "not a number '" + trim(field(l, column, kWidth)) + "'");
+          return false;
+        }
+        e.orbit[static_cast<std::size_t>(idx)] = *v;
+      }
+    }
+    return true;
+  }
+
+  bool readClock(const std::string& l, int first_value, int line, GpsEphemeris& e) {
+    double* dst[3] = {&e.af0, &e.af1, &e.af2};
+    const char* names[3] = {"af0", "af1", "af2"};
+    for (int j = 0; j < 3; ++j) {
+      const int column = first_value + kWidth * j;
+      const auto v = number(field(l, column, kWidth));
+      if (!v) return skip(line, names[j], column + 1, "not a number '" + trim(field(l, column, kWidth)) + "'"), false;
+      *dst[j] = *v;
+    }
+    return true;
+  }
+
+  std::size_t readRecord2(std::size_t i) {
+    const std::string& l = lines_[i];
+    const int line = static_cast<int>(i + 1);
+    GpsEphemeris e;
+    e.line = line;
+    const auto prn = integer(field(l, 0, 2));
+    const auto yy = integer(field(l, 3, 2)), mo = integer(field(l, 6, 2)), dd = integer(field(l, 9, 2)),
+               hh = integer(field(l, 12, 2)), mi = integer(field(l, 15, 2));
+    const auto ss = number(field(l, 17, 5));
+    if (!prn || *prn < 1 || *prn > 99) {
+      skip(line, "prn", 1, "not a satellite number '" + trim(field(l, 0, 2)) + "'");
+      return i + 8;
+    }
+    if (!yy || !mo || !dd || !hh || !mi || !ss || *mo < 1 || *mo > 12 || *dd < 1 || *dd > 31) {
+      skip(line, "toc", 4, "not a date and time '" + trim(field(l, 3, 19)) + "'");
+      return i + 8;
+    }
+    e.prn = *prn;
+    e.year = *yy < 80 ? 2000 + *yy : 1900 + *yy;
+    e.month = *mo, e.day = *dd, e.hour = *hh, e.minute = *mi, e.second = *ss;
+    if (readClock(l, kRinex2.first_value, line, e) && readOrbit(i, kRinex2.orbit_value, e)) out_.gps.push_back(e);
+    return i + 8;
+  }
+
+  std::size_t readRecord3(std::size_t i) {
+    const std::string& l = lines_[i];
+    const int line = static_cast<int>(i + 1);
+    const char system = l.empty() ? ' ' : l[0];
+    const int n = recordLines(system);
+    if (n == 0) {
+      skip(line, "satellite_system", 1, std::string("unknown satellite system '") + system + "'");
+      // Find the next line that starts a record.
+      std::size_t j = i + 1;
+      while (j < lines_.size() && (lines_[j].empty() || lines_[j][0] == ' ')) ++j;
+      return j;
+    }
+    if (system != 'G') {
+      ++out_.other_records;
+      return i + static_cast<std::size_t>(n);
+    }
+    GpsEphemeris e;
+    e.line = line;
+    const auto prn = integer(field(l, 1, 2));
+    const auto yy = integer(field(l, 4, 4)), mo = integer(field(l, 9, 2)), dd = integer(field(l, 12, 2)),
+               hh = integer(field(l, 15, 2)), mi = integer(field(l, 18, 2));
+    const auto ss = number(field(l, 21, 2));
+    if (!prn || *prn < 1 || *prn > 99) {
+      skip(line, "prn", 2, "not a satellite number '" + trim(field(l, 1, 2)) + "'");
+      return i + 8;
+    }
+    if (!yy || !mo || !dd || !hh || !mi || !ss || *mo < 1 || *mo > 12 || *dd < 1 || *dd > 31) {
+      skip(line, "toc", 5, "not a date and time '" + trim(field(l, 4, 19)) + "'");
+      return i + 8;
+    }
+    e.prn = *prn;
+    e.year = *yy, e.month = *mo, e.day = *dd, e.hour = *hh, e.minute = *mi, e.second = *ss;
+    if (readClock(l, kRinex3.first_value, line, e) && readOrbit(i, kRinex3.orbit_value, e)) out_.gps.push_back(e);
+    return i + 8;
+  }
+
+  const std::string& path_;
+  NavLoadResult& out_;
+  std::vector<std::string> lines_;
+  std::size_t header_lines_ = 0;
+};
+
+}  // namespace
+
+NavLoadResult loadRinexNav(const std::string& path) {
+  NavLoadResult out;
+  try {
+    NavParser(path, out).run();
+  } catch (const std::exception& e) {  // allocation failure and the like
+    out = NavLoadResult{};
+    out.error = Issue{path, 0, "", 0, std::string("internal error: ") + e.what()};
+  }
+  return out;
+}
+
+}  // namespace fixlag::io
