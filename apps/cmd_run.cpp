@@ -63,7 +63,7 @@ void printHuman(const pipeline::RunResult& r) {
     printStats("smoothed 3D", r.smoothed_errors.spatial);
   }
   if (auto l = pipeline::latencyStats(r))
-    std::cout << "  latency per epoch: p50 " << std::setprecision(1) << l->p50 << " us, p99 " << l->p99
+    std::cout << "  latency per epoch: p50 " << std::fixed << std::setprecision(1) << l->p50 << " us, p99 " << l->p99
               << " us, max " << l->max << " us\n";
   if (r.fault_detection)
     std::cout << "  fault detection: precision " << std::setprecision(3) << r.fault_detection->precision
@@ -140,12 +140,12 @@ void addRunCommand(CLI::App& app) {
                    "from the epochs' own single-epoch fixes (150 m; 90 m under gnss-cv for kernels that are not "
                    "signed), new ones get a convex kernel until the estimate agrees with them again");
   addTwoWordOption(cmd, "--initial-fix", a->options.nlos_aware_initial_fix, "nlos", "cauchy",
-                   "nlos: the epoch-0 fix ends with an IRLS pass under the skew kernel, and a redescending "
-                   "kernel other than skew starts with skew for --start-window seconds; cauchy: the robust "
+                   "nlos: the epoch-0 fix ends with an IRLS pass under the skew kernel, and a kernel that is "
+                   "not convex (other than skew) starts with skew for --start-window seconds; cauchy: the robust "
                    "Cauchy fix with outlier rejection, the kernel from the first epoch");
   cmd->add_option("--start-window", a->options.start_window_s,
-                  "With --initial-fix nlos: seconds from the first fix during which a redescending kernel "
-                  "(not skew, l2 or huber) is replaced by skew, so that it starts in the right basin")
+                  "With --initial-fix nlos: seconds from the first fix during which a kernel that is not convex "
+                  "(other than skew) is replaced by skew, so that it starts in the right basin")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--relinearize-horizon", a->options.relinearize_horizon,

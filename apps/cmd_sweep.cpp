@@ -1,6 +1,7 @@
 // `fixlag sweep`: the paper's experiment — every robust kernel on faulted
 // copies of a data file at several fault levels — with tables and plots.
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -23,8 +24,23 @@ struct SweepCliOptions {
   bool json = false;
 };
 
+// `--kernels` is split at every comma, also inside a list-valued parameter
+// (`maxmix:w=0.9,0.1:s=1,10`): a kernel name never starts with a digit, so a
+// piece that does (or with a sign or a point) continues the previous spec.
+std::vector<std::string> joinListValues(const std::vector<std::string>& pieces) {
+  std::vector<std::string> specs;
+  for (const auto& p : pieces) {
+    const bool continues = !p.empty() && (std::isdigit(static_cast<unsigned char>(p[0])) || p[0] == '.' ||
+                                          p[0] == '-' || p[0] == '+');
+    if (continues && !specs.empty()) specs.back() += "," + p;
+    else specs.push_back(p);
+  }
+  return specs;
+}
+
 void runSweepCommand(SweepCliOptions& opt) {
   pipeline::SweepOptions o = opt.sweep;
+  o.kernels = joinListValues(o.kernels);
   o.seeds = opt.seeds;
   o.plugins = pluginPaths();
   if (opt.track_level >= 0) o.track_level = opt.track_level;

@@ -164,4 +164,27 @@ TEST(Cli, ExplicitTruthAndPluginOptionParse) {
   EXPECT_EQ(fixlag("inspect --truth /nonexistent_GT.txt '" + kBerlin + "'").status, 1);
 }
 
+TEST(Cli, RunNavAppliesGroupDelaysAndABadNavFileExitsWithOne) {
+  const CliRun r = fixlag("run --json --max-epochs 20 --data '" + kBerlin + "' --nav '" + kData + "/brdc1580.16n'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j.at("group_delay").at("corrected").get<long>(), 100);
+  EXPECT_EQ(j.at("group_delay").at("uncorrected_gps"), 0);
+  // A measurement file given as the navigation file: refused, naming it.
+  const CliRun bad = fixlag("run --max-epochs 5 --data '" + kBerlin + "' --nav '" + kBerlin + "'");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.err.find("Berlin_Potsdamer_Platz_Input.txt:1"), std::string::npos) << bad.err;
+}
+
+TEST(Cli, SweepKernelsKeepListValuedParameters) {
+  // The commas inside maxmix's lists do not split the spec.
+  const std::string out = testing::TempDir() + "fixlag_cli_sweep_lists";
+  const CliRun r = fixlag("sweep --json --faults 0 --max-epochs 20 --jobs 1 --data '" + kBerlin +
+                          "' --kernels maxmix:w=0.8,0.2:s=1,8,l2 --out '" + out + "'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const auto kernels = j.at("options").at("kernels").get<std::vector<std::string>>();
+  EXPECT_EQ(kernels, (std::vector<std::string>{"maxmix:w=0.8,0.2:s=1,8", "l2"}));
+}
+
 }  // namespace
