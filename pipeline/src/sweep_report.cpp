@@ -150,8 +150,11 @@ std::string formatSweepMarkdown(const SweepResult& r) {
   if (o.max_epochs > 0) out << ", first " << o.max_epochs << " epochs";
   if (!o.nav_path.empty()) out << ", GPS group delays (TGD) from `" << o.nav_path << "`";
   out << "\n";
-  out << "- faults: each pseudorange with probability f gets N(0, " << fmt(o.sigma_m, "%g") << "² m²) added; f = "
-      << joinLevels(o.fault_levels) << "; seeds";
+  if (o.faulted_dir.empty())
+    out << "- faults: each pseudorange with probability f gets N(0, " << fmt(o.sigma_m, "%g") << "² m²) added; f = ";
+  else
+    out << "- faults: as in the given copies; f = ";
+  out << joinLevels(o.fault_levels) << "; seeds";
   for (auto s : o.seeds) out << ' ' << s;
   out << (o.faulted_dir.empty() ? " (copies made by fixlag)" : " (copies from `" + o.faulted_dir + "`)") << "\n";
   out << "- errors: filtered (causal) estimate against ground truth, pooled over seeds; "
