@@ -18,6 +18,7 @@ struct Layout {
 constexpr Layout kRinex2{22, 3};
 constexpr Layout kRinex3{23, 4};
 constexpr int kWidth = 19;
+constexpr double kMaxTgd = 128.0 / 2147483648.0;  // s: 2^7 steps of 2^-31 s
 
 const char* const kOrbitNames[28] = {
     "IODE", "Crs",  "delta_n", "M0",     "Cuc",          "e",         "Cus",        "sqrt_A",
@@ -148,6 +149,15 @@ class NavParser {
         }
         e.orbit[static_cast<std::size_t>(idx)] = *v;
       }
+    }
+    // The message carries TGD in 8 bits of 2^-31 s: anything beyond is a
+    // corrupted field, and it would move every range of the satellite.
+    if (std::abs(e.tgd()) > kMaxTgd) {
+      const int column = orbit_value + kWidth * 2;
+      skip(static_cast<int>(i + 7), "TGD", column + 1,
+           "group delay " + trim(field(lines_[i + 6], column, kWidth)) +
+               " s is beyond the +-5.96e-8 s the GPS message can carry");
+      return false;
     }
     return true;
   }

@@ -106,6 +106,18 @@ TEST(RinexNav, ABadFieldSkipsItsRecordAndNamesLineAndField) {
   EXPECT_NE(r.issues[0].message.find("not a number"), std::string::npos) << r.issues[0].toString();
 }
 
+TEST(RinexNav, AGroupDelayTheMessageCannotCarryIsReported) {
+  std::string text = kRinex2;
+  text.replace(text.find("-0.200234353542D-07"), 19, "-0.200234353542D-05");
+  const NavLoadResult r = loadRinexNav(writeTemp("tgd.16n", text));
+  ASSERT_TRUE(r.ok);
+  EXPECT_TRUE(r.gps.empty());
+  ASSERT_EQ(r.issues.size(), 1u);
+  EXPECT_EQ(r.issues[0].line, 9);
+  EXPECT_EQ(r.issues[0].field, "TGD");
+  EXPECT_NE(r.issues[0].message.find("5.96e-8"), std::string::npos) << r.issues[0].toString();
+}
+
 TEST(RinexNav, ARecordCutShortIsReported) {
   const std::string text = kRinex2.substr(0, kRinex2.find("    0.200000000000D+01"));
   const NavLoadResult r = loadRinexNav(writeTemp("short.16n", text));

@@ -42,7 +42,8 @@ struct NavLoadResult {
 };
 
 /// Reads every GPS record of a RINEX 2.x GPS or 3.x GPS/mixed navigation
-/// file. A record with a bad field is skipped and reported; a file that is
+/// file. A record with a bad field (not a number, or a TGD beyond the
+/// ±5.96e-8 s the message can carry) is skipped and reported; a file that is
 /// not a RINEX navigation file (or a GLONASS-only one) is an error.
 NavLoadResult loadRinexNav(const std::string& path);
 
