@@ -174,38 +174,50 @@ class NavParser {
     return true;
   }
 
-  std::size_t readRecord2(std::size_t i) {
+  // Where the epoch line's fields are (0-based column, width).
+  struct EpochColumns {
+    int prn, prn_width, year, year_width, month, day, hour, minute, second, second_width;
+    Layout values;
+  };
+  static constexpr EpochColumns kEpoch2{0, 2, 3, 2, 6, 9, 12, 15, 17, 5, kRinex2};
+  static constexpr EpochColumns kEpoch3{1, 2, 4, 4, 9, 12, 15, 18, 21, 2, kRinex3};
+
+  // The GPS record starting at line i; returns the line after it.
+  std::size_t readGps(std::size_t i, const EpochColumns& c) {
     const std::string& l = lines_[i];
     const int line = static_cast<int>(i + 1);
+    const auto prn = integer(field(l, c.prn, c.prn_width));
+    if (!prn || *prn < 1 || *prn > 99) {
+      skip(line, "prn", c.prn + 1, "not a satellite number '" + trim(field(l, c.prn, c.prn_width)) + "'");
+      return i + 8;
+    }
+    const auto year = integer(field(l, c.year, c.year_width)), month = integer(field(l, c.month, 2)),
+               day = integer(field(l, c.day, 2)), hour = integer(field(l, c.hour, 2)),
+               minute = integer(field(l, c.minute, 2));
+    const auto second = number(field(l, c.second, c.second_width));
+    if (!year || !month || !day || !hour || !minute || !second || *month < 1 || *month > 12 || *day < 1 ||
+        *day > 31) {
+      skip(line, "toc", c.year + 1, "not a date and time '" + trim(field(l, c.year, c.values.first_value - c.year)) + "'");
+      return i + 8;
+    }
     GpsEphemeris e;
     e.line = line;
-    const auto prn = integer(field(l, 0, 2));
-    const auto yy = integer(field(l, 3, 2)), mo = integer(field(l, 6, 2)), dd = integer(field(l, 9, 2)),
-               hh = integer(field(l, 12, 2)), mi = integer(field(l, 15, 2));
-    const auto ss = number(field(l, 17, 5));
-    if (!prn || *prn < 1 || *prn > 99) {
-      skip(line, "prn", 1, "not a satellite number '" + trim(field(l, 0, 2)) + "'");
-      return i + 8;
-    }
-    if (!yy || !mo || !dd || !hh || !mi || !ss || *mo < 1 || *mo > 12 || *dd < 1 || *dd > 31) {
-      skip(line, "toc", 4, "not a date and time '" + trim(field(l, 3, 19)) + "'");
-      return i + 8;
-    }
     e.prn = *prn;
-    e.year = *yy < 80 ? 2000 + *yy : 1900 + *yy;
-    e.month = *mo, e.day = *dd, e.hour = *hh, e.minute = *mi, e.second = *ss;
-    if (readClock(l, kRinex2.first_value, line, e) && readOrbit(i, kRinex2.orbit_value, e)) out_.gps.push_back(e);
+    e.year = c.year_width == 2 ? (*year < 80 ? 2000 + *year : 1900 + *year) : *year;
+    e.month = *month, e.day = *day, e.hour = *hour, e.minute = *minute, e.second = *second;
+    if (readClock(l, c.values.first_value, line, e) && readOrbit(i, c.values.orbit_value, e)) out_.gps.push_back(e);
     return i + 8;
   }
 
+  std::size_t readRecord2(std::size_t i) { return readGps(i, kEpoch2); }
+
   std::size_t readRecord3(std::size_t i) {
     const std::string& l = lines_[i];
-    const int line = static_cast<int>(i + 1);
     const char system = l.empty() ? ' ' : l[0];
     const int n = recordLines(system);
     if (n == 0) {
-      skip(line, "satellite_system", 1, std::string("unknown satellite system '") + system + "'");
-      // Find the next line that starts a record.
+      skip(static_cast<int>(i + 1), "satellite_system", 1, std::string("unknown satellite system '") + system + "'");
+      // On to the next line that starts a record.
       std::size_t j = i + 1;
       while (j < lines_.size() && (lines_[j].empty() || lines_[j][0] == ' ')) ++j;
       return j;
@@ -214,24 +226,7 @@ class NavParser {
       ++out_.other_records;
       return i + static_cast<std::size_t>(n);
     }
-    GpsEphemeris e;
-    e.line = line;
-    const auto prn = integer(field(l, 1, 2));
-    const auto yy = integer(field(l, 4, 4)), mo = integer(field(l, 9, 2)), dd = integer(field(l, 12, 2)),
-               hh = integer(field(l, 15, 2)), mi = integer(field(l, 18, 2));
-    const auto ss = number(field(l, 21, 2));
-    if (!prn || *prn < 1 || *prn > 99) {
-      skip(line, "prn", 2, "not a satellite number '" + trim(field(l, 1, 2)) + "'");
-      return i + 8;
-    }
-    if (!yy || !mo || !dd || !hh || !mi || !ss || *mo < 1 || *mo > 12 || *dd < 1 || *dd > 31) {
-      skip(line, "toc", 5, "not a date and time '" + trim(field(l, 4, 19)) + "'");
-      return i + 8;
-    }
-    e.prn = *prn;
-    e.year = *yy, e.month = *mo, e.day = *dd, e.hour = *hh, e.minute = *mi, e.second = *ss;
-    if (readClock(l, kRinex3.first_value, line, e) && readOrbit(i, kRinex3.orbit_value, e)) out_.gps.push_back(e);
-    return i + 8;
+    return readGps(i, kEpoch3);
   }
 
   const std::string& path_;
