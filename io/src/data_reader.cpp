@@ -1,6 +1,7 @@
 #include "fixlag/io/data_reader.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <istream>
@@ -67,19 +68,42 @@ bool DataReader::report(Issue issue) {
   return true;
 }
 
-bool DataReader::checkTimeOrder(Record& record, const std::string& type, int line) {
+// A rise in time is only taken once the next line of its type (or a line of
+// another type at or after it) shows it in sequence; until then it is the
+// tentative record. See ReaderOptions::resequence_after for the rest.
+void DataReader::checkTimeOrder(Record& record, const std::string& type, int line) {
   TypeClock& c = clocks_[type];
   const double t = recordTime(record);
-  if (t >= c.last) {
-    if (!c.held.empty()) reportHeld(type);  // the step was real: the held lines are late
-    if (t > c.last) {
-      c.before_step = c.last;
-      c.step_line = line;
-      c.since_step = 0;
-      c.last = t;
+  if (c.tentative) {
+    const double tt = recordTime(c.tentative->record);
+    if (t >= tt) {
+      confirmTentative(c);
+    } else if (t >= c.last) {
+      // It ran ahead of the lines on both sides of it.
+      const HeldRecord bad = std::move(*c.tentative);
+      c.tentative.reset();
+      const std::string around = std::isfinite(c.last) ? "lines around it (" + formatTime(c.last) + " before, " +
+                                                             formatTime(t) + " after)"
+                                                       : "line after it (" + formatTime(t) + ")";
+      if (!report(Issue{name_, bad.line, "time", 2,
+                        "time " + formatTime(tt) + " runs ahead of the " + type + " " + around +
+                            ", so its line is skipped"}))
+        return;
+      ++stats_.out_of_sequence;
     }
+    // Else it is behind what was passed on too: judged below, the tentative
+    // record kept (unless the lines behind show that step wrong as well).
+  }
+  if (t > c.last) {
+    if (!c.held.empty()) reportHeld(type);  // the step was real: the held lines are late
+    c.tentative = HeldRecord{std::move(record), line};
+    return;
+  }
+  if (t == c.last) {
+    if (!c.held.empty()) reportHeld(type);
     ++c.since_step;
-    return true;
+    yield(std::move(record));
+    return;
   }
   const bool goes_on = options_.resequence_after > 0 && !options_.strict && t >= c.before_step &&
                        (c.held.empty() || t >= recordTime(c.held.back().record));
@@ -87,12 +111,20 @@ bool DataReader::checkTimeOrder(Record& record, const std::string& type, int lin
     report(Issue{name_, line, "time", 2,
                  "time goes backwards: " + formatTime(t) + " after " + formatTime(c.last) +
                      " in an earlier " + type + " line"});
-    return false;
+    return;
   }
   c.held.push_back(HeldRecord{std::move(record), line});
-  if (c.held.size() < static_cast<std::size_t>(options_.resequence_after)) return false;
+  if (c.held.size() < static_cast<std::size_t>(options_.resequence_after)) return;
 
-  // Enough lines go on from before the step: the step was the corrupted time.
+  // Enough lines go on from before the step: the step was the corrupted time,
+  // and a tentative record beyond it too.
+  if (c.tentative) {
+    report(Issue{name_, c.tentative->line, "time", 2,
+                 "time " + formatTime(recordTime(c.tentative->record)) + " runs ahead of the " + type +
+                     " lines around it, so its line is skipped"});
+    ++stats_.out_of_sequence;
+    c.tentative.reset();
+  }
   report(Issue{name_, c.step_line, "time", 2,
                "time " + formatTime(c.last) + " is out of sequence: the next " +
                    std::to_string(c.held.size()) + " " + type + " lines go on from " +
@@ -105,21 +137,67 @@ bool DataReader::checkTimeOrder(Record& record, const std::string& type, int lin
   yielded -= c.since_step;
 
   // Rebuild the clock from the held lines, which are yielded next.
-  c.last = -std::numeric_limits<double>::infinity();
-  const double before = c.before_step;
-  for (HeldRecord& h : c.held) {
+  c.last = c.before_step;
+  c.since_step = 0;
+  std::vector<HeldRecord> held = std::move(c.held);
+  c.held.clear();
+  for (HeldRecord& h : held) {
     const double th = recordTime(h.record);
     if (th > c.last) {
-      c.before_step = c.last > before ? c.last : before;
+      c.before_step = c.last;
       c.step_line = h.line;
       c.since_step = 0;
       c.last = th;
     }
     ++c.since_step;
-    replay_.push_back(std::move(h.record));
+    yield(std::move(h.record));
   }
-  c.held.clear();
-  return false;
+  return;
+}
+
+void DataReader::confirmTentative(TypeClock& c) {
+  HeldRecord h = std::move(*c.tentative);
+  c.tentative.reset();
+  const double t = recordTime(h.record);
+  if (std::isfinite(c.last)) c.largest_step = std::max(c.largest_step, t - c.last);
+  c.before_step = c.last;
+  c.last = t;
+  c.step_line = h.line;
+  c.since_step = 1;
+  yield(std::move(h.record));
+}
+
+void DataReader::yield(Record record) {
+  // A record in sequence also vouches for the tentative records of other
+  // types that are not after it (an outlier running ahead never is).
+  const double t = recordTime(record);
+  for (auto& [type, clock] : clocks_)
+    if (clock.tentative && recordTime(clock.tentative->record) <= t) confirmTentative(clock);
+  replay_.push_back(std::move(record));
+}
+
+void DataReader::endOfInput() {
+  for (auto& [type, c] : clocks_) {
+    if (c.tentative) {
+      // Nothing came after it: take it unless its rise dwarfs every rise
+      // before it (a last line of 1e300, or 2827.99 for 282.799).
+      const double t = recordTime(c.tentative->record);
+      const double rise = t - c.last;
+      if (c.largest_step > 0 && std::isfinite(c.last) && !(rise <= 10.0 * c.largest_step + 1.0)) {
+        const int line = c.tentative->line;
+        c.tentative.reset();
+        report(Issue{name_, line, "time", 2,
+                     "time " + formatTime(t) + " of the last " + type + " line is " + formatTime(rise) +
+                         " after the line before it, far beyond any step before (" + formatTime(c.largest_step) +
+                         "), so its line is skipped"});
+        ++stats_.out_of_sequence;
+      } else {
+        confirmTentative(c);
+      }
+    }
+    if (!c.held.empty()) reportHeld(type);
+  }
+  at_end_ = true;
 }
 
 void DataReader::reportHeld(const std::string& type) {
@@ -207,8 +285,10 @@ ReadStatus DataReader::next(Record& out) noexcept {
           error_ = Issue{name_, line_number_, "", 0, "read error"};
           return ReadStatus::kError;
         }
-        for (auto& [type, clock] : clocks_) {
-          if (!clock.held.empty()) reportHeld(type);
+        if (!at_end_) {
+          endOfInput();
+          if (error_) return ReadStatus::kError;
+          continue;  // what the end let through is in replay_
         }
         return ReadStatus::kEndOfInput;
       }
@@ -228,13 +308,9 @@ ReadStatus DataReader::next(Record& out) noexcept {
         case ParsedLine::Kind::kRecord:
           break;
       }
-      if (!checkTimeOrder(parsed.record, parsed.type, line_number_)) {
-        if (error_) return ReadStatus::kError;
-        continue;
-      }
-      countYielded(parsed.record);
-      out = std::move(parsed.record);
-      return ReadStatus::kOk;
+      // Records leave through replay_, in sequence (checkTimeOrder may hold one back).
+      checkTimeOrder(parsed.record, parsed.type, line_number_);
+      if (error_) return ReadStatus::kError;
     }
   } catch (const std::exception& e) {  // allocation failure and the like
     error_ = Issue{name_, line_number_, "", 0, std::string("internal error: ") + e.what()};

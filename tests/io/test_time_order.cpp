@@ -63,32 +63,90 @@ TEST(TimeOrder, CleanDriveHasTenEpochsWithOdometry) {
 TEST(TimeOrder, APseudorangeWithACorruptedTimeCostsOnlyItsLine) {
   for (const char* t : {"1e300", "5.0", "1.9"}) {  // absurd, a shifted digit, just past the end
     SCOPED_TRACE(t);
-    // After the first line of epoch 0.8 (line 14): that epoch is cut short.
+    // Inside epoch 0.8, after its first line (line 14).
     const std::string bad = std::string("pseudorange3 ") + t + " 2e7 4 2e7 1e7 1e7 7 1 40 45";
     const Read r = readAll(drive(14, bad));
     ASSERT_EQ(r.epochs.size(), 10u);
     for (int k = 0; k < 10; ++k) EXPECT_NEAR(r.epochs[static_cast<std::size_t>(k)].time, 0.2 * k, 1e-12);
-    // Only the bad line and the one pseudorange of epoch 0.8 after it are lost.
+    // Only the bad line is lost: epoch 0.8 keeps both of its lines.
     std::size_t prs = 0;
     for (const Epoch& e : r.epochs) prs += e.pseudoranges.size();
-    EXPECT_EQ(prs, 19u);
-    EXPECT_EQ(r.stats.pseudoranges, 19);
+    EXPECT_EQ(prs, 20u);
+    EXPECT_EQ(r.stats.pseudoranges, 20);
     EXPECT_EQ(r.stats.out_of_sequence, 1);
-    ASSERT_FALSE(r.issues.empty());
+    ASSERT_EQ(r.issues.size(), 1u);
     EXPECT_EQ(r.issues.front().line, 15);
     EXPECT_EQ(r.issues.front().field, "time");
-    EXPECT_NE(r.issues.front().message.find("out of sequence"), std::string::npos)
-        << r.issues.front().toString();
+    EXPECT_NE(r.issues.front().message.find("runs ahead"), std::string::npos) << r.issues.front().toString();
   }
 }
 
+// Epoch 0.8's two pseudoranges (lines 14 and 15) at a time of 1e300.
+std::string driveWithEpochAt1e300() {
+  std::string text = drive();
+  for (int i = 0; i < 2; ++i) text.replace(text.find("pseudorange3 0.800000"), 21, "pseudorange3 1e300");
+  return text;
+}
+
+TEST(TimeOrder, AWholeEpochWithACorruptedTimeCostsOnlyThatEpoch) {
+  // The two lines vouch for each other; the lines after them show them wrong.
+  const Read r = readAll(driveWithEpochAt1e300());
+  ASSERT_EQ(r.epochs.size(), 9u);
+  EXPECT_NEAR(r.epochs[4].time, 1.0, 1e-12);  // 0.8 is gone, 1.0 follows 0.6
+  EXPECT_EQ(odometryCount(r), 10u);           // 0.8's odometry has no epoch of its own: it joins 1.0
+  EXPECT_EQ(r.epochs[4].odometry.size(), 2u);
+  EXPECT_EQ(r.stats.out_of_sequence, 2);
+  ASSERT_FALSE(r.issues.empty());
+  EXPECT_EQ(r.issues.front().line, 14);
+  EXPECT_NE(r.issues.front().message.find("out of sequence"), std::string::npos) << r.issues.front().toString();
+}
+
 TEST(TimeOrder, WithoutResequencingTheRestOfTheFileWouldBeLost) {
-  // The same corrupted line with the recovery off: what the reader used to do.
-  const Read r = readAll(drive(14, "pseudorange3 1e300 2e7 4 2e7 1e7 1e7 7 1 40 45"),
-                         ReaderOptions{.resequence_after = 0});
-  // 0 .. 0.8 (cut short), then the bad epoch; everything after it is lost.
-  ASSERT_EQ(r.epochs.size(), 6u);
+  // The same file with that recovery off: what the reader used to do.
+  const Read r = readAll(driveWithEpochAt1e300(), ReaderOptions{.resequence_after = 0});
+  // 0 .. 0.6, then the bad epoch; everything after it is lost.
+  ASSERT_EQ(r.epochs.size(), 5u);
   EXPECT_EQ(r.epochs.back().time, 1e300);
+}
+
+TEST(TimeOrder, TwoCorruptedTimesTogetherCostTwoLines) {
+  // 1e300 and right after it 1e15, inside epoch 0.8: each runs ahead of the
+  // lines around it.
+  std::string text = drive(14, "pseudorange3 1e300 2e7 4 2e7 1e7 1e7 7 1 40 45");
+  text.insert(text.find("pseudorange3 0.800000 2.1e7"), "pseudorange3 1e15 2e7 4 2e7 1e7 1e7 8 1 40 45\n");
+  const Read r = readAll(text);
+  ASSERT_EQ(r.epochs.size(), 10u);
+  std::size_t prs = 0;
+  for (const Epoch& e : r.epochs) prs += e.pseudoranges.size();
+  EXPECT_EQ(prs, 20u);
+  EXPECT_EQ(r.stats.out_of_sequence, 2);
+  EXPECT_EQ(r.issues.size(), 2u);
+}
+
+TEST(TimeOrder, TwoCorruptedTimesInRisingOrderCostThemAndAtMostOneLineMore) {
+  // 1e15 then 1e300: in order with each other, so the first is taken until
+  // the lines after them show both wrong; by then epoch 0.8 was closed, and
+  // its last line comes too late for it.
+  std::string text = drive(14, "pseudorange3 1e300 2e7 4 2e7 1e7 1e7 7 1 40 45");
+  text.insert(text.find("pseudorange3 1e300"), "pseudorange3 1e15 2e7 4 2e7 1e7 1e7 8 1 40 45\n");
+  const Read r = readAll(text);
+  ASSERT_EQ(r.epochs.size(), 10u);
+  for (int k = 0; k < 10; ++k) EXPECT_NEAR(r.epochs[static_cast<std::size_t>(k)].time, 0.2 * k, 1e-12);
+  std::size_t prs = 0;
+  for (const Epoch& e : r.epochs) prs += e.pseudoranges.size();
+  EXPECT_GE(prs, 19u);
+  EXPECT_EQ(r.stats.out_of_sequence, 2);
+}
+
+TEST(TimeOrder, ALastLineFarBeyondEveryStepIsSkipped) {
+  // 2.0 s after 1.8 is in step; 18 s (a decimal point moved) is not.
+  const Read ok = readAll(drive() + "pseudorange3 2.0 2e7 4 2e7 1e7 1e7 5 1 40 45\n");
+  EXPECT_EQ(ok.epochs.size(), 11u);
+  const Read r = readAll(drive() + "pseudorange3 18.0 2e7 4 2e7 1e7 1e7 5 1 40 45\n");
+  EXPECT_EQ(r.epochs.size(), 10u);
+  ASSERT_EQ(r.issues.size(), 1u);
+  EXPECT_EQ(r.issues.front().line, 31);
+  EXPECT_NE(r.issues.front().message.find("far beyond"), std::string::npos) << r.issues.front().toString();
 }
 
 TEST(TimeOrder, AnOdometryRecordWithACorruptedTimeCostsOnlyItsLine) {
@@ -97,10 +155,10 @@ TEST(TimeOrder, AnOdometryRecordWithACorruptedTimeCostsOnlyItsLine) {
   ASSERT_EQ(r.epochs.size(), 10u);
   EXPECT_EQ(r.stats.out_of_sequence, 1);
   EXPECT_EQ(r.stats.trailing_records, 0);  // the bad record is not left pending
-  // The three records that showed the time wrong arrived while it was held
-  // back; epochs 0.6 and 0.8 got none, later ones all theirs.
-  for (std::size_t k = 5; k < 10; ++k) EXPECT_EQ(r.epochs[k].odometry.size(), 1u) << k;
-  EXPECT_GE(odometryCount(r), 7u);
+  EXPECT_EQ(r.stats.late_records, 0);
+  for (std::size_t k = 0; k < 10; ++k) EXPECT_EQ(r.epochs[k].odometry.size(), 1u) << k;
+  ASSERT_EQ(r.issues.size(), 1u);
+  EXPECT_EQ(r.issues.front().line, 10);
 }
 
 TEST(TimeOrder, ARealStrayLateLineIsStillReportedAndSkipped) {
@@ -115,7 +173,7 @@ TEST(TimeOrder, ARealStrayLateLineIsStillReportedAndSkipped) {
       << r.issues.front().toString();
 }
 
-TEST(TimeOrder, StrictModeStopsAtTheFirstLineThatGoesBack) {
+TEST(TimeOrder, StrictModeStopsAtTheCorruptedLine) {
   std::stringstream s(drive(14, "pseudorange3 1e300 2e7 4 2e7 1e7 1e7 7 1 40 45"));
   DataReader reader(s, "mem", ReaderOptions{.strict = true});
   Epoch e;
@@ -124,8 +182,8 @@ TEST(TimeOrder, StrictModeStopsAtTheFirstLineThatGoesBack) {
   }
   EXPECT_EQ(st, ReadStatus::kError);
   ASSERT_TRUE(reader.error().has_value());
-  EXPECT_EQ(reader.error()->line, 16);
-  EXPECT_NE(reader.error()->message.find("time goes backwards"), std::string::npos);
+  EXPECT_EQ(reader.error()->line, 15);  // the corrupted line, found by the line after it
+  EXPECT_NE(reader.error()->message.find("runs ahead"), std::string::npos);
 }
 
 }  // namespace

@@ -128,9 +128,8 @@ TEST(RunRobustness, GarbageLinesAreReportedAndTheRunGoesOn) {
 
 TEST(RunRobustness, ACorruptedTimeCostsOneLineNotTheRestOfTheDrive) {
   // One pseudorange line with its time turned into 1e300 among the 150
-  // epochs: the reader drops that line (and the rest of the epoch it cut
-  // short), every epoch is solved, and after a few epochs the trajectory is
-  // the clean run's.
+  // epochs: the reader drops that line and nothing else, so every epoch is
+  // solved and the trajectory is the run's without that one pseudorange.
   const std::string out = test::tempPath("corrupted_time_Input.txt");
   int bad_line = 0;
   test::copyEdited(test::berlinInput(), out, [&](const std::string& line, int n) {
@@ -153,12 +152,16 @@ TEST(RunRobustness, ACorruptedTimeCostsOneLineNotTheRestOfTheDrive) {
   EXPECT_EQ(r.epochs_failed, 0);
   ASSERT_EQ(r.epochs.size(), clean.epochs.size());
   for (std::size_t k = 0; k < r.epochs.size(); ++k) EXPECT_EQ(r.epochs[k].time, clean.epochs[k].time) << k;
-  // The epoch cut short moves the estimate a little; 5 s later it is gone.
+  // The lost pseudorange moves the estimate a little; 5 s later it is gone.
   double worst = 0;
   for (std::size_t k = 0; k < r.epochs.size(); ++k)
     if (r.epochs[k].time > 20.0) worst = std::max(worst, (r.epochs[k].filtered - clean.epochs[k].filtered).norm());
   EXPECT_LT(worst, 0.5);
-  EXPECT_GE(r.reader_issue_count, 1);
+  EXPECT_EQ(r.reader_issue_count, 1);
+  long used = 0, used_clean = 0;
+  for (const auto& e : r.epochs) used += e.n_pseudoranges;
+  for (const auto& e : clean.epochs) used_clean += e.n_pseudoranges;
+  EXPECT_EQ(used, used_clean - 1);
 }
 
 TEST(RunRobustness, FileWithoutPseudorangesIsAnErrorThatNamesIt) {

@@ -57,9 +57,13 @@ class DataReader {
   ~DataReader();
 
   /// The next valid record of any type, in file order. Use either next() or
-  /// nextEpoch() on one reader, not both. A record whose time later lines
-  /// show to be corrupted (ReaderOptions::resequence_after) has already been
-  /// yielded by next(); the issue names its line. nextEpoch() drops it.
+  /// nextEpoch() on one reader, not both. A record whose time rises is
+  /// yielded once the next line of its type, or a line of another type at or
+  /// after its time, shows it in sequence (a time that runs ahead of the lines
+  /// on both sides of it is a corrupted one: skipped and reported). A step
+  /// that many later lines contradict (ReaderOptions::resequence_after) may
+  /// already have been yielded by next(); the issue names its line and
+  /// nextEpoch() drops it.
   ReadStatus next(Record& out) noexcept;
 
   /// The next epoch: all pseudoranges of the next timestamp, plus the
@@ -83,9 +87,8 @@ class DataReader {
   /// Records the issue; in strict mode it becomes the error. Returns true if
   /// reading may go on.
   bool report(Issue issue);
-  /// Delivers a record in time order, holds it as evidence against the
-  /// latest forward step, or reports it; true when `record` may be yielded.
-  bool checkTimeOrder(Record& record, const std::string& type, int line);
+  /// Passes a record on in time order (yield), holds it back, or reports it.
+  void checkTimeOrder(Record& record, const std::string& type, int line);
   void reportHeld(const std::string& type);
   void countYielded(const Record& record);
   /// Applies a retraction from next() to the epoch being assembled.
@@ -107,12 +110,20 @@ class DataReader {
     int line = 0;
   };
   struct TypeClock {
-    double last = -std::numeric_limits<double>::infinity();
+    double last = -std::numeric_limits<double>::infinity();  // the latest time passed on
     double before_step = -std::numeric_limits<double>::infinity();  // `last` before its latest rise
     int step_line = 0;      // the line of that rise
     long since_step = 0;    // records yielded since then
     std::vector<HeldRecord> held;  // lines that go on from before_step
+    std::optional<HeldRecord> tentative;  // a rise awaiting the line after it
+    double largest_step = 0;              // largest rise passed on
   };
+  void confirmTentative(TypeClock& clock);
+  /// Queues a record to be yielded (and confirms what it vouches for).
+  void yield(Record record);
+  /// At the end of input: settles tentative and held records.
+  void endOfInput();
+  bool at_end_ = false;
   std::map<std::string, TypeClock> clocks_;
   std::vector<Record> replay_;  // held records found good, yielded next (front first)
   struct Retraction {

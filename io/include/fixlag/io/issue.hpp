@@ -27,10 +27,13 @@ struct ReaderOptions {
   std::size_t max_stored_issues = 1000;
   /// Lenient mode: when this many lines of one type in a row go back in time
   /// but carry on in order from before the latest forward step, that step
-  /// was a corrupted time (a flipped digit, 1e300): its lines are dropped and
-  /// reading goes on, instead of rejecting the rest of the file as "time goes
-  /// backwards". 0 turns this off.
-  int resequence_after = 3;
+  /// was a corrupted time shared by several lines (a whole epoch at 1e300):
+  /// its lines are dropped and reading goes on, instead of rejecting the rest
+  /// of the file as "time goes backwards". (A single line whose time runs
+  /// ahead is caught at once, by the line after it.) More than a few lines,
+  /// so that a short block of late lines is not taken for such a step.
+  /// 0 turns this off.
+  int resequence_after = 8;
 };
 
 }  // namespace fixlag::io
