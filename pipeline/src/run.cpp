@@ -345,6 +345,8 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   }
   result.kernel = kernel.instance->name();
   result.problem = resolveProblem(opt);
+  // spp weighs by its own robust fix, whatever --kernel says: report that.
+  if (result.problem == "spp") result.kernel = "cauchy";
   if (result.problem != "gnss-cv" && result.problem != "gnss-odo" && result.problem != "spp") {
     result.error = "unknown problem '" + opt.problem + "' (auto, gnss-cv, gnss-odo or spp)";
     return;

@@ -83,6 +83,11 @@ TEST(RunKernels, SppBaselineSolvesEachEpochAlone) {
   ASSERT_TRUE(r.ok) << r.error;
   EXPECT_EQ(r.epochs_solved + r.epochs_failed, 100);
   EXPECT_GT(r.epochs_solved, 90);
+  // The fix is Cauchy-weighted whatever --kernel names; the summary says so.
+  EXPECT_EQ(r.kernel, "cauchy");
+  const RunResult skew = run(test::berlinOptions("spp", "skew", 100), test::registry());
+  ASSERT_EQ(skew.epochs.size(), r.epochs.size());
+  for (std::size_t k = 0; k < r.epochs.size(); ++k) EXPECT_EQ(skew.epochs[k].filtered, r.epochs[k].filtered);
 }
 
 TEST(RunKernels, AutoPicksOdometryProblemForBerlin) {
