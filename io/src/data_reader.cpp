@@ -152,7 +152,6 @@ void DataReader::checkTimeOrder(Record& record, const std::string& type, int lin
     ++c.since_step;
     yield(std::move(h.record));
   }
-  return;
 }
 
 void DataReader::confirmTentative(TypeClock& c) {
@@ -276,7 +275,7 @@ ReadStatus DataReader::next(Record& out) noexcept {
       if (error_) return ReadStatus::kError;
       if (!replay_.empty()) {
         out = std::move(replay_.front());
-        replay_.erase(replay_.begin());
+        replay_.pop_front();
         countYielded(out);
         return ReadStatus::kOk;
       }

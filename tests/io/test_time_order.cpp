@@ -47,6 +47,18 @@ Read readAll(const std::string& text, ReaderOptions options = {}) {
   return r;
 }
 
+std::size_t pseudorangeCount(const Read& r) {
+  std::size_t n = 0;
+  for (const Epoch& e : r.epochs) n += e.pseudoranges.size();
+  return n;
+}
+
+// The clean drive's ten epochs, 0 to 1.8 s.
+void expectEveryEpoch(const Read& r) {
+  ASSERT_EQ(r.epochs.size(), 10u);
+  for (std::size_t k = 0; k < 10; ++k) EXPECT_NEAR(r.epochs[k].time, 0.2 * static_cast<double>(k), 1e-12) << k;
+}
+
 std::size_t odometryCount(const Read& r) {
   std::size_t n = 0;
   for (const Epoch& e : r.epochs) n += e.odometry.size();
@@ -66,12 +78,9 @@ TEST(TimeOrder, APseudorangeWithACorruptedTimeCostsOnlyItsLine) {
     // Inside epoch 0.8, after its first line (line 14).
     const std::string bad = std::string("pseudorange3 ") + t + " 2e7 4 2e7 1e7 1e7 7 1 40 45";
     const Read r = readAll(drive(14, bad));
-    ASSERT_EQ(r.epochs.size(), 10u);
-    for (int k = 0; k < 10; ++k) EXPECT_NEAR(r.epochs[static_cast<std::size_t>(k)].time, 0.2 * k, 1e-12);
+    expectEveryEpoch(r);
     // Only the bad line is lost: epoch 0.8 keeps both of its lines.
-    std::size_t prs = 0;
-    for (const Epoch& e : r.epochs) prs += e.pseudoranges.size();
-    EXPECT_EQ(prs, 20u);
+    EXPECT_EQ(pseudorangeCount(r), 20u);
     EXPECT_EQ(r.stats.pseudoranges, 20);
     EXPECT_EQ(r.stats.out_of_sequence, 1);
     ASSERT_EQ(r.issues.size(), 1u);
@@ -109,32 +118,31 @@ TEST(TimeOrder, WithoutResequencingTheRestOfTheFileWouldBeLost) {
   EXPECT_EQ(r.epochs.back().time, 1e300);
 }
 
-TEST(TimeOrder, TwoCorruptedTimesTogetherCostTwoLines) {
-  // 1e300 and right after it 1e15, inside epoch 0.8: each runs ahead of the
-  // lines around it.
+// Epoch 0.8 with a line at 1e300 and one at 1e15 among its own two:
+// 1e300 first, or (`rising`) 1e15 first.
+std::string driveWithTwoBadTimes(bool rising) {
   std::string text = drive(14, "pseudorange3 1e300 2e7 4 2e7 1e7 1e7 7 1 40 45");
-  text.insert(text.find("pseudorange3 0.800000 2.1e7"), "pseudorange3 1e15 2e7 4 2e7 1e7 1e7 8 1 40 45\n");
-  const Read r = readAll(text);
-  ASSERT_EQ(r.epochs.size(), 10u);
-  std::size_t prs = 0;
-  for (const Epoch& e : r.epochs) prs += e.pseudoranges.size();
-  EXPECT_EQ(prs, 20u);
+  const std::size_t at = rising ? text.find("pseudorange3 1e300") : text.find("pseudorange3 0.800000 2.1e7");
+  text.insert(at, "pseudorange3 1e15 2e7 4 2e7 1e7 1e7 8 1 40 45\n");
+  return text;
+}
+
+TEST(TimeOrder, TwoCorruptedTimesTogetherCostTwoLines) {
+  // Each runs ahead of the lines around it.
+  const Read r = readAll(driveWithTwoBadTimes(false));
+  expectEveryEpoch(r);
+  EXPECT_EQ(pseudorangeCount(r), 20u);
   EXPECT_EQ(r.stats.out_of_sequence, 2);
   EXPECT_EQ(r.issues.size(), 2u);
 }
 
 TEST(TimeOrder, TwoCorruptedTimesInRisingOrderCostThemAndAtMostOneLineMore) {
-  // 1e15 then 1e300: in order with each other, so the first is taken until
-  // the lines after them show both wrong; by then epoch 0.8 was closed, and
-  // its last line comes too late for it.
-  std::string text = drive(14, "pseudorange3 1e300 2e7 4 2e7 1e7 1e7 7 1 40 45");
-  text.insert(text.find("pseudorange3 1e300"), "pseudorange3 1e15 2e7 4 2e7 1e7 1e7 8 1 40 45\n");
-  const Read r = readAll(text);
-  ASSERT_EQ(r.epochs.size(), 10u);
-  for (int k = 0; k < 10; ++k) EXPECT_NEAR(r.epochs[static_cast<std::size_t>(k)].time, 0.2 * k, 1e-12);
-  std::size_t prs = 0;
-  for (const Epoch& e : r.epochs) prs += e.pseudoranges.size();
-  EXPECT_GE(prs, 19u);
+  // In order with each other, so the first is taken until the lines after
+  // them show both wrong; by then epoch 0.8 was closed, and its last line
+  // comes too late for it.
+  const Read r = readAll(driveWithTwoBadTimes(true));
+  expectEveryEpoch(r);
+  EXPECT_GE(pseudorangeCount(r), 19u);
   EXPECT_EQ(r.stats.out_of_sequence, 2);
 }
 

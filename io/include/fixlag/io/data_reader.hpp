@@ -3,6 +3,7 @@
 // throws; problems come back as Issues and a status.
 #pragma once
 
+#include <deque>
 #include <fstream>
 #include <istream>
 #include <limits>
@@ -125,7 +126,7 @@ class DataReader {
   void endOfInput();
   bool at_end_ = false;
   std::map<std::string, TypeClock> clocks_;
-  std::vector<Record> replay_;  // held records found good, yielded next (front first)
+  std::deque<Record> replay_;  // records in sequence, yielded in this order (every record passes here)
   struct Retraction {
     int kind = 0;  // Record index: 0 pseudorange, 1 odometry, 2 imu
     int from_line = 0;
