@@ -35,18 +35,20 @@ endif()
 # Where plug-ins are installed and looked for by default.
 set(FIXLAG_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/fixlag/plugins)
 
+add_subdirectory(common)
 add_subdirectory(core)
 add_subdirectory(kernels)
 add_subdirectory(factors)
 add_subdirectory(io)
 add_subdirectory(plugins)
-add_subdirectory(pipeline)
+add_subdirectory(gnss)
+add_subdirectory(eval)
 
 add_library(fixlag_fixlag INTERFACE)
 add_library(fixlag::fixlag ALIAS fixlag_fixlag)
 set_target_properties(fixlag_fixlag PROPERTIES EXPORT_NAME fixlag)
 target_link_libraries(fixlag_fixlag INTERFACE
-  fixlag::core fixlag::kernels fixlag::factors fixlag::io fixlag::plugins fixlag::pipeline)
+  fixlag::common fixlag::core fixlag::kernels fixlag::factors fixlag::io fixlag::plugins fixlag::gnss)
 
 if(FIXLAG_BUILD_APPS)
   add_subdirectory(apps)

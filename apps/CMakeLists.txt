@@ -13,6 +13,6 @@ add_executable(fixlag_cli
 set_target_properties(fixlag_cli PROPERTIES OUTPUT_NAME fixlag)
 target_compile_definitions(fixlag_cli PRIVATE FIXLAG_VERSION="${PROJECT_VERSION}")
 target_include_directories(fixlag_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fixlag_cli PRIVATE fixlag::fixlag CLI11::CLI11)
+target_link_libraries(fixlag_cli PRIVATE fixlag::fixlag fixlag::eval CLI11::CLI11)
 fixlag_set_warnings(fixlag_cli)
 install(TARGETS fixlag_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -69,7 +69,7 @@ void runInspect(const InspectOptions& opt) {
   if (!reader.ok()) fail(reader.error()->toString());
 
   Summary s;
-  io::Epoch e;
+  Epoch e;
   io::ReadStatus status;
   while ((status = reader.nextEpoch(e)) == io::ReadStatus::kOk) {
     if (s.epochs == 0) s.first_time = e.time;
@@ -121,7 +121,7 @@ void runInspect(const InspectOptions& opt) {
     nlohmann::json cons = nlohmann::json::array();
     for (const auto& [code, c] : s.constellations)
       cons.push_back({{"code", code},
-                      {"name", io::constellationName(static_cast<io::Constellation>(code))},
+                      {"name", io::constellationName(static_cast<Constellation>(code))},
                       {"pseudoranges", c.pseudoranges},
                       {"satellites", c.satellites.size()}});
     j["constellations"] = cons;
@@ -157,7 +157,7 @@ void runInspect(const InspectOptions& opt) {
   if (s.constellations.empty()) out << " none";
   out << '\n';
   for (const auto& [code, c] : s.constellations)
-    out << "  " << io::constellationName(static_cast<io::Constellation>(code)) << " (" << code
+    out << "  " << io::constellationName(static_cast<Constellation>(code)) << " (" << code
         << "): " << c.pseudoranges << " pseudoranges, " << c.satellites.size() << " satellites\n";
   out << "odometry:        " << (s.odometry ? std::to_string(s.odometry) + " records" : "none") << '\n'
       << "imu:             " << (s.imu ? std::to_string(s.imu) + " records" : "none") << '\n';

@@ -10,8 +10,8 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "fixlag/pipeline/run.hpp"
-#include "fixlag/pipeline/run_output.hpp"
+#include "fixlag/eval/run.hpp"
+#include "fixlag/eval/run_output.hpp"
 #include "fixlag/plugins/plugin_loader.hpp"
 #include "progress.hpp"
 
@@ -19,7 +19,7 @@ namespace fixlag::cli {
 namespace {
 
 struct RunArgs {
-  pipeline::RunOptions options;
+  eval::RunOptions options;
   bool json = false;
   std::string truth, faults, nav, out;
   long max_epochs = 0;
@@ -47,7 +47,7 @@ void printStats(const char* label, const std::optional<io::ErrorStats>& s) {
             << '\n';
 }
 
-void printHuman(const pipeline::RunResult& r) {
+void printHuman(const eval::RunResult& r) {
   std::cout << "fixlag run: " << r.options.data_path << "\n  problem " << r.problem << ", kernel " << r.kernel
             << ", lag " << r.options.lag << " s, solver " << (r.problem == "spp" ? "single-epoch" : r.options.solver)
             << "\n  epochs: " << r.epochs_read << " read, " << r.epochs_solved << " solved, " << r.epochs_failed
@@ -62,7 +62,7 @@ void printHuman(const pipeline::RunResult& r) {
     printStats("smoothed 2D", r.smoothed_errors.horizontal);
     printStats("smoothed 3D", r.smoothed_errors.spatial);
   }
-  if (auto l = pipeline::latencyStats(r))
+  if (auto l = eval::latencyStats(r))
     std::cout << "  latency per epoch: p50 " << std::fixed << std::setprecision(1) << l->p50 << " us, p99 " << l->p99
               << " us, max " << l->max << " us\n";
   if (r.fault_detection)
@@ -82,7 +82,7 @@ void runCommand(RunArgs& a) {
       if (e.find("'" + p + "'") != std::string::npos) fail(e);
   for (const auto& e : loaded.errors) std::cerr << "fixlag: warning: " << e << '\n';
 
-  pipeline::RunOptions& o = a.options;
+  eval::RunOptions& o = a.options;
   if (!a.truth.empty()) o.truth_path = a.truth;
   if (!a.faults.empty()) o.faults_path = a.faults;
   if (!a.nav.empty()) o.nav_path = a.nav;
@@ -93,8 +93,8 @@ void runCommand(RunArgs& a) {
   std::size_t total = bar_on ? countEpochs(o.data_path) : 0;
   if (o.max_epochs && static_cast<std::size_t>(*o.max_epochs) < total) total = static_cast<std::size_t>(*o.max_epochs);
   ProgressBar bar(std::cerr, bar_on, "run", total);
-  const pipeline::RunResult r =
-      pipeline::run(o, loaded.registry, [&bar](long done) { bar.update(static_cast<std::size_t>(done)); });
+  const eval::RunResult r =
+      eval::run(o, loaded.registry, [&bar](long done) { bar.update(static_cast<std::size_t>(done)); });
   bar.finish();
   if (!r.ok) fail(r.error);
   for (const auto& w : r.warnings) std::cerr << "fixlag: warning: " << w << '\n';
@@ -102,7 +102,7 @@ void runCommand(RunArgs& a) {
   for (std::size_t i = 0; i < shown; ++i) std::cerr << "fixlag: skipped: " << r.reader_issues[i] << '\n';
   if (r.reader_issue_count > static_cast<long>(shown))
     std::cerr << "fixlag: ... " << r.reader_issue_count - static_cast<long>(shown) << " more input problems\n";
-  if (a.json) std::cout << pipeline::summaryJson(r).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+  if (a.json) std::cout << eval::summaryJson(r).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
   else printHuman(r);
 }
 

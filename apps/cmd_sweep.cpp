@@ -9,16 +9,16 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "fixlag/pipeline/sweep.hpp"
-#include "fixlag/pipeline/sweep_plots.hpp"
-#include "fixlag/pipeline/sweep_report.hpp"
+#include "fixlag/eval/sweep.hpp"
+#include "fixlag/eval/sweep_plots.hpp"
+#include "fixlag/eval/sweep_report.hpp"
 #include "progress.hpp"
 
 namespace fixlag::cli {
 namespace {
 
 struct SweepCliOptions {
-  pipeline::SweepOptions sweep;
+  eval::SweepOptions sweep;
   std::vector<std::uint64_t> seeds = {7};
   double track_level = -1;  // < 0: the highest level
   bool json = false;
@@ -39,7 +39,7 @@ std::vector<std::string> joinListValues(const std::vector<std::string>& pieces) 
 }
 
 void runSweepCommand(SweepCliOptions& opt) {
-  pipeline::SweepOptions o = opt.sweep;
+  eval::SweepOptions o = opt.sweep;
   o.kernels = joinListValues(o.kernels);
   o.seeds = opt.seeds;
   o.plugins = pluginPaths();
@@ -49,11 +49,11 @@ void runSweepCommand(SweepCliOptions& opt) {
   std::cerr << "fixlag sweep: " << o.kernels.size() << " kernels x " << o.fault_levels.size() << " fault levels x "
             << o.seeds.size() << " seeds = " << runs << " runs on "
             << std::min<std::size_t>(static_cast<std::size_t>(o.jobs), runs) << " worker(s)\n";
-  pipeline::SweepResult result;
+  eval::SweepResult result;
   {
     ProgressBar bar(std::cerr, ProgressBar::stderrIsTerminal(), "sweep", runs);
     try {
-      result = pipeline::runSweep(o, [&](std::size_t done, std::size_t) { bar.update(done); });
+      result = eval::runSweep(o, [&](std::size_t done, std::size_t) { bar.update(done); });
     } catch (const std::exception& e) {
       bar.finish();
       fail(e.what());
@@ -62,16 +62,16 @@ void runSweepCommand(SweepCliOptions& opt) {
 
   std::vector<std::string> files;
   try {
-    files = pipeline::writeSweepReports(result, o.out_dir);
+    files = eval::writeSweepReports(result, o.out_dir);
   } catch (const std::exception& e) {
     fail(e.what());
   }
-  const pipeline::SweepPlots plots = pipeline::writeSweepPlots(result, o.out_dir);
+  const eval::SweepPlots plots = eval::writeSweepPlots(result, o.out_dir);
   for (const auto& w : plots.warnings) std::cerr << "fixlag: warning: " << w << '\n';
   files.insert(files.end(), plots.images.begin(), plots.images.end());
 
   if (opt.json) {
-    nlohmann::json j = pipeline::sweepToJson(result);
+    nlohmann::json j = eval::sweepToJson(result);
     j["files"] = files;
     j["plot_warnings"] = plots.warnings;
     j["gnuplot_found"] = plots.gnuplot_found;
@@ -80,8 +80,8 @@ void runSweepCommand(SweepCliOptions& opt) {
   }
   std::cout << "problem " << result.problem << ", lag " << o.lag_s << " s, " << result.runs.size() << " runs in "
             << result.wall_s << " s\n\n"
-            << pipeline::formatSweepText(result) << '\n';
-  for (const auto& t : pipeline::checkSweepTargets(result)) {
+            << eval::formatSweepText(result) << '\n';
+  for (const auto& t : eval::checkSweepTargets(result)) {
     std::cout << (t.met ? "target met:     " : "target NOT met: ") << t.name << '\n';
     for (const auto& m : t.misses) std::cout << "    " << m << '\n';
   }

@@ -1,5 +1,5 @@
 # Benchmarks are programs that print figures (see README "Benchmarks").
-foreach(sub core pipeline)
+foreach(sub core eval)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

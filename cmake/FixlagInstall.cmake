@@ -6,7 +6,7 @@ set(FIXLAG_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/fixlag)
 # Every library target that exists (some modules are still INTERFACE
 # placeholders; install(TARGETS) handles both kinds).
 set(_fixlag_install_targets)
-foreach(t fixlag_core fixlag_kernels fixlag_factors fixlag_io fixlag_plugins fixlag_pipeline fixlag_fixlag)
+foreach(t fixlag_common fixlag_core fixlag_kernels fixlag_factors fixlag_io fixlag_plugins fixlag_gnss fixlag_eval fixlag_fixlag)
   if(TARGET ${t})
     list(APPEND _fixlag_install_targets ${t})
   endif()

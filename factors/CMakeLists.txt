@@ -1,5 +1,4 @@
-# fixlag::factors — GNSS measurement and motion factors and the single-epoch
-# fix. Builds on core only.
+# fixlag::factors — GNSS measurement and motion factors. On core and common.
 fixlag_add_module(NAME factors
   SOURCES
     src/pseudorange_model.cpp
@@ -8,13 +7,11 @@ fixlag_add_module(NAME factors
     src/clock_factor.cpp
     src/isb_random_walk_factor.cpp
     src/constant_velocity_factor.cpp
-    src/local_frame.cpp
     src/odometry_factor.cpp
     src/yaw_rate_factor.cpp
     src/prior_factor.cpp
-    src/single_epoch_fix.cpp
     src/random_walk_factor.cpp
     src/gravitation.cpp
     src/imu_preintegration.cpp
     src/imu_factor.cpp
-  PUBLIC_DEPS fixlag::core)
+  PUBLIC_DEPS fixlag::core fixlag::common)

@@ -1,5 +1,5 @@
 # fixlag::io — reading the GNSS text format, ground truth, geodesy, writers.
-# Depends on nothing else of fixlag (only Eigen and nlohmann-json).
+# On common only (and Eigen, nlohmann-json).
 fixlag_add_module(NAME io
   SOURCES
     src/issue.cpp
@@ -7,8 +7,7 @@ fixlag_add_module(NAME io
     src/data_reader.cpp
     src/load.cpp
     src/truth.cpp
-    src/geodesy.cpp
     src/rinex_nav.cpp
     src/trajectory_writer.cpp
     src/summary_writer.cpp
-  PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS fixlag::common Eigen3::Eigen nlohmann_json::nlohmann_json)

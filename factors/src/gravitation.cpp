@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "fixlag/factors/local_frame.hpp"
+#include "fixlag/common/geodesy.hpp"
 
 namespace fixlag {
 

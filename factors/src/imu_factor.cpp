@@ -6,7 +6,7 @@
 
 #include "factor_checks.hpp"
 #include "fixlag/core/manifold.hpp"
-#include "fixlag/factors/gnss_constants.hpp"
+#include "fixlag/common/constants.hpp"
 #include "fixlag/factors/gravitation.hpp"
 
 namespace fixlag {

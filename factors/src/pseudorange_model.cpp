@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "fixlag/factors/gnss_constants.hpp"
+#include "fixlag/common/constants.hpp"
 
 namespace fixlag {
 

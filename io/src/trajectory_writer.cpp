@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-#include "fixlag/io/geodesy.hpp"
+#include "fixlag/common/geodesy.hpp"
 
 namespace fixlag::io {
 namespace {

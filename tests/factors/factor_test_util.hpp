@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "fixlag/core/factor.hpp"
-#include "fixlag/factors/local_frame.hpp"
+#include "fixlag/common/geodesy.hpp"
 
 namespace fixlag::test {
 
@@ -78,7 +78,7 @@ inline void expectJacobiansMatch(const Factor& f, const Point& x, double tol = 1
 inline Eigen::Vector3d receiverNearBerlin(std::mt19937& rng, double spread = 5000.0) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const double deg = M_PI / 180.0;
-  GeodeticPosition g{52.5096 * deg, 13.3762 * deg, 40.0};
+  Geodetic g{52.5096 * deg, 13.3762 * deg, 40.0};
   return geodeticToEcef(g) + spread * Eigen::Vector3d(u(rng), u(rng), 0.05 * u(rng));
 }
 

@@ -7,7 +7,7 @@
 
 #include "factor_test_util.hpp"
 #include "fixlag/core/manifold.hpp"
-#include "fixlag/factors/gnss_constants.hpp"
+#include "fixlag/common/constants.hpp"
 #include "fixlag/factors/gravitation.hpp"
 #include "fixlag/factors/imu_preintegration.hpp"
 #include "fixlag/factors/random_walk_factor.hpp"

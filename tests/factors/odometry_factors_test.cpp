@@ -3,7 +3,7 @@
 #include <random>
 
 #include "factor_test_util.hpp"
-#include "fixlag/factors/local_frame.hpp"
+#include "fixlag/common/geodesy.hpp"
 #include "fixlag/factors/odometry_factor.hpp"
 #include "fixlag/factors/yaw_rate_factor.hpp"
 
@@ -22,9 +22,9 @@ Eigen::VectorXd odoState(const Eigen::Vector3d& p, double heading) {
 
 class OdometrySign : public ::testing::Test {
  protected:
-  GeodeticPosition ref{52.5096 * kDeg, 13.3762 * kDeg, 40.0};
+  Geodetic ref{52.5096 * kDeg, 13.3762 * kDeg, 40.0};
   Eigen::Vector3d p0 = geodeticToEcef(ref);
-  Eigen::Matrix3d R = ecefToEnuRotation(ref.latitude, ref.longitude);
+  Eigen::Matrix3d R = ecefToEnuRotation(ref.lat_rad, ref.lon_rad);
   // ECEF directions of local East and North (rows of R).
   Eigen::Vector3d east = R.row(0).transpose();
   Eigen::Vector3d north = R.row(1).transpose();

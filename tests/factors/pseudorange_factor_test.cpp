@@ -6,7 +6,7 @@
 #include <random>
 
 #include "factor_test_util.hpp"
-#include "fixlag/factors/gnss_constants.hpp"
+#include "fixlag/common/constants.hpp"
 #include "fixlag/factors/pseudorange_model.hpp"
 
 namespace fixlag {

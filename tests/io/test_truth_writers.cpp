@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "fixlag/io/geodesy.hpp"
+#include "fixlag/common/geodesy.hpp"
 #include "fixlag/io/load.hpp"
 #include "fixlag/io/summary_writer.hpp"
 #include "fixlag/io/trajectory_writer.hpp"

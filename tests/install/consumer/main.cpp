@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <fixlag/core/noise_model.hpp>
 #include <fixlag/core/values.hpp>
-#include <fixlag/io/geodesy.hpp>
+#include <fixlag/common/geodesy.hpp>
 #include <fixlag/io/load.hpp>
 
 int main(int argc, char** argv) {
@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
   values.insertVector(fixlag::symbol('x', 0), Eigen::Vector3d(1, 2, 3));
   if (values.size() != 1 || values.at(fixlag::symbol('x', 0))[2] != 3.0) return 1;
 
-  const Eigen::Vector3d eq = fixlag::io::geodeticToEcef({0, 0, 0});
+  const Eigen::Vector3d eq = fixlag::geodeticToEcef({0, 0, 0});
   if (std::abs(eq.x() - 6378137.0) > 1e-6) return 1;
 
   const fixlag::io::LoadResult data = fixlag::io::loadFile(argv[1]);

@@ -15,7 +15,7 @@
 
 #include "fixlag/io/issue.hpp"
 #include "fixlag/io/line_parser.hpp"
-#include "fixlag/io/records.hpp"
+#include "fixlag/common/records.hpp"
 
 namespace fixlag::io {
 

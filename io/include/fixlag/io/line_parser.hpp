@@ -8,7 +8,7 @@
 #include <variant>
 
 #include "fixlag/io/issue.hpp"
-#include "fixlag/io/records.hpp"
+#include "fixlag/common/records.hpp"
 
 namespace fixlag::io {
 

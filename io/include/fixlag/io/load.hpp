@@ -7,7 +7,7 @@
 
 #include "fixlag/io/data_reader.hpp"
 #include "fixlag/io/issue.hpp"
-#include "fixlag/io/records.hpp"
+#include "fixlag/common/records.hpp"
 
 namespace fixlag::io {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "fixlag/io/issue.hpp"
-#include "fixlag/io/records.hpp"
+#include "fixlag/common/records.hpp"
 
 namespace fixlag::io {
 

@@ -1,0 +1,4 @@
+add_executable(bench_berlin_latency bench_berlin_latency.cpp)
+target_link_libraries(bench_berlin_latency PRIVATE fixlag::eval)
+target_compile_definitions(bench_berlin_latency PRIVATE FIXLAG_REPO_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+fixlag_set_warnings(bench_berlin_latency)

@@ -1,0 +1,152 @@
+// The runner behind `fixlag run`: streams a data file epoch by epoch through
+// a fixed-lag smoother exactly as a real-time user would (or, for `spp`,
+// solves each epoch alone), times every update and collects the filtered and
+// smoothed trajectory, the final state of every pseudorange, errors against
+// ground truth and fault-detection scores. Never throws; never stops on bad
+// data: reader issues are reported, epochs that cannot be solved are counted
+// with their reason and the run goes on.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fixlag/core/smoother.hpp"
+#include "fixlag/io/summary_writer.hpp"
+#include "fixlag/kernels/kernel_registry.hpp"
+
+namespace fixlag::eval {
+
+struct RunOptions {
+  std::string data_path;
+  std::optional<std::string> truth_path;   ///< point3 ground truth
+  std::string kernel = "l2";               ///< kernel spec (`huber:k=2`), pseudoranges only
+  double lag = 10.0;                       ///< s
+  std::string problem = "auto";            ///< auto | gnss-cv | gnss-odo | spp
+  std::string solver = "incremental";      ///< incremental | batch
+  std::optional<std::string> faults_path;  ///< `_faults.txt` list, for fault-detection scores
+  /// RINEX navigation file: subtract each GPS satellite's broadcast group
+  /// delay c·TGD from its pseudoranges, for receiver data that left it out
+  /// (gnss::GroupDelayCorrection, group_delay.hpp). Unset: ranges as read.
+  std::optional<std::string> nav_path;
+  std::optional<std::string> output_dir;   ///< write trajectory.csv, measurements.csv, summary.json
+  std::optional<long> max_epochs;          ///< stop after this many epochs (tests)
+  bool strict_reader = false;              ///< stop at the first bad line instead of skipping it
+  int iterations = 1;                      ///< SmootherOptions::iterations (Gauss-Newton/IRLS per update)
+  /// SmootherOptions::relinearize_horizon, s (0: the whole window). The
+  /// default changes nothing up to a 10 s lag and keeps a longer window's
+  /// cost near the 10 s one's: on Berlin at lag 60 s the filtered 3D median
+  /// moves by less than 4 % for l2 and skew, drops for dcs and switch under
+  /// gnss-odo and rises 9 % for dcs under gnss-cv, while switch costs 4-6x
+  /// fewer instructions per epoch (README). Only the incremental solver reads it.
+  double relinearize_horizon = 10.0;
+  bool lock_in_guard = true;               ///< see gnss::LockInGuardOptions (problem.hpp)
+  /// The guard's fix distance, m, on every problem and kernel (unset: the
+  /// defaults of gnss::LockInGuardOptions, which depend on the problem and kernel).
+  std::optional<double> guard_fix_distance_m;
+  bool nlos_aware_initial_fix = true;      ///< see gnss::ProblemOptions (problem.hpp)
+  double start_window_s = 10.0;            ///< gnss::ProblemOptions::start_window_s, s
+  bool skew_adaptation = true;             ///< see gnss::SkewAdaptationOptions (problem.hpp)
+  /// After this many failed epochs in a row, or one estimate that is not a
+  /// position near the earth, the smoother and problem start afresh from the
+  /// next epoch's own fix (a warning and `epochs.restarts` say so); 0: never.
+  int restart_after_failed_epochs = 10;
+};
+
+/// One epoch of the run.
+struct EpochOutcome {
+  double time = 0;
+  bool solved = false;
+  std::string failure;  ///< why not, when !solved
+  Eigen::Vector3d filtered = Eigen::Vector3d::Zero();  ///< ECEF, right after the epoch's update
+  Eigen::Vector3d smoothed = Eigen::Vector3d::Zero();  ///< as it left the window (or at the end)
+  double clock_filtered_m = 0;  ///< receiver clock incl. removed ms jumps
+  double clock_smoothed_m = 0;
+  int n_pseudoranges = 0;  ///< in the file
+  int n_used = 0;          ///< put into the graph
+  int n_downweighted = 0;  ///< final weight < 0.5
+  bool clock_jump = false;
+  bool lock_in_recovery = false;  ///< the lock-in guard's convex kernel was used for this epoch
+  bool clean_regime = false;      ///< skew's clean-regime parameters were used for this epoch
+  bool start_window = false;      ///< the start window's skew kernel was used for this epoch
+  double latency_us = 0;   ///< building the request + Smoother::update()
+  UpdateStats stats;
+  std::optional<Eigen::Vector3d> truth;
+};
+
+/// The final state of one pseudorange.
+struct MeasurementOutcome {
+  double time = 0;
+  int satellite_id = 0;
+  int system = 0;
+  double whitened_residual = 0;  ///< (pred − ρ)/σ at the final (smoothed) estimate
+  /// Kernel weight, switch value ψ(s) or mixture weight at the final estimate.
+  double weight = 1;
+  bool excluded = false;  ///< weight < 0.5
+};
+
+struct ErrorSummary {
+  std::optional<io::ErrorStats> horizontal;  ///< 2D, East-North at the truth point
+  std::optional<io::ErrorStats> spatial;     ///< 3D
+};
+
+struct FaultDetection {
+  long faults = 0;          ///< listed faults that matched a measurement of the run
+  long unmatched = 0;       ///< listed faults with no such measurement
+  long true_positives = 0;
+  long false_positives = 0;
+  double precision = 0;     ///< TP / (TP + FP), 0 when nothing was flagged
+  double recall = 0;        ///< TP / faults
+};
+
+/// What RunOptions::nav_path did.
+struct GroupDelaySummary {
+  std::string file;
+  int satellites = 0;        ///< GPS satellites with a TGD in the file
+  long corrected = 0;        ///< pseudoranges corrected
+  long uncorrected_gps = 0;  ///< GPS pseudoranges of satellites the file does not list
+  std::vector<int> varying;  ///< PRNs whose TGD changes within the file
+};
+
+struct RunResult {
+  bool ok = false;     ///< false: nothing could be run (`error` says why)
+  std::string error;
+  RunOptions options;
+  std::string problem;  ///< the resolved problem name
+  std::string kernel;   ///< the kernel's name
+  long epochs_read = 0;
+  long epochs_solved = 0;
+  long epochs_failed = 0;
+  std::map<std::string, long> failure_reasons;
+  long clock_jumps = 0;
+  long lock_in_recovery_epochs = 0;
+  long clean_regime_epochs = 0;
+  long start_window_epochs = 0;
+  long restarts = 0;  ///< see RunOptions::restart_after_failed_epochs
+  std::vector<std::string> reader_issues;  ///< "file:line: ..." (at most what the reader kept)
+  long reader_issue_count = 0;
+  std::string truth_used;                  ///< path, empty without truth
+  std::vector<std::string> warnings;       ///< truth or faults file problems
+  std::vector<EpochOutcome> epochs;
+  std::vector<MeasurementOutcome> measurements;
+  ErrorSummary filtered_errors, smoothed_errors;
+  std::optional<FaultDetection> fault_detection;
+  std::optional<GroupDelaySummary> group_delay;  ///< with RunOptions::nav_path
+};
+
+/// Called after every epoch with the number of epochs done.
+using ProgressCallback = std::function<void(long epochs_done)>;
+
+/// `auto`: gnss-odo when the data file has odometry, else gnss-cv.
+std::string resolveProblem(const RunOptions& options);
+
+/// `X_Input.txt` → `X_GT.txt` beside it, if that file exists.
+std::optional<std::string> defaultTruthPath(const std::string& data_path);
+
+RunResult run(const RunOptions& options, const KernelRegistry& registry,
+              const ProgressCallback& progress = {}) noexcept;
+
+}  // namespace fixlag::eval

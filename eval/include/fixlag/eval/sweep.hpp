@@ -1,0 +1,128 @@
+// The paper's experiment (Watson and Gross; PROBLEM.md "Fault injection"):
+// for one data file with ground truth, every chosen robust kernel is run on
+// faulted copies at every fault level and seed, and the errors, fault
+// detection and latencies are collected into one table per kernel × level.
+//
+// Runs are independent, so they go to a small pool of worker threads. Each
+// worker has its own KernelRegistry (the runner takes a mutable one) and
+// each run its own smoother and output directory `<out>/runs/<kernel>_f<level>_s<seed>/`.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fixlag/io/summary_writer.hpp"
+#include "fixlag/kernels/kernel_registry.hpp"
+
+namespace fixlag::eval {
+
+struct SweepOptions {
+  std::string data_path;
+  /// Ground truth; empty: the `_GT.txt` beside an `_Input.txt` data file.
+  std::string truth_path;
+  std::vector<std::string> kernels = {"l2", "huber", "cauchy", "dcs", "switch", "maxmix", "skew"};
+  std::vector<double> fault_levels = {0.0, 0.1, 0.2, 0.3, 0.4, 0.49};
+  double sigma_m = 50.0;
+  std::vector<std::uint64_t> seeds = {7};
+  /// Take the faulted copies from here (named as faultedInputName() /
+  /// faultListName()) instead of making them. Level 0 is the clean file.
+  std::string faulted_dir;
+  std::string problem = "auto";  ///< auto, gnss-cv, gnss-odo (passed to the runner)
+  double lag_s = 10.0;
+  std::string solver = "incremental";
+  bool lock_in_guard = true;          ///< RunOptions::lock_in_guard of every run
+  bool nlos_aware_initial_fix = true; ///< RunOptions::nlos_aware_initial_fix of every run
+  double start_window_s = 10.0;       ///< RunOptions::start_window_s of every run
+  std::string nav_path;  ///< RunOptions::nav_path of every run (empty: none)
+  double relinearize_horizon = 10.0;  ///< RunOptions::relinearize_horizon of every run, s
+  bool skew_adaptation = true;        ///< RunOptions::skew_adaptation of every run
+  int jobs = 2;                  ///< worker threads
+  std::string out_dir = "results/sweep";
+  long max_epochs = 0;           ///< 0: the whole file
+  /// Level whose tracks are plotted; default the highest.
+  std::optional<double> track_level;
+  /// Extra kernel plug-ins every worker's registry loads (--plugin).
+  std::vector<std::string> plugins;
+};
+
+/// One run: a kernel on one faulted copy.
+struct SweepJob {
+  std::string kernel;
+  double level = 0;
+  std::uint64_t seed = 0;
+  std::string data_path;    ///< the (faulted) data file
+  std::string faults_path;  ///< its `_faults.txt`, empty at level 0
+  std::string run_dir;      ///< `<out>/runs/<kernel>_f<level>_s<seed>`
+};
+
+/// What the sweep keeps of one run.
+struct RunSummary {
+  bool ok = false;
+  std::string error;                 ///< why the run did not complete
+  std::string problem;               ///< the problem the runner solved
+  std::vector<double> err_3d, err_2d;  ///< filtered error per epoch with truth, m
+  long epochs_read = 0;
+  long epochs_solved = 0;
+  long epochs_failed = 0;
+  /// Fault detection counts, when a faults list was given.
+  std::optional<double> fde_precision, fde_recall;
+  long fde_true_positives = -1, fde_false_positives = -1, fde_false_negatives = -1;  ///< -1: unknown
+  double latency_p50_ms = 0, latency_p99_ms = 0, latency_max_ms = 0;
+  std::string trajectory_csv;        ///< the run's per-epoch estimates
+  double wall_s = 0;
+};
+
+/// Runs one job with the worker's registry. The default goes through
+/// eval::run(); tests may give another.
+using JobRunner = std::function<RunSummary(const SweepJob&, const SweepOptions&, KernelRegistry&)>;
+JobRunner pipelineJobRunner();
+
+/// One row of the result: a kernel at a fault level, over all seeds. Errors
+/// are pooled over the seeds' epochs; fault detection is pooled from the
+/// counts when known (else the mean over seeds); latencies: mean of the runs'
+/// p50, largest p99.
+struct SweepCell {
+  std::string kernel;
+  double level = 0;
+  int runs = 0;
+  int runs_failed = 0;              ///< runs that did not complete
+  std::optional<io::ErrorStats> err_3d, err_2d;
+  std::optional<double> fde_precision, fde_recall;
+  long epochs_read = 0, epochs_solved = 0, epochs_failed = 0;
+  double latency_p50_ms = 0, latency_p99_ms = 0;
+  std::vector<std::string> errors;  ///< of the failed runs
+};
+
+struct SweepRunRecord {
+  SweepJob job;
+  RunSummary summary;
+};
+
+struct SweepResult {
+  SweepOptions options;             ///< as run (truth path resolved)
+  std::string problem;              ///< as the runner resolved `auto`
+  std::vector<SweepCell> cells;     ///< kernel-major, in the order of the options
+  std::vector<SweepRunRecord> runs;
+  double wall_s = 0;
+  const SweepCell* cell(const std::string& kernel, double level) const;
+};
+
+/// Progress: runs done of total.
+using SweepProgress = std::function<void(std::size_t done, std::size_t total)>;
+
+/// Makes (or finds) the faulted copies, runs every job, aggregates. Throws
+/// std::invalid_argument on bad options, std::runtime_error when a faulted
+/// copy cannot be made or found. Failed runs are reported in their cell.
+SweepResult runSweep(const SweepOptions& options, const SweepProgress& progress = {},
+                     const JobRunner& runner = pipelineJobRunner());
+
+/// The jobs runSweep() would run (faulted copies not yet made).
+std::vector<SweepJob> planSweepJobs(const SweepOptions& options);
+
+/// "0.10": how levels appear in names and tables.
+std::string levelText(double level);
+
+}  // namespace fixlag::eval

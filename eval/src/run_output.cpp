@@ -1,0 +1,205 @@
+#include "fixlag/eval/run_output.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "fixlag/common/geodesy.hpp"
+#include "fixlag/io/trajectory_writer.hpp"
+
+namespace fixlag::eval {
+namespace {
+
+std::string number(double v) {
+  if (!std::isfinite(v)) return "nan";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+std::string fixed(double v, int digits) {
+  if (!std::isfinite(v)) return "nan";
+  char buf[512];  // "%.*f" of 1e308 is over 300 characters: no value is ever cut
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+nlohmann::json errorsJson(const ErrorSummary& e) {
+  nlohmann::json j = nlohmann::json::object();
+  j["2d"] = e.horizontal ? io::toJson(*e.horizontal) : nlohmann::json(nullptr);
+  j["3d"] = e.spatial ? io::toJson(*e.spatial) : nlohmann::json(nullptr);
+  return j;
+}
+
+template <class F>
+nlohmann::json meanMax(const RunResult& r, F field) {
+  double sum = 0, max = 0;
+  long n = 0;
+  for (const auto& e : r.epochs) {
+    if (!e.solved) continue;
+    const double v = field(e.stats);
+    sum += v;
+    max = std::max(max, v);
+    ++n;
+  }
+  return {{"mean", n ? sum / double(n) : 0.0}, {"max", max}};
+}
+
+}  // namespace
+
+std::optional<LatencyStats> latencyStats(const RunResult& result) {
+  std::vector<double> v;
+  for (const auto& e : result.epochs)
+    if (e.solved) v.push_back(e.latency_us);
+  if (v.empty()) return std::nullopt;
+  std::sort(v.begin(), v.end());
+  LatencyStats s;
+  s.p50 = io::quantileSorted(v, 0.5);
+  s.p99 = io::quantileSorted(v, 0.99);
+  s.max = v.back();
+  double sum = 0;
+  for (double x : v) sum += x;
+  s.mean = sum / double(v.size());
+  return s;
+}
+
+nlohmann::json summaryJson(const RunResult& r) {
+  nlohmann::json j;
+  j["data"] = r.options.data_path;
+  j["truth"] = r.truth_used.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.truth_used);
+  j["problem"] = r.problem;
+  j["kernel"] = r.kernel;
+  j["kernel_spec"] = r.options.kernel;
+  j["lag"] = r.options.lag;
+  // Only the incremental smoother relinearizes selectively.
+  j["relinearize_horizon"] = r.problem != "spp" && r.options.solver == "incremental"
+                                 ? nlohmann::json(r.options.relinearize_horizon)
+                                 : nlohmann::json(nullptr);
+  j["guard_fix_distance_m"] =
+      r.options.guard_fix_distance_m ? nlohmann::json(*r.options.guard_fix_distance_m) : nlohmann::json(nullptr);
+  j["solver"] = r.problem == "spp" ? "single-epoch" : r.options.solver;
+  j["epochs"] = {{"read", r.epochs_read}, {"solved", r.epochs_solved}, {"failed", r.epochs_failed},
+                 {"failure_reasons", r.failure_reasons}, {"clock_jumps", r.clock_jumps},
+                 {"lock_in_recovery", r.lock_in_recovery_epochs},
+                 {"clean_regime", r.clean_regime_epochs}, {"start_window", r.start_window_epochs},
+                 {"restarts", r.restarts}};
+  long n_meas = 0, n_excl = 0, n_truth = 0;
+  for (const auto& m : r.measurements) {
+    ++n_meas;
+    n_excl += m.excluded;
+  }
+  for (const auto& e : r.epochs) n_truth += e.solved && e.truth.has_value();
+  j["measurements"] = {{"used", n_meas}, {"downweighted", n_excl}};
+  j["errors"] = {{"epochs_with_truth", n_truth},
+                 {"filtered", errorsJson(r.filtered_errors)},
+                 {"smoothed", errorsJson(r.smoothed_errors)}};
+  if (auto l = latencyStats(r)) {
+    j["latency_us"] = {{"p50", l->p50}, {"p99", l->p99}, {"max", l->max}, {"mean", l->mean}};
+    // The smoother's own share (Smoother::update), without building the request.
+    std::vector<double> u;
+    for (const auto& e : r.epochs)
+      if (e.solved) u.push_back(e.stats.total_us);
+    std::sort(u.begin(), u.end());
+    j["latency_us"]["update"] = {{"p50", io::quantileSorted(u, 0.5)}, {"p99", io::quantileSorted(u, 0.99)}};
+  } else {
+    j["latency_us"] = nullptr;
+  }
+  j["updates"] = {
+      {"cliques_reeliminated", meanMax(r, [](const UpdateStats& s) { return double(s.cliques_reeliminated); })},
+      {"cliques_backsubstituted", meanMax(r, [](const UpdateStats& s) { return double(s.cliques_backsubstituted); })},
+      {"weights_checked", meanMax(r, [](const UpdateStats& s) { return double(s.weights_checked); })},
+      {"factors_relinearized", meanMax(r, [](const UpdateStats& s) { return double(s.factors_relinearized); })},
+      {"variables_in_window", meanMax(r, [](const UpdateStats& s) { return double(s.variables_in_window); })}};
+  if (r.fault_detection) {
+    const FaultDetection& f = *r.fault_detection;
+    j["fde"] = {{"precision", f.precision}, {"recall", f.recall}, {"faults", f.faults},
+                {"unmatched_faults", f.unmatched}, {"true_positives", f.true_positives},
+                {"false_positives", f.false_positives}};
+  }
+  j["reader"] = {{"issues", r.reader_issue_count}, {"messages", r.reader_issues}};
+  if (r.group_delay) {
+    const GroupDelaySummary& g = *r.group_delay;
+    j["group_delay"] = {{"nav", g.file}, {"satellites", g.satellites}, {"corrected", g.corrected},
+                        {"uncorrected_gps", g.uncorrected_gps}, {"varying", g.varying}};
+  } else {
+    j["group_delay"] = nullptr;
+  }
+  j["warnings"] = r.warnings;
+  return j;
+}
+
+const char* trajectoryCsvHeader() {
+  static const std::string header = std::string(io::TrajectoryWriter::header()) +
+                                    ",solved,sx,sy,sz,s_err_2d,s_err_3d,s_clock_m,latency_us,clock_jump,lock_in_recovery,clean_regime,start_window";
+  return header.c_str();
+}
+
+std::string trajectoryCsvRow(const EpochOutcome& e) {
+  if (!e.solved) {
+    // Same columns, the estimate left empty so that scripts see the gap.
+    std::string row = fixed(e.time, 6);
+    for (int i = 0; i < 14; ++i) row += ",";  // x .. n_downweighted
+    row += ",0";                              // solved
+    for (int i = 0; i < 6; ++i) row += ",";   // sx .. s_clock_m
+    row += "," + fixed(e.latency_us, 2) + ",0,0,0,0";  // clock_jump .. start_window
+    return row;
+  }
+  const io::TrajectoryRow filtered = io::makeTrajectoryRow(e.time, e.filtered, e.truth, e.clock_filtered_m, e.n_used,
+                                                           e.n_downweighted);
+  std::string row = io::formatTrajectoryRow(filtered);
+  row += ",1," + fixed(e.smoothed.x(), 4) + "," + fixed(e.smoothed.y(), 4) + "," + fixed(e.smoothed.z(), 4) + ",";
+  if (e.truth) {
+    const Eigen::Vector3d enu = ecefToEnu(e.smoothed, *e.truth);
+    row += fixed(enu.head<2>().norm(), 4) + "," + fixed((e.smoothed - *e.truth).norm(), 4);
+  } else {
+    row += ",";
+  }
+  row += "," + fixed(e.clock_smoothed_m, 4) + "," + fixed(e.latency_us, 2) + "," + (e.clock_jump ? "1" : "0") + "," +
+         (e.lock_in_recovery ? "1" : "0") + "," + (e.clean_regime ? "1" : "0") + "," + (e.start_window ? "1" : "0");
+  return row;
+}
+
+const char* measurementsCsvHeader() { return "t,satellite_id,system,whitened_residual,weight,excluded"; }
+
+std::string measurementsCsvRow(const MeasurementOutcome& m) {
+  return fixed(m.time, 6) + "," + std::to_string(m.satellite_id) + "," + std::to_string(m.system) + "," +
+         number(m.whitened_residual) + "," + number(m.weight) + "," + (m.excluded ? "1" : "0");
+}
+
+bool writeRunOutputs(const RunResult& result, const std::string& dir, std::string* why) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    if (why) *why = "cannot create '" + dir + "': " + ec.message();
+    return false;
+  }
+  auto writeCsv = [&](const std::string& name, const char* header, auto&& rows) {
+    const std::string path = (fs::path(dir) / name).string();
+    std::ofstream out(path);
+    if (!out) {
+      if (why) *why = "cannot write '" + path + "'";
+      return false;
+    }
+    out << header << '\n';
+    rows(out);
+    out.flush();
+    if (!out) {
+      if (why) *why = "write to '" + path + "' failed";
+      return false;
+    }
+    return true;
+  };
+  if (!writeCsv("trajectory.csv", trajectoryCsvHeader(), [&](std::ostream& out) {
+        for (const auto& e : result.epochs) out << trajectoryCsvRow(e) << '\n';
+      }))
+    return false;
+  if (!writeCsv("measurements.csv", measurementsCsvHeader(), [&](std::ostream& out) {
+        for (const auto& m : result.measurements) out << measurementsCsvRow(m) << '\n';
+      }))
+    return false;
+  return io::writeJsonFile((fs::path(dir) / "summary.json").string(), summaryJson(result), why);
+}
+
+}  // namespace fixlag::eval

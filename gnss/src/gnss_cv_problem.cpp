@@ -1,0 +1,193 @@
+#include "fixlag/gnss/gnss_cv_problem.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "fixlag/factors/constant_velocity_factor.hpp"
+#include "fixlag/factors/prior_factor.hpp"
+#include "fixlag/factors/random_walk_factor.hpp"
+#include "fixlag/gnss/backsubstitution.hpp"
+#include "fixlag/gnss/relinearization.hpp"
+#include "gnss_problem_base.hpp"
+
+namespace fixlag::gnss {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kQIsb = 1e-4;          // m²/s, ISB random walk
+constexpr int kMaxSlots = 64;           // ISB key index = epoch · kMaxSlots + slot
+// The epoch state without ISBs, and the same with a separate 1-D ISB variable
+// (PseudorangeFactor's two-key form reads component 0 of that variable).
+constexpr GnssStateLayout kMotionLayout = GnssStateLayout::constantVelocity(0);
+constexpr GnssStateLayout kRangeLayout{cv_state::dim(0), cv_state::kPosition, cv_state::kVelocity, -1,
+                                       cv_state::kClock, cv_state::kDrift, -1, 1};
+
+class GnssCvProblem final : public GnssProblemBase {
+ public:
+  // Without odometry, a symmetric kernel's estimate is little better than
+  // the fixes the guard compares it with, so its guard distance is shorter.
+  explicit GnssCvProblem(const ProblemOptions& options)
+      : GnssProblemBase(options, options.kernel.kernel && options.kernel.kernel->isSigned()
+                                     ? options.lock_in.fix_distance_m
+                                     : options.lock_in.cv_fix_distance_m) {}
+
+  std::string name() const override { return "gnss-cv"; }
+  Eigen::Vector3d position(const Eigen::VectorXd& x) const override { return x.head<3>(); }
+  double clock(const Eigen::VectorXd& x) const override { return x[cv_state::kClock]; }
+
+  EpochPlan plan(const Epoch& epoch) override {
+    EpochPlan plan;
+    plan.time = epoch.time;
+    registerConstellations(epoch);
+    const std::uint64_t index = epoch_counter_++;
+    plan.state_key = symbol('x', index);
+    pending_isb_keys_.assign(numSlots(), 0);
+    if (!last_state_) return first(epoch, plan, index);
+
+    const double dt = epoch.time - last_time_;
+    if (!(dt > 0)) {
+      plan.skip_reason = "epoch time not after the previous epoch";
+      return plan;
+    }
+    const Eigen::VectorXd& prev = *last_state_;
+    Eigen::VectorXd x = prev;
+    x.head<3>() += dt * prev.segment<3>(cv_state::kVelocity);
+    x[cv_state::kClock] += dt * prev[cv_state::kDrift];
+    const ClockJumpCheck jump = checkClock(epoch, x.head<3>(), x[cv_state::kClock], knownIsbs(isb_keys_, isb_values_), plan);
+    ConstantVelocityNoise noise;
+    if (jump.discontinuity) {
+      // Not a whole-ms jump: let this step's clock move freely.
+      x[cv_state::kClock] += jump.remaining_m;
+      noise.clock.q_bias = 1e10 / dt;
+    }
+    addState(plan, x);
+    plan.request.addFactor(std::make_shared<ConstantVelocityFactor>(last_key_, plan.state_key, kMotionLayout, dt, noise));
+
+    for (int c = 0; c < numSlots(); ++c) {
+      const Key key = symbol('i', index * kMaxSlots + static_cast<std::uint64_t>(c));
+      if (c < static_cast<int>(isb_keys_.size()) && isb_keys_[c] != 0) {
+        addIsb(plan, key, isb_values_[c]);
+        plan.request.addFactor(std::make_shared<RandomWalkFactor>(
+            isb_keys_[c], key, 1, 0, Eigen::VectorXd::Constant(1, kQIsb), dt));
+        pending_isb_keys_[c] = key;
+      } else if (hasMeasurementOf(epoch, c)) {
+        const double guess = isbGuess(epoch, systemOfSlot(epoch, c), x.head<3>(), x[cv_state::kClock],
+                                      plan.clock_correction_m);
+        addIsb(plan, key, guess);
+        addIsbPrior(plan, key, guess);
+        pending_isb_keys_[c] = key;
+      }
+    }
+    sampleGuardFix(epoch, plan);
+    addMeasurements(epoch, plan);
+    return plan;
+  }
+
+  void accept(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother) override {
+    acceptClock(plan);
+    updateLockIn(plan, result, smoother);
+    updateSkewAdaptation(plan, result, smoother);
+    if (result.newest == plan.state_key) {
+      last_state_ = result.newest_estimate;
+    } else {
+      last_state_ = smoother.estimate(plan.state_key).value_or(Eigen::VectorXd());
+    }
+    last_key_ = plan.state_key;
+    last_time_ = plan.time;
+    isb_keys_.resize(numSlots(), 0);
+    isb_values_.resize(numSlots(), 0.0);
+    for (int c = 0; c < numSlots(); ++c) {
+      if (c >= static_cast<int>(pending_isb_keys_.size()) || pending_isb_keys_[c] == 0) continue;
+      isb_keys_[c] = pending_isb_keys_[c];
+      if (auto v = smoother.estimate(isb_keys_[c])) isb_values_[c] = (*v)[0];
+    }
+  }
+
+  void reject(const EpochPlan&, const Epoch&) override { pending_isb_keys_.clear(); }
+
+ private:
+  EpochPlan& first(const Epoch& epoch, EpochPlan& plan, std::uint64_t index) {
+    const SingleEpochFix fix = solveFix(epoch);
+    if (!fix.ok()) {
+      plan.skip_reason = "no initial single-epoch fix yet (" + toString(fix.status) + ")";
+      return plan;
+    }
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(cv_state::dim(0));
+    x.head<3>() = fix.position;
+    x[cv_state::kClock] = fix.clock;
+    addState(plan, x);
+    Eigen::VectorXd sigma(cv_state::dim(0));
+    sigma << 100, 100, 100, 10, 10, 10, 1000, 100;
+    plan.request.addFactor(std::make_shared<PriorFactor>(plan.state_key, x, NoiseModel::diagonal(sigma)));
+    plan.clock_correction_m = clock_correction_;
+    for (int c = 0; c < numSlots(); ++c) {
+      if (!hasMeasurementOf(epoch, c)) continue;
+      double isb = kNaN;
+      for (std::size_t j = 0; j < fix.isb_constellations.size(); ++j)
+        if (fix.isb_constellations[j] == systemOfSlot(epoch, c) && fix.isb_observed[j]) isb = fix.isb[j];
+      if (!std::isfinite(isb)) isb = isbGuess(epoch, systemOfSlot(epoch, c), fix.position, fix.clock, clock_correction_);
+      const Key key = symbol('i', index * kMaxSlots + static_cast<std::uint64_t>(c));
+      addIsb(plan, key, isb);
+      addIsbPrior(plan, key, isb);
+      pending_isb_keys_[c] = key;
+    }
+    addMeasurements(epoch, plan);
+    return plan;
+  }
+
+  void addState(EpochPlan& plan, const Eigen::VectorXd& x) {
+    plan.request.addVector(plan.state_key, x, plan.time);
+    Eigen::VectorXd thr(cv_state::dim(0));
+    thr << Eigen::Vector3d::Constant(relinearization::kPosition), Eigen::Vector3d::Constant(relinearization::kLinear),
+        relinearization::kLinear, relinearization::kLinear;
+    plan.request.variables.back().relinearize_threshold = thr;
+    Eigen::VectorXd wf(cv_state::dim(0));
+    wf << Eigen::Vector3d::Constant(backsubstitution::kPosition), Eigen::Vector3d::Constant(backsubstitution::kVelocity),
+        backsubstitution::kClock, backsubstitution::kDrift;
+    plan.request.variables.back().wildfire_threshold = wf;
+  }
+  static void addIsb(EpochPlan& plan, Key key, double value) {
+    plan.request.addVector(key, Eigen::VectorXd::Constant(1, value), plan.time);
+    plan.request.variables.back().relinearize_threshold = Eigen::VectorXd::Constant(1, relinearization::kLinear);
+    plan.request.variables.back().wildfire_threshold = Eigen::VectorXd::Constant(1, backsubstitution::kClock);
+  }
+  static void addIsbPrior(EpochPlan& plan, Key key, double value) {
+    plan.request.addFactor(std::make_shared<PriorFactor>(key, Eigen::VectorXd::Constant(1, value),
+                                                         NoiseModel::isotropic(1, 1000.0)));
+  }
+  bool hasMeasurementOf(const Epoch& epoch, int slot) const {
+    for (const auto& m : epoch.pseudoranges)
+      if (slotOf(static_cast<int>(m.system)) == slot) return true;
+    return false;
+  }
+  int systemOfSlot(const Epoch& epoch, int slot) const {
+    for (const auto& m : epoch.pseudoranges)
+      if (slotOf(static_cast<int>(m.system)) == slot) return static_cast<int>(m.system);
+    return -1;
+  }
+  void addMeasurements(const Epoch& epoch, EpochPlan& plan) {
+    for (const auto& m : epoch.pseudoranges) {
+      const int slot = slotOf(static_cast<int>(m.system));
+      if (slot == -1) {
+        addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, 0, kRangeLayout);
+      } else if (slot >= 0 && pending_isb_keys_[slot] != 0) {
+        addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, pending_isb_keys_[slot], kRangeLayout);
+      }
+    }
+  }
+
+  std::optional<Eigen::VectorXd> last_state_;
+  Key last_key_ = 0;
+  double last_time_ = 0;
+  std::vector<Key> isb_keys_;  ///< per slot, the newest accepted ISB variable (0: none)
+  std::vector<double> isb_values_;
+  std::vector<Key> pending_isb_keys_;
+};
+
+}  // namespace
+
+std::unique_ptr<Problem> makeGnssCvProblem(const ProblemOptions& options) {
+  return std::make_unique<GnssCvProblem>(options);
+}
+
+}  // namespace fixlag::gnss

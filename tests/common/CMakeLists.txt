@@ -1,0 +1,2 @@
+fixlag_add_test(test_common_geodesy SOURCES test_geodesy.cpp test_geodesy_frame.cpp LIBS fixlag::common)
+fixlag_add_test(test_common_status SOURCES test_status.cpp LIBS fixlag::common)
