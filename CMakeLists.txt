@@ -44,9 +44,14 @@ add_subdirectory(plugins)
 add_subdirectory(gnss)
 add_subdirectory(eval)
 
+# fixlag::fixlag: the library proper (every module but eval) and the umbrella
+# header <fixlag/fixlag.hpp> (include/, installed by FixlagInstall.cmake).
 add_library(fixlag_fixlag INTERFACE)
 add_library(fixlag::fixlag ALIAS fixlag_fixlag)
 set_target_properties(fixlag_fixlag PROPERTIES EXPORT_NAME fixlag)
+target_include_directories(fixlag_fixlag INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(fixlag_fixlag INTERFACE
   fixlag::common fixlag::core fixlag::kernels fixlag::factors fixlag::io fixlag::plugins fixlag::gnss)
 

@@ -19,6 +19,10 @@ install(TARGETS ${_fixlag_install_targets}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
+# The umbrella header of fixlag::fixlag (the modules install their own headers).
+install(FILES ${PROJECT_SOURCE_DIR}/include/fixlag/fixlag.hpp
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fixlag)
+
 install(EXPORT fixlagTargets
   NAMESPACE fixlag::
   DESTINATION ${FIXLAG_CMAKE_INSTALL_DIR})
