@@ -19,7 +19,7 @@ function(fixlag_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endfunction()
 
-foreach(sub common core kernels factors io plugins gnss eval apps install)
+foreach(sub common core kernels factors io plugins gnss eval apps layering install)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()
