@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "fixlag/factors/pseudorange_model.hpp"
 #include "fixlag/kernels/floored_kernel.hpp"
@@ -11,6 +12,7 @@
 #include "fixlag/kernels/switchable_factor.hpp"
 #include "fixlag/gnss/backsubstitution.hpp"
 #include "fixlag/gnss/relinearization.hpp"
+#include "fixlag/gnss/robust_pseudorange.hpp"
 
 namespace fixlag::gnss {
 
@@ -36,18 +38,18 @@ namespace {
 // NLOS-biased Cauchy fix, and a narrow early side would not move it.
 RobustKernelPtr initialFixKernel() {
   static const RobustKernelPtr kernel = std::make_shared<const FlooredKernel>(
-      std::make_shared<const SkewedKernel>(std::make_shared<const CauchyKernel>(2.3849),
+      std::make_shared<const SkewedKernel>(std::make_shared<const CauchyKernel>(kCauchyDefaultK),
                                            std::make_shared<const CauchyKernel>(0.5), "skew-fix"),
       0.05, "skew-fix");
   return kernel;
 }
 
 // The lock-in guard's kernel: convex, so IRLS cannot stay stuck, and skewed
-// (Huber 1.345 early, Huber 0.5 late) so that its pull does not drag the
+// (Huber at its default k early, Huber 0.5 late) so that its pull does not drag the
 // estimate onto the NLOS-delayed solution the way a symmetric Huber does.
 RobustKernelPtr recoveryKernel() {
   static const RobustKernelPtr kernel = std::make_shared<const SkewedKernel>(
-      std::make_shared<const HuberKernel>(1.345), std::make_shared<const HuberKernel>(0.5), "lock-in-recovery");
+      std::make_shared<const HuberKernel>(kHuberDefaultK), std::make_shared<const HuberKernel>(0.5), "lock-in-recovery");
   return kernel;
 }
 
@@ -165,26 +167,24 @@ void GnssProblemBase::addPseudorange(EpochPlan& plan, const PseudorangeRecord& m
     plan.lock_in_recovery = true;
     kernel = recoveryKernel();
   }
-  std::shared_ptr<const PseudorangeFactor> factor =
-      isb_key != 0 ? std::make_shared<PseudorangeFactor>(state, isb_key, layout, s, rho, m.variance, 0, kernel)
-                   : std::make_shared<PseudorangeFactor>(state, layout, s, rho, m.variance, -1, kernel);
+  PseudorangeTarget target;
+  target.state = state;
+  target.layout = layout;
+  target.isb_index = isb_key != 0 ? 0 : -1;
+  target.isb_key = isb_key;
+  target.time = plan.time;
+  const Result<AddedPseudorange> added =
+      switched ? gnss::addPseudorange(plan.request, target, s, rho, m.variance, options_.kernel,
+                                      symbol('s', switch_counter_))
+               : gnss::addPseudorange(plan.request, target, s, rho, m.variance, kernel);
+  if (!added.ok()) throw std::invalid_argument(added.status().message());
+  if (added->switch_key != 0) ++switch_counter_;  // a refused pseudorange uses no key
   PlannedMeasurement pm;
   pm.satellite_id = m.satellite_id;
   pm.system = static_cast<int>(m.system);
-  pm.factor = factor;
-  if (switched) {
-    const SwitchParameters& sp = options_.kernel.switch_parameters;
-    pm.switch_key = symbol('s', switch_counter_++);
-    plan.request.addVector(pm.switch_key, Eigen::VectorXd::Constant(1, sp.gamma), plan.time);
-    plan.request.variables.back().relinearize_threshold = Eigen::VectorXd::Constant(1, relinearization::kSwitch);
-    plan.request.variables.back().wildfire_threshold = Eigen::VectorXd::Constant(1, backsubstitution::kSwitch);
-    pm.request_index = plan.request.factors.size();
-    plan.request.addFactor(std::make_shared<SwitchableFactor>(factor, pm.switch_key));
-    plan.request.addFactor(std::make_shared<SwitchPriorFactor>(pm.switch_key, sp));
-  } else {
-    pm.request_index = plan.request.factors.size();
-    plan.request.addFactor(factor);
-  }
+  pm.factor = added->factor;
+  pm.request_index = added->request_index;
+  pm.switch_key = added->switch_key;
   plan.measurements.push_back(std::move(pm));
 }
 
