@@ -11,6 +11,15 @@ fixlag_add_module(NAME core
     src/sparse_cholesky.cpp
     src/ordering.cpp
     src/bayes_tree_smoother.cpp
+    src/bayes_tree_storage.cpp
+    src/request_validation.cpp
+    src/relinearization_policy.cpp
+    src/factor_linearization.cpp
+    src/elimination.cpp
+    src/back_substitution.cpp
+    src/marginal_covariance.cpp
+    src/marginalization.cpp
+    src/update_journal.cpp
     src/batch_smoother.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS SuiteSparse::CHOLMOD SuiteSparse::CCOLAMD)

@@ -1,7 +1,7 @@
 // Batch non-linear least squares over a whole graph: Gauss-Newton or
 // Levenberg-Marquardt, sparse Cholesky (SuiteSparse CHOLMOD) on the normal
 // equations. The reference the incremental smoother is tested against, and
-// the engine of the `batch` fixed-lag smoother.
+// the engine of the batch fixed-lag smoother (makeBatchSmoother()).
 #pragma once
 
 #include <string>

@@ -35,7 +35,7 @@ class Factor {
   /// empty, also fills jacobians[i] (residualDim() x tangent dim of key i,
   /// already sized by the caller) with d residual / d tangent of key i.
   /// Returns false when the residual cannot be computed (the smoother then
-  /// reports the factor as invalid). Must not throw.
+  /// refuses the update with UpdateStatus::kNonFinite). Must not throw.
   virtual bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
                         std::span<Eigen::MatrixXd> jacobians) const = 0;
 

@@ -23,8 +23,9 @@ class NoiseModel {
   /// Square-root information matrix W (upper triangular, WᵀW = Σ⁻¹).
   static std::shared_ptr<const NoiseModel> sqrtInformation(const Eigen::MatrixXd& W);
 
-  /// Like the factories above, but returns nullopt with a reason in `why`
-  /// instead of throwing (non-positive or non-finite σ, Σ not SPD, ...).
+  /// Like covariance(), but returns nullptr with a reason in `why` (if not
+  /// null) instead of throwing: Σ not square, not finite, not symmetric, not
+  /// positive definite, or too badly conditioned to invert.
   static std::shared_ptr<const NoiseModel> tryCovariance(const Eigen::MatrixXd& sigma,
                                                          std::string* why);
 

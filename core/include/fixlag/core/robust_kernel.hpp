@@ -9,8 +9,8 @@
 // keeps every clique positive definite. The smoother re-evaluates weights as
 // the estimate moves (see SmootherOptions::reweight_threshold).
 //
-// The named kernels (huber, cauchy, dcs, ...) live in fixlag::kernels; core
-// knows only this interface and the quadratic one.
+// The named kernels (huber, cauchy, dcs, ...) live in the kernels module
+// (fixlag/kernels/); core knows only this interface and the quadratic one.
 #pragma once
 
 #include <memory>

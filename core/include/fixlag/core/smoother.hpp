@@ -42,9 +42,9 @@ struct SmootherOptions {
   /// component of its update step exceeds this (tangent units).
   double relinearize_threshold = 0.1;
   /// A robust factor is relinearized when its kernel weight at the current
-  /// estimate moved by more than this from the weight it was linearized with.
-  /// (On the Berlin drive 0.2 halves the work of 0.05 and moves the median
-  /// error by less than 0.1 m.)
+  /// estimate moved by more than this from the weight it was linearized with:
+  /// smaller re-weights more often (more re-elimination) for a closer IRLS
+  /// fixed point (docs/core.md has a measured trade-off).
   double reweight_threshold = 0.2;
   /// Partial back-substitution: stop descending where the solution moved
   /// by less than this (tangent units) from the value the cliques below last
@@ -85,8 +85,9 @@ struct NewVariable {
   Eigen::VectorXd relinearize_threshold;
   /// Per-component partial back-substitution thresholds (tangent units);
   /// empty = SmootherOptions::wildfire_threshold for every component. Set
-  /// them from what matters for the variable: a pseudorange smoother needs
-  /// its old positions to centimetres, not to the 1e-2 it needs for a heading.
+  /// them from what matters for the variable: old positions of a pseudorange
+  /// smoother are good to a fraction of the pseudorange σ (decimetres), while
+  /// a heading may need a milliradian.
   /// Ignored when SmootherOptions::wildfire_threshold is 0.
   Eigen::VectorXd wildfire_threshold;
 };
@@ -221,8 +222,8 @@ class Smoother {
 
 /// The incremental Bayes-tree smoother (iSAM2-like).
 std::unique_ptr<Smoother> makeIncrementalSmoother(const SmootherOptions& options = {});
-/// Re-solves the whole window each update with the batch solver; the oracle
-/// and the `--solver batch` option.
+/// Re-solves the whole window each update with the batch solver: slow, the
+/// oracle the incremental smoother is tested against.
 std::unique_ptr<Smoother> makeBatchSmoother(const SmootherOptions& options = {});
 
 }  // namespace fixlag

@@ -1,0 +1,178 @@
+// The incremental fixed-lag smoother's class, private to core: its state and
+// the declarations of its steps. The member functions are defined in one .cpp
+// a concept, named at each group below; they share the state declared here
+// and nothing else. Outside core it is reached only through
+// makeIncrementalSmoother() (fixlag/core/smoother.hpp).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "bayes_tree_storage.hpp"
+#include "fixlag/core/smoother.hpp"
+#include "slot_pool.hpp"
+#include "update_journal.hpp"
+
+namespace fixlag::bayes_tree {
+
+// Why an update was refused: the status, message and keys update() reports.
+class Failure {
+ public:
+  UpdateStatus status;
+  std::string message;
+  std::vector<Key> involved;
+};
+
+// An iSAM2-like Bayes tree (see docs/core.md for the algorithm; the step
+// numbers in the comments follow its numbering).
+//
+// Representation. Every factor keeps its linearization at the variables'
+// linearization point θ in information form: H = AᵀA and g = Aᵀb of its
+// whitened, kernel-weighted Jacobian A and right-hand side b (so that the
+// factor's linear cost is ½|Aδ − b|²), held in its slot's A and b; a linear
+// prior left by marginalization keeps its own H, with g moved to θ. Each
+// clique holds a square-root conditional R δ_F + S δ_S = d over its frontal
+// and separator variables, and caches the information form (H, g) it passed
+// up to its parent. Re-eliminating a clique needs only the factors assigned
+// to it (those whose first-eliminated variable is one of its frontals) and
+// the caches of its children, so an update re-eliminates just the top of the
+// tree that its new and relinearized factors touch.
+class BayesTreeSmoother final : public Smoother {
+ public:
+  explicit BayesTreeSmoother(const SmootherOptions& options) : options_(options) {}
+
+  // bayes_tree_smoother.cpp: the Smoother interface.
+  UpdateResult update(const UpdateRequest& request) noexcept override;
+  std::optional<Eigen::VectorXd> estimate(Key key) const override;
+  bool contains(Key key) const override;
+  std::optional<Eigen::MatrixXd> marginalCovariance(Key key) const override;
+  std::optional<FactorState> factorState(FactorId id) const override;
+  Values estimates() const override;
+  Values linearizationPoint() const override;
+  FactorGraph windowGraph() const override;
+  std::vector<std::shared_ptr<const LinearFactor>> marginalPriors() const override;
+  std::size_t numVariables() const override;
+  std::size_t numFactors() const override;
+  const SmootherOptions& options() const override;
+
+ private:
+  // bayes_tree_smoother.cpp: one update, and the kReset recovery.
+  static void fail(UpdateResult& result, const Failure& f);
+  std::optional<Failure> run(const UpdateRequest& request, UpdateResult& result);
+  void resetFromNewestMarginal();
+
+  // bayes_tree_storage.cpp: lookups, adding and removing factors, emptying.
+  int find(Key key) const;
+  Eigen::VectorXd estimateOf(int v) const;
+  int addFactor(const FactorPtr& f);
+  void removeFactor(int fi);
+  void clearAll();
+
+  // request_validation.cpp
+  std::optional<Failure> validate(const UpdateRequest& request) const;
+
+  // relinearization_policy.cpp: what to relinearize and re-weight.
+  bool applyRelinearization(UpdateStats& stats);
+  static double exceedance(const Variable& x);
+  bool applyReweighting(UpdateStats& stats);
+  void markFactorVariables(int fi);
+  void afterDeltaChange(int v, std::uint64_t checked, UpdateStats& stats);
+  double newestTime(const FactorSlot& s) const;
+
+  // factor_linearization.cpp: factors at θ, residuals at the estimate.
+  std::optional<Failure> linearizeDirty(UpdateStats& stats);
+  std::vector<int> dirtyFactors();
+  std::optional<Failure> linearize(int fi);
+  Failure nonFinite(int fi, const char* what) const;
+  bool anyDelta(const FactorSlot& s) const;
+  const Eigen::VectorXd* whitenedAtEstimate(const FactorSlot& s);
+  bool stateAtEstimate(int fi, FactorState& state) const;
+
+  // elimination.cpp: re-eliminating the top of the tree.
+  struct Staged {
+    std::vector<int> detached;  // old cliques replaced
+    std::vector<int> created;   // new cliques, children before parents
+    std::vector<int> orphans;
+    std::vector<int> vars;      // the re-eliminated variables (T)
+    std::vector<int> roots;
+  };
+  std::optional<Failure> reeliminate(UpdateStats& stats);
+  void collectDetached(Staged& st);
+  std::vector<int> markedVariables();
+  std::optional<Failure> eliminate(Staged& st, UpdateStats& stats);
+  std::optional<Failure> eliminateClique(int c, UpdateStats& stats);
+  template <int N>
+  bool choleskyUpper(Eigen::MatrixXd& R) const;
+  bool factorPD(Eigen::MatrixXd& R, double max_diag) const;
+  Failure rankDeficient(const Clique& q);
+  void commit(Staged& st);
+  static void resizeNested(std::vector<std::vector<int>>& v, std::size_t n);
+
+  // back_substitution.cpp
+  void backSubstitute(UpdateStats& stats);
+  template <int N>
+  static void solveUpperFixed(const Eigen::MatrixXd& R, double* x);
+  template <class Vector>
+  static void solveUpper(const Eigen::MatrixXd& R, Vector&& x);
+
+  // marginal_covariance.cpp
+  Eigen::MatrixXd covarianceOf(int v) const;
+
+  // marginalization.cpp: what leaves the window, and the whole-tree fallback.
+  void marginalize(UpdateResult& result);
+  bool marginalizable(const std::vector<int>& old);
+  void rebuildWholeTree();
+
+  // update_journal.cpp: recording and undoing an update's changes.
+  void journalFactor(int fi);
+  void rollbackIteration();
+  void rollbackAll();
+  void safeRollback() noexcept;
+
+  static constexpr std::size_t kRememberMarginalized = 4096;
+
+  SmootherOptions options_;
+  detail::SlotPool<Variable> vars_;
+  detail::SlotPool<FactorSlot> factors_;
+  detail::SlotPool<Clique> cliques_;
+  std::unordered_map<Key, int> var_by_key_;
+  std::unordered_map<FactorId, int> factor_by_id_;
+  std::set<std::pair<double, int>> by_time_;
+  std::deque<Key> recently_marginalized_;
+  std::vector<int> roots_;
+  std::vector<int> unassigned_;  // factors added this update, not yet in a clique
+  std::vector<int> extra_marked_;
+  std::vector<int> relin_queue_;
+  std::vector<int> reweight_queue_;
+  std::vector<int> gathered_;
+  std::vector<int> orphan_parent_;
+  std::vector<std::uint64_t> pending_order_;
+  Journal journal_;
+  FactorId next_factor_id_ = 1;
+  std::uint64_t pass_ = 1;
+  std::uint64_t scratch_stamp_ = 1;
+  std::uint64_t order_counter_ = 0;
+  double newest_time_ = -std::numeric_limits<double>::infinity();
+  double update_newest_time_ = -std::numeric_limits<double>::infinity();  // including this update's
+
+  // Scratch buffers reused by every update (no allocation once warm).
+  std::vector<const double*> x_ptrs_, est_ptrs_;
+  Eigen::VectorXd moved_;  // applyRelinearization: the retracted value
+  std::vector<double> estimate_values_;  // ambient values, one factor's variables after another
+  Eigen::VectorXd rhs_, g_;
+  Eigen::MatrixXd H_, Hff_;
+  std::vector<std::vector<int>> structures_, adjacency_, separators_;
+};
+
+}  // namespace fixlag::bayes_tree

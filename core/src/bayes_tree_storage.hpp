@@ -1,0 +1,116 @@
+// The contents of the incremental smoother's slots: one Variable, FactorSlot
+// or Clique a slot of a detail::SlotPool, referred to by slot index. Plain
+// data with reset() for a released slot; no algorithm lives here, and slot
+// indices stay valid until the slot is released.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "fixlag/core/factor.hpp"
+#include "fixlag/core/linear_factor.hpp"
+#include "fixlag/core/manifold.hpp"
+#include "fixlag/core/smoother.hpp"
+
+namespace fixlag::bayes_tree {
+
+// A delta_sent that no solve can match: the next solve counts as a change.
+constexpr double kUnknownDelta = std::numeric_limits<double>::infinity();
+
+struct Variable {
+  bool alive = false;
+  Key key = 0;
+  VariableType type;
+  bool is_static = false;
+  double time = 0;
+  Eigen::VectorXd theta;  // linearization point (ambient)
+  Eigen::VectorXd delta;  // current solution of the linear system (tangent)
+  Eigen::VectorXd relin_threshold;  // per component
+  Eigen::VectorXd wildfire;         // per component
+  // The delta the cliques below last saw (back-substitution); +inf: unknown,
+  // so the next solve counts as a change.
+  Eigen::VectorXd delta_sent;
+  std::vector<int> factors;
+  int clique = -1;          // the clique where it is frontal
+  std::uint64_t order = 0;  // elimination position; only comparisons matter
+  // Per-update scratch, valid when the matching stamp equals the current one.
+  std::uint64_t mark_stamp = 0;
+  std::uint64_t changed_stamp = 0;
+  std::uint64_t queued_stamp = 0;
+  std::uint64_t seen_stamp = 0;
+  bool relin_queued = false;
+  int local = -1;
+
+  void reset() {
+    factors.clear();
+    clique = -1;
+    relin_queued = false;
+  }
+};
+
+struct FactorSlot {
+  bool alive = false;
+  FactorPtr factor;
+  const LinearFactor* linear = nullptr;  // set for marginal priors
+  FactorId id = 0;
+  std::vector<int> vars;
+  std::vector<int> offsets;  // column offset of each variable in A
+  int total_dim = 0;
+  // Information form over [vars]: H = AᵀA and g = Aᵀb for a nonlinear
+  // factor (A = √w W J, b = −√w W r), kept from its linearization so that
+  // re-eliminating its clique only adds blocks; a linear one's H and
+  // g − H local(θ_lin, θ).
+  Eigen::MatrixXd A;
+  Eigen::VectorXd b;
+  // Scratch of this factor's evaluations, sized once when it is added so
+  // that relinearizing and re-weighting it allocate nothing.
+  std::vector<Eigen::MatrixXd> jacobian_blocks;
+  Eigen::MatrixXd jacobian;
+  Eigen::VectorXd residual;
+  mutable Eigen::VectorXd residual_at_estimate;
+  double weight = 1;
+  bool dirty = true;  // linearization out of date
+  bool reweight_queued = false;
+  int clique = -1;  // clique it is assigned to
+  std::uint64_t stamp = 0;
+
+  void reset() {
+    factor.reset();
+    linear = nullptr;
+    vars.clear();
+    offsets.clear();
+    clique = -1;
+    dirty = true;
+    reweight_queued = false;
+  }
+};
+
+struct Clique {
+  bool alive = false;
+  std::vector<int> frontals;
+  std::vector<int> separator;
+  std::vector<int> factors;
+  std::vector<int> children;
+  int parent = -1;
+  int frontal_dim = 0;
+  int sep_dim = 0;
+  Eigen::MatrixXd R;  // upper triangular, frontal × frontal
+  Eigen::MatrixXd S;  // frontal × separator
+  Eigen::VectorXd d;
+  Eigen::MatrixXd cache_H;  // information passed up, on the separator
+  Eigen::VectorXd cache_g;
+  std::uint64_t stamp = 0;  // detached or created in the current pass
+
+  void reset() {
+    frontals.clear();
+    separator.clear();
+    factors.clear();
+    children.clear();
+    parent = -1;
+  }
+};
+
+}  // namespace fixlag::bayes_tree

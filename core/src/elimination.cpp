@@ -1,0 +1,402 @@
+// Re-elimination of the top of the tree: detaches the marked variables'
+// cliques and their paths to the root, orders them by time (CCOLAMD), builds
+// one-epoch cliques and eliminates each densely, children first. The new
+// cliques are built aside and swapped in (commit) only when every one of
+// them succeeded; on failure the tree is as it was.
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+
+#include "bayes_tree_smoother.hpp"
+#include "ordering.hpp"
+
+namespace fixlag::bayes_tree {
+
+namespace {
+
+// Sorted-vector set operations on small separators.
+void mergeInto(std::vector<int>& into, const std::vector<int>& from) {
+  std::vector<int> out;
+  out.reserve(into.size() + from.size());
+  std::set_union(into.begin(), into.end(), from.begin(), from.end(), std::back_inserter(out));
+  into.swap(out);
+}
+
+}  // namespace
+
+std::optional<Failure> BayesTreeSmoother::reeliminate(UpdateStats& stats) {
+  Staged st;
+  collectDetached(st);
+  if (st.vars.empty()) return std::nullopt;
+  if (auto failure = eliminate(st, stats)) {
+    for (int c : st.created) cliques_.release(c);
+    return failure;
+  }
+  commit(st);
+  stats.cliques_reeliminated += static_cast<int>(st.created.size());
+  return std::nullopt;
+}
+
+// The marked variables' cliques and every clique on their paths to the
+// root, plus the new variables (no clique yet).
+void BayesTreeSmoother::collectDetached(Staged& st) {
+  ++scratch_stamp_;
+  auto addVar = [&](int v) {
+    if (vars_[v].queued_stamp == scratch_stamp_) return;
+    vars_[v].queued_stamp = scratch_stamp_;
+    st.vars.push_back(v);
+  };
+  auto detachPath = [&](int c) {
+    while (c >= 0 && cliques_[c].stamp != pass_) {
+      cliques_[c].stamp = pass_;
+      st.detached.push_back(c);
+      for (int v : cliques_[c].frontals) addVar(v);
+      c = cliques_[c].parent;
+    }
+  };
+  for (int v : markedVariables()) {
+    if (vars_[v].clique < 0)
+      addVar(v);
+    else
+      detachPath(vars_[v].clique);
+  }
+  for (int c : st.detached)
+    for (int child : cliques_[c].children)
+      if (cliques_[child].stamp != pass_) st.orphans.push_back(child);
+}
+
+// Marked variables are found through what marks them: new variables, the
+// variables of dirty factors (new, relinearized, reweighted), relinearized
+// variables, and extra_marked_ (a whole-tree rebuild, a reset).
+std::vector<int> BayesTreeSmoother::markedVariables() {
+  std::vector<int> out;
+  ++scratch_stamp_;
+  auto take = [&](int v) {
+    if (vars_[v].mark_stamp == pass_ && vars_[v].seen_stamp != scratch_stamp_) {
+      vars_[v].seen_stamp = scratch_stamp_;
+      out.push_back(v);
+    }
+  };
+  for (int v : journal_.added_vars)
+    if (vars_[v].alive) take(v);
+  for (int fi : unassigned_)
+    for (int v : factors_[fi].vars) take(v);
+  for (const auto& t : journal_.thetas) take(t.var);
+  for (const auto& t : journal_.factors)
+    for (int v : factors_[t.factor].vars) take(v);
+  for (int v : extra_marked_) take(v);
+  return out;
+}
+
+std::optional<Failure> BayesTreeSmoother::eliminate(Staged& st, UpdateStats& stats) {
+  const int m = static_cast<int>(st.vars.size());
+  for (int i = 0; i < m; ++i) vars_[st.vars[i]].local = i;
+
+  // Factors to eliminate: those assigned to detached cliques, plus new ones.
+  gathered_.clear();
+  for (int c : st.detached)
+    for (int fi : cliques_[c].factors) gathered_.push_back(fi);
+  for (int fi : unassigned_) gathered_.push_back(fi);
+
+  // Scratch containers are members so that their memory is reused.
+  auto& structures = structures_;
+  resizeNested(structures, gathered_.size() + st.orphans.size());
+  std::size_t row = 0;
+  for (int fi : gathered_) {
+    for (int v : factors_[fi].vars) structures[row].push_back(vars_[v].local);
+    ++row;
+  }
+  for (int o : st.orphans) {
+    for (int v : cliques_[o].separator) structures[row].push_back(vars_[v].local);
+    ++row;
+  }
+
+  // Constrained ordering: by time, statics just before the newest epoch.
+  std::vector<double> times;
+  double newest = -std::numeric_limits<double>::infinity();
+  for (int v : st.vars)
+    if (!vars_[v].is_static) newest = std::max(newest, vars_[v].time);
+  for (int v : st.vars)
+    if (!vars_[v].is_static) times.push_back(vars_[v].time);
+  std::sort(times.begin(), times.end());
+  times.erase(std::unique(times.begin(), times.end()), times.end());
+  // Group 2·rank for an epoch, statics one below the newest epoch's group.
+  (void)newest;
+  std::vector<int> groups(m);
+  const int ntimes = static_cast<int>(times.size());
+  for (int i = 0; i < m; ++i) {
+    const Variable& x = vars_[st.vars[i]];
+    if (x.is_static) {
+      groups[i] = 2 * (ntimes - 1) - 1;
+    } else {
+      const auto rank = std::lower_bound(times.begin(), times.end(), x.time) - times.begin();
+      groups[i] = 2 * static_cast<int>(rank);
+    }
+  }
+  const std::vector<int> order = detail::constrainedOrdering(m, structures, groups);
+  std::vector<int> position(m);
+  for (int k = 0; k < m; ++k) position[order[k]] = k;
+
+  // Symbolic elimination: separators and elimination-tree parents.
+  auto& adjacency = adjacency_;
+  resizeNested(adjacency, m);
+  for (const auto& s : structures)
+    for (int a : s)
+      for (int b : s)
+        if (position[b] > position[a]) adjacency[a].push_back(position[b]);
+  auto& sep = separators_;  // by position, holds positions
+  resizeNested(sep, m);
+  for (int k = 0; k < m; ++k) {
+    auto& adj = adjacency[order[k]];
+    std::sort(adj.begin(), adj.end());
+    adj.erase(std::unique(adj.begin(), adj.end()), adj.end());
+    mergeInto(sep[k], adj);
+    if (!sep[k].empty()) {
+      const int p = sep[k].front();
+      std::vector<int> rest(sep[k].begin() + 1, sep[k].end());
+      mergeInto(sep[p], rest);
+    }
+  }
+
+  // Cliques, from the root down: a variable joins its parent's clique when
+  // it has the same time and its separator is the parent plus the parent's
+  // separator (a supernode), so that every clique holds one epoch.
+  std::vector<int> clique_of(m, -1);
+  std::vector<int> first_of_clique;  // position of the earliest frontal
+  for (int k = m - 1; k >= 0; --k) {
+    const int v = st.vars[order[k]];
+    int c = -1;
+    if (!sep[k].empty()) {
+      const int p = sep[k].front();
+      const int pc = clique_of[p];
+      const Variable& pv = vars_[st.vars[order[p]]];
+      const bool same_time = pv.is_static == vars_[v].is_static && pv.time == vars_[v].time;
+      if (same_time && cliques_[pc].frontals.front() == st.vars[order[p]] &&
+          sep[k].size() == sep[p].size() + 1 &&
+          std::equal(sep[p].begin(), sep[p].end(), sep[k].begin() + 1))
+        c = pc;
+    }
+    if (c < 0) {
+      c = cliques_.acquire();
+      Clique& q = cliques_[c];
+      q.stamp = pass_;
+      st.created.push_back(c);
+      q.separator.clear();
+      for (int s : sep[k]) q.separator.push_back(st.vars[order[s]]);
+      q.parent = sep[k].empty() ? -1 : clique_of[sep[k].front()];
+    }
+    cliques_[c].frontals.insert(cliques_[c].frontals.begin(), v);
+    clique_of[k] = c;
+  }
+  // Created in root-first order; eliminate children first.
+  std::reverse(st.created.begin(), st.created.end());
+
+  // Elimination positions: after everything that exists (orphans come first).
+  pending_order_.resize(m);
+  for (int k = 0; k < m; ++k) pending_order_[order[k]] = order_counter_ + 1 + k;
+
+  // Assign factors to the clique of their first-eliminated variable.
+  for (int c : st.created) cliques_[c].factors.clear();
+  for (int fi : gathered_) {
+    int best = -1;
+    std::uint64_t best_order = std::numeric_limits<std::uint64_t>::max();
+    for (int v : factors_[fi].vars) {
+      const std::uint64_t o = pending_order_[vars_[v].local];
+      if (o < best_order) {
+        best_order = o;
+        best = vars_[v].local;
+      }
+    }
+    cliques_[clique_of[position[best]]].factors.push_back(fi);
+  }
+  // Children of each new clique: new cliques and orphans.
+  for (int c : st.created) cliques_[c].children.clear();
+  for (int c : st.created)
+    if (cliques_[c].parent >= 0) cliques_[cliques_[c].parent].children.push_back(c);
+  orphan_parent_.assign(st.orphans.size(), -1);
+  for (std::size_t i = 0; i < st.orphans.size(); ++i) {
+    int best = -1;
+    for (int v : cliques_[st.orphans[i]].separator) {
+      const int k = position[vars_[v].local];
+      if (best < 0 || k < best) best = k;
+    }
+    const int pc = clique_of[best];
+    orphan_parent_[i] = pc;
+    cliques_[pc].children.push_back(st.orphans[i]);
+  }
+  for (int c : st.created)
+    if (cliques_[c].parent < 0) st.roots.push_back(c);
+
+  // Numeric elimination, children before parents.
+  for (int c : st.created)
+    if (auto failure = eliminateClique(c, stats)) return failure;
+  return std::nullopt;
+}
+
+// Dense partial Cholesky of one clique: gather its factors and its
+// children's caches into H, g over [frontals, separator]; factor the frontal
+// block; pass the Schur complement up.
+std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& stats) {
+  Clique& q = cliques_[c];
+  int n = 0;
+  for (int v : q.frontals) {
+    vars_[v].local = n;
+    n += vars_[v].type.dim;
+  }
+  q.frontal_dim = n;
+  for (int v : q.separator) {
+    vars_[v].local = n;
+    n += vars_[v].type.dim;
+  }
+  q.sep_dim = n - q.frontal_dim;
+  H_.setZero(n, n);
+  g_.setZero(n);
+  for (int fi : q.factors) {
+    const FactorSlot& s = factors_[fi];
+    for (std::size_t i = 0; i < s.vars.size(); ++i) {
+      const int oi = vars_[s.vars[i]].local, di = vars_[s.vars[i]].type.dim;
+      g_.segment(oi, di) += s.b.segment(s.offsets[i], di);
+      for (std::size_t j = 0; j < s.vars.size(); ++j) {
+        const int oj = vars_[s.vars[j]].local, dj = vars_[s.vars[j]].type.dim;
+        H_.block(oi, oj, di, dj) += s.A.block(s.offsets[i], s.offsets[j], di, dj);
+      }
+    }
+  }
+  for (int child : q.children) {
+    const Clique& k = cliques_[child];
+    int oi_child = 0;
+    for (int vi : k.separator) {
+      const int di = vars_[vi].type.dim, oi = vars_[vi].local;
+      g_.segment(oi, di) += k.cache_g.segment(oi_child, di);
+      int oj_child = 0;
+      for (int vj : k.separator) {
+        const int dj = vars_[vj].type.dim;
+        H_.block(oi, vars_[vj].local, di, dj) += k.cache_H.block(oi_child, oj_child, di, dj);
+        oj_child += dj;
+      }
+      oi_child += di;
+    }
+  }
+
+  const int nf = q.frontal_dim, ns = q.sep_dim;
+  const double max_diag = std::max(H_.diagonal().head(nf).cwiseAbs().maxCoeff(), 1e-300);
+  Hff_ = H_.topLeftCorner(nf, nf);
+  bool ok = factorPD(q.R, max_diag);
+  if (!ok) {
+    if (options_.degeneracy_policy != DegeneracyPolicy::kDamping || !H_.allFinite())
+      return rankDeficient(q);
+    const double lambda = options_.damping * std::max(1.0, max_diag);
+    Hff_.diagonal().array() += lambda;
+    H_.topLeftCorner(nf, nf) = Hff_;
+    ok = factorPD(q.R, max_diag);
+    if (!ok) return rankDeficient(q);
+    stats.damped = true;
+  }
+  const auto L = q.R.transpose().triangularView<Eigen::Lower>();
+  q.d = g_.head(nf);
+  L.solveInPlace(q.d);
+  if (ns == 0) {  // a root: nothing to pass up (and no empty-matrix algebra)
+    q.S.resize(nf, 0);
+    q.cache_H.resize(0, 0);
+    q.cache_g.resize(0);
+    return std::nullopt;
+  }
+  q.S = H_.topRightCorner(nf, ns);
+  L.solveInPlace(q.S);
+  q.cache_H = H_.bottomRightCorner(ns, ns);
+  q.cache_H.noalias() -= q.S.transpose() * q.S;
+  q.cache_g = g_.tail(ns);
+  q.cache_g.noalias() -= q.S.transpose() * q.d;
+  return std::nullopt;
+}
+
+template <int N>
+bool BayesTreeSmoother::choleskyUpper(Eigen::MatrixXd& R) const {
+  using M = Eigen::Matrix<double, N, N>;
+  const M A = Hff_;
+  const Eigen::LLT<M> llt(A);
+  if (llt.info() != Eigen::Success) return false;
+  R = llt.matrixU();
+  return true;
+}
+
+// R = chol(Hff_)ᵀ (upper); false when a pivot is not positive enough.
+// The frontal sizes of the GNSS problems (one epoch: 1 to 9) go through
+// fixed-size Eigen types, which unroll; others through dynamic ones.
+bool BayesTreeSmoother::factorPD(Eigen::MatrixXd& R, double max_diag) const {
+  bool ok = false;
+  switch (Hff_.rows()) {
+    case 1: ok = choleskyUpper<1>(R); break;
+    case 2: ok = choleskyUpper<2>(R); break;
+    case 3: ok = choleskyUpper<3>(R); break;
+    case 4: ok = choleskyUpper<4>(R); break;
+    case 5: ok = choleskyUpper<5>(R); break;
+    case 6: ok = choleskyUpper<6>(R); break;
+    case 7: ok = choleskyUpper<7>(R); break;
+    case 8: ok = choleskyUpper<8>(R); break;
+    case 9: ok = choleskyUpper<9>(R); break;
+    default: ok = choleskyUpper<Eigen::Dynamic>(R); break;
+  }
+  if (!ok) return false;
+  for (int i = 0; i < R.rows(); ++i) {
+    const double p = R(i, i);
+    if (!std::isfinite(p) || p * p <= options_.rank_tolerance * max_diag) return false;
+  }
+  return true;
+}
+
+Failure BayesTreeSmoother::rankDeficient(const Clique& q) {
+  // Name the variables whose own information block is singular; if each
+  // alone is fine, the clique's frontals together are the culprit.
+  std::vector<Key> keys;
+  for (int v : q.frontals) {
+    const int o = vars_[v].local, d = vars_[v].type.dim;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hff_.block(o, o, d, d));
+    const double top = std::max(es.eigenvalues().cwiseAbs().maxCoeff(), 1e-300);
+    if (!(es.eigenvalues().minCoeff() > options_.rank_tolerance * top) ||
+        !Hff_.block(o, o, d, d).allFinite())
+      keys.push_back(vars_[v].key);
+  }
+  if (keys.empty())
+    for (int v : q.frontals) keys.push_back(vars_[v].key);
+  std::string names;
+  for (Key k : keys) names += (names.empty() ? "" : ", ") + keyToString(k);
+  return Failure{UpdateStatus::kRankDeficient,
+                 "the system is singular at " + names +
+                     ": too few measurements and no prior constrain it. Add a prior or more "
+                     "measurements, or choose DegeneracyPolicy::kDamping; the smoother is "
+                     "unchanged",
+                 keys};
+}
+
+void BayesTreeSmoother::commit(Staged& st) {
+  for (int c : st.detached) cliques_.release(c);
+  for (std::size_t i = 0; i < st.orphans.size(); ++i)
+    cliques_[st.orphans[i]].parent = orphan_parent_[i];
+  for (std::size_t i = 0; i < st.vars.size(); ++i) vars_[st.vars[i]].order = pending_order_[i];
+  for (int c : st.created) {
+    for (int v : cliques_[c].frontals) vars_[v].clique = c;
+    for (int fi : cliques_[c].factors) factors_[fi].clique = c;
+  }
+  order_counter_ += st.vars.size() + 1;
+  // Roots: drop the detached ones, add the new ones.
+  roots_.erase(std::remove_if(roots_.begin(), roots_.end(),
+                              [&](int c) { return !cliques_[c].alive || cliques_[c].parent >= 0; }),
+               roots_.end());
+  for (int r : st.roots) roots_.push_back(r);
+  unassigned_.clear();
+  extra_marked_.clear();
+}
+
+void BayesTreeSmoother::resizeNested(std::vector<std::vector<int>>& v, std::size_t n) {
+  v.resize(n);  // exact size: callers iterate the whole vector
+  for (std::size_t i = 0; i < n; ++i) v[i].clear();
+}
+
+}  // namespace fixlag::bayes_tree

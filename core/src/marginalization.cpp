@@ -1,0 +1,137 @@
+// Drops the variables older than the lag with their whole leaf subtrees; each
+// subtree's top clique leaves its cached separator information as a
+// LinearFactor on the parent clique, so nothing is re-eliminated. Runs after
+// the update is committed and is not journalled; when the old variables do
+// not fill leaf subtrees it rebuilds the whole tree once, or keeps them.
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "bayes_tree_smoother.hpp"
+
+namespace fixlag::bayes_tree {
+
+void BayesTreeSmoother::marginalize(UpdateResult& result) {
+  if (!std::isfinite(newest_time_)) return;
+  const double cutoff = newest_time_ - options_.lag;
+  std::vector<int> old;
+  for (auto it = by_time_.begin(); it != by_time_.end() && it->first < cutoff; ++it)
+    old.push_back(it->second);
+  if (old.empty()) return;
+  if (!marginalizable(old)) {
+    rebuildWholeTree();
+    result.stats.full_rebuild = true;
+    if (!marginalizable(old)) return;  // keep them; try again next update
+  }
+  ++scratch_stamp_;
+  const std::uint64_t gone = scratch_stamp_;
+  std::vector<int> old_cliques;
+  for (int v : old) {
+    const int c = vars_[v].clique;
+    if (cliques_[c].stamp != gone) {
+      cliques_[c].stamp = gone;
+      old_cliques.push_back(c);
+    }
+  }
+  // The tops of the marginalized region leave their caches behind as
+  // linear factors on their separators, assigned to the parent clique: the
+  // parent's elimination is unchanged, so nothing is re-eliminated.
+  for (int c : old_cliques) {
+    Clique& q = cliques_[c];
+    if (q.parent >= 0 && cliques_[q.parent].stamp != gone) {
+      std::vector<Key> keys;
+      std::vector<VariableType> types;
+      std::vector<Eigen::VectorXd> lin;
+      for (int v : q.separator) {
+        keys.push_back(vars_[v].key);
+        types.push_back(vars_[v].type);
+        lin.push_back(vars_[v].theta);
+      }
+      auto prior = std::make_shared<LinearFactor>(keys, types, lin, q.cache_H, q.cache_g);
+      const int fi = factors_.acquire();
+      FactorSlot& s = factors_[fi];
+      s.factor = prior;
+      s.linear = prior.get();
+      s.id = next_factor_id_++;
+      s.total_dim = 0;
+      for (int v : q.separator) {
+        s.vars.push_back(v);
+        s.offsets.push_back(s.total_dim);
+        s.total_dim += vars_[v].type.dim;
+        vars_[v].factors.push_back(fi);
+      }
+      s.A = q.cache_H;
+      s.b = q.cache_g;
+      s.dirty = false;
+      s.clique = q.parent;
+      factor_by_id_[s.id] = fi;
+      Clique& parent = cliques_[q.parent];
+      parent.factors.push_back(fi);
+      parent.children.erase(std::find(parent.children.begin(), parent.children.end(), c));
+    } else if (q.parent < 0) {
+      roots_.erase(std::remove(roots_.begin(), roots_.end(), c), roots_.end());
+    }
+  }
+  for (int c : old_cliques) {
+    for (int fi : cliques_[c].factors) {
+      const FactorSlot& s = factors_[fi];
+      if (!s.linear) {
+        MarginalizedFactor mf;
+        mf.id = s.id;
+        stateAtEstimate(fi, mf.state);
+        result.marginalized_factors.push_back(mf);
+      }
+      removeFactor(fi);
+    }
+  }
+  for (int v : old) {
+    Variable& x = vars_[v];
+    result.marginalized_variables.push_back({x.key, x.time, estimateOf(v)});
+    by_time_.erase({x.time, v});
+    var_by_key_.erase(x.key);
+    recently_marginalized_.push_back(x.key);
+    if (recently_marginalized_.size() > kRememberMarginalized) recently_marginalized_.pop_front();
+    vars_.release(v);
+  }
+  for (int c : old_cliques) cliques_.release(c);
+  result.stats.variables_marginalized = static_cast<int>(old.size());
+}
+
+// The variables can leave by dropping whole leaf subtrees: every clique
+// holding one holds only such variables, and so do all cliques below it.
+bool BayesTreeSmoother::marginalizable(const std::vector<int>& old) {
+  ++scratch_stamp_;
+  const std::uint64_t s = scratch_stamp_;
+  for (int v : old) vars_[v].queued_stamp = s;
+  for (int v : old) {
+    const int c = vars_[v].clique;
+    if (c < 0) return false;
+    for (int f : cliques_[c].frontals)
+      if (vars_[f].queued_stamp != s) return false;
+    for (int child : cliques_[c].children)
+      for (int f : cliques_[child].frontals)
+        if (vars_[f].queued_stamp != s) return false;
+  }
+  return true;
+}
+
+// Rare fallback: re-eliminate the whole window with the time-constrained
+// ordering (used when a late factor left an old variable above newer ones).
+void BayesTreeSmoother::rebuildWholeTree() {
+  ++pass_;
+  for (int v = 0; v < vars_.capacity(); ++v)
+    if (vars_[v].alive) vars_[v].mark_stamp = pass_;
+  extra_marked_.clear();
+  for (int v = 0; v < vars_.capacity(); ++v)
+    if (vars_[v].alive) extra_marked_.push_back(v);
+  UpdateStats ignored;
+  Journal saved = journal_;
+  journal_.reset();
+  if (!reeliminate(ignored)) backSubstitute(ignored);
+  journal_ = saved;
+  extra_marked_.clear();
+  ++pass_;
+}
+
+}  // namespace fixlag::bayes_tree

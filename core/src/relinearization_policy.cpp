@@ -1,0 +1,140 @@
+// Which variables get a new linearization point and which robust factors a
+// new weight: back-substitution queues what moved past its threshold (within
+// the relinearize horizon); the next iteration moves θ to θ ⊕ δ for up to
+// max_relinearized_variables of them and marks their factors dirty,
+// journalling each first. Linearizes nothing itself (factor_linearization.cpp).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "bayes_tree_smoother.hpp"
+#include "fixlag/core/manifold.hpp"
+
+namespace fixlag::bayes_tree {
+
+bool BayesTreeSmoother::applyRelinearization(UpdateStats& stats) {
+  if (relin_queue_.empty()) return false;
+  std::vector<int> queue;
+  queue.swap(relin_queue_);
+  // How far past its threshold a variable moved (> 1: relinearize).
+  auto magnitude = [&](int v) { return exceedance(vars_[v]); };
+  std::vector<int> take;
+  for (int v : queue) {
+    if (!vars_[v].alive || !vars_[v].relin_queued) continue;
+    vars_[v].relin_queued = false;
+    if (magnitude(v) > 1.0) take.push_back(v);
+  }
+  if (options_.max_relinearized_variables > 0 &&
+      static_cast<int>(take.size()) > options_.max_relinearized_variables) {
+    std::nth_element(take.begin(), take.begin() + options_.max_relinearized_variables, take.end(),
+                     [&](int a, int b) { return magnitude(a) > magnitude(b); });
+    for (std::size_t i = options_.max_relinearized_variables; i < take.size(); ++i) {
+      vars_[take[i]].relin_queued = true;  // wait for a later update
+      relin_queue_.push_back(take[i]);
+    }
+    take.resize(options_.max_relinearized_variables);
+  }
+  for (int v : take) {
+    Variable& x = vars_[v];
+    Journal::ThetaChange& c = journal_.thetas.add();
+    c.var = v;
+    c.theta = x.theta;
+    c.delta = x.delta;
+    c.queued = false;
+    moved_.resize(x.type.ambientDim());
+    manifold::retract(x.type, x.theta.data(), x.delta.data(), moved_.data());
+    x.theta = moved_;
+    x.delta.setZero();
+    x.delta_sent.setConstant(kUnknownDelta);  // a new tangent space
+    x.mark_stamp = pass_;
+    for (int fi : x.factors) {
+      if (!factors_[fi].dirty) {
+        journalFactor(fi);
+        factors_[fi].dirty = true;
+      }
+      markFactorVariables(fi);
+    }
+    ++stats.variables_relinearized;
+  }
+  return !take.empty();
+}
+
+double BayesTreeSmoother::exceedance(const Variable& x) {
+  return (x.delta.cwiseAbs().array() / x.relin_threshold.array()).maxCoeff();
+}
+
+bool BayesTreeSmoother::applyReweighting(UpdateStats& stats) {
+  if (reweight_queue_.empty()) return false;
+  std::vector<int> queue;
+  queue.swap(reweight_queue_);
+  bool any = false;
+  for (int fi : queue) {
+    if (!factors_[fi].alive || !factors_[fi].reweight_queued) continue;
+    factors_[fi].reweight_queued = false;
+    if (!factors_[fi].dirty) {
+      journalFactor(fi);
+      factors_[fi].dirty = true;
+    }
+    markFactorVariables(fi);
+    ++stats.factors_reweighted;
+    any = true;
+  }
+  return any;
+}
+
+void BayesTreeSmoother::markFactorVariables(int fi) {
+  for (int v : factors_[fi].vars) vars_[v].mark_stamp = pass_;
+}
+
+// Queue the variable for relinearization and its robust factors for
+// re-weighting when they moved far enough.
+void BayesTreeSmoother::afterDeltaChange(int v, std::uint64_t checked, UpdateStats& stats) {
+  Variable& x = vars_[v];
+  const double horizon = options_.relinearize_horizon > 0 ? update_newest_time_ - options_.relinearize_horizon
+                                                          : -std::numeric_limits<double>::infinity();
+  if (!x.is_static && x.time < horizon) return;  // frozen until it leaves the window
+  if (!x.relin_queued && exceedance(x) > 1.0) {
+    x.relin_queued = true;
+    relin_queue_.push_back(v);
+  }
+  for (int fi : x.factors) {
+    FactorSlot& s = factors_[fi];
+    if (s.linear || !s.factor->kernel() || s.factor->kernel()->hasConstantWeight() || s.reweight_queued ||
+        s.stamp == checked)
+      continue;
+    s.stamp = checked;
+    if (newestTime(s) < horizon) continue;
+    ++stats.weights_checked;
+    // The residual at the estimate to first order from the factor's last
+    // linearization: a trigger only (a re-weighted factor is relinearized
+    // exactly), and the relinearization thresholds bound what it leaves
+    // out; evaluating the factor itself here cost as much as the rest of
+    // the update.
+    Eigen::VectorXd& e = s.residual_at_estimate;
+    if (s.residual.size() == 1) {  // a pseudorange: dot products, not the general product's set-up
+      double r = s.residual[0];
+      for (std::size_t i = 0; i < s.vars.size(); ++i) r += s.jacobian_blocks[i].row(0).dot(vars_[s.vars[i]].delta);
+      e.resize(1);
+      e[0] = r;
+    } else {
+      e = s.residual;
+      for (std::size_t i = 0; i < s.vars.size(); ++i) e.noalias() += s.jacobian_blocks[i] * vars_[s.vars[i]].delta;
+    }
+    const double w = s.factor->kernel()->weight(kernelArgument(*s.factor->kernel(), e));
+    if (std::isfinite(w) && std::abs(w - s.weight) > options_.reweight_threshold) {
+      s.reweight_queued = true;
+      reweight_queue_.push_back(fi);
+    }
+  }
+}
+
+// The time of a factor's newest non-static variable (-inf for statics only).
+double BayesTreeSmoother::newestTime(const FactorSlot& s) const {
+  double t = -std::numeric_limits<double>::infinity();
+  for (int v : s.vars)
+    if (!vars_[v].is_static) t = std::max(t, vars_[v].time);
+  return t;
+}
+
+}  // namespace fixlag::bayes_tree
