@@ -16,6 +16,7 @@ endif()
 option(FIXLAG_BUILD_TESTS "Build the tests" ON)
 option(FIXLAG_BUILD_BENCH "Build the benchmarks" ON)
 option(FIXLAG_BUILD_APPS "Build the command-line program" ON)
+option(FIXLAG_BUILD_EXAMPLES "Build the examples (examples/) in the build tree too" ON)
 option(FIXLAG_WERROR "Treat warnings as errors in fixlag's own code" OFF)
 option(FIXLAG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
@@ -57,6 +58,10 @@ target_link_libraries(fixlag_fixlag INTERFACE
 
 if(FIXLAG_BUILD_APPS)
   add_subdirectory(apps)
+endif()
+if(FIXLAG_BUILD_EXAMPLES)
+  add_subdirectory(examples/realtime_loop)
+  fixlag_set_warnings(realtime_loop)  # the project's warnings (and FIXLAG_WERROR) in the tree
 endif()
 if(FIXLAG_BUILD_TESTS)
   enable_testing()
