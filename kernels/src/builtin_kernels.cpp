@@ -1,5 +1,6 @@
 // The kernels compiled into fixlag_kernels, registered through the same
 // KernelRegistry::add() path (and conformance check) as plug-ins.
+#include <cassert>
 #include <cmath>
 
 #include "fixlag/kernels/kernel_registry.hpp"
@@ -19,46 +20,57 @@ KernelDescriptor scalarKernel(std::string name, std::string description, std::st
   return d;
 }
 
+// The check a factory makes before it calls a constructor with a precondition.
+bool positiveFinite(double v) { return v > 0 && std::isfinite(v); }
+
 template <class K>
-KernelFactory scalarFactory(const char* parameter) {
-  return [parameter](const KernelParams& p) {
-    return KernelCreation{std::make_shared<const K>(p.scalar(parameter)), {}};
+KernelFactory scalarFactory(std::string parameter) {
+  return [parameter](const KernelParams& p) -> Result<RobustKernelPtr> {
+    const double value = p.scalar(parameter);
+    if (!positiveFinite(value)) return Status::invalidArgument(parameter + " must be a positive finite number");
+    return RobustKernelPtr(std::make_shared<const K>(value));
   };
 }
 
 constexpr KernelFlags kConvex{false, true, true};
 constexpr KernelFlags kRedescending{true, false, true};
 
-void addOrThrow(KernelRegistry& r, KernelDescriptor d, KernelFactory f) {
-  // A built-in failing its own conformance check is a bug in fixlag, not a user error.
-  if (KernelStatus s = r.add(std::move(d), std::move(f)); !s) throw std::logic_error(s.message);
-}
-
 }  // namespace
 
 KernelRegistry KernelRegistry::withBuiltins() {
   KernelRegistry r;
-  addOrThrow(r, scalarKernel("l2", "quadratic cost e^2/2: no robustness (the Gaussian model)", "", 0, "", kConvex),
-             [](const KernelParams&) { return KernelCreation{std::make_shared<const QuadraticKernel>(), {}}; });
-  addOrThrow(r, scalarKernel("huber", "quadratic up to k, linear beyond: bounded influence, convex", "k", 1.345,
-                             "threshold between the quadratic and the linear part (sigma units)", kConvex),
-             scalarFactory<HuberKernel>("k"));
-  addOrThrow(r, scalarKernel("cauchy", "(k^2/2) log(1 + e^2/k^2): heavy-tailed, redescending", "k", 2.3849,
-                             "scale (sigma units)", kRedescending),
-             scalarFactory<CauchyKernel>("k"));
-  addOrThrow(r, scalarKernel("dcs", "dynamic covariance scaling: IRLS weight s^2, s = min(1, 2phi/(phi + e^2))",
-                             "phi", 1.0, "squared residual up to which a factor keeps its full weight",
-                             kRedescending),
-             scalarFactory<DcsKernel>("phi"));
-  addOrThrow(r, scalarKernel("tukey", "Tukey biweight: zero weight beyond c", "c", 4.6851,
-                             "residual beyond which the weight is zero (sigma units)", kRedescending),
-             scalarFactory<TukeyKernel>("c"));
-  addOrThrow(r, scalarKernel("geman-mcclure", "(c^2/2) e^2/(c^2 + e^2): bounded cost, redescending", "c", 1.0,
-                             "scale (sigma units)", kRedescending),
-             scalarFactory<GemanMcClureKernel>("c"));
-  addOrThrow(r, scalarKernel("welsch", "(c^2/2)(1 - exp(-e^2/c^2)): Gaussian-shaped weight, redescending", "c",
-                             2.9846, "scale (sigma units)", kRedescending),
-             scalarFactory<WelschKernel>("c"));
+  [[maybe_unused]] const Status added = r.addBuiltins();
+  assert(added.ok() && "a built-in kernel failed its own checks");
+  return r;
+}
+
+Status KernelRegistry::addBuiltins() {
+  Status first;
+  // A built-in that add() refuses is a bug of fixlag's, not a user error.
+  auto add = [&](KernelDescriptor d, KernelFactory f) {
+    if (Status s = this->add(std::move(d), std::move(f)); !s && first.ok())
+      first = Status::internal("built-in " + s.message());
+  };
+  add(scalarKernel("l2", "quadratic cost e^2/2: no robustness (the Gaussian model)", "", 0, "", kConvex),
+      [](const KernelParams&) -> Result<RobustKernelPtr> { return RobustKernelPtr(std::make_shared<const QuadraticKernel>()); });
+  add(scalarKernel("huber", "quadratic up to k, linear beyond: bounded influence, convex", "k", kHuberDefaultK,
+                   "threshold between the quadratic and the linear part (sigma units)", kConvex),
+      scalarFactory<HuberKernel>("k"));
+  add(scalarKernel("cauchy", "(k^2/2) log(1 + e^2/k^2): heavy-tailed, redescending", "k", kCauchyDefaultK,
+                   "scale (sigma units)", kRedescending),
+      scalarFactory<CauchyKernel>("k"));
+  add(scalarKernel("dcs", "dynamic covariance scaling: IRLS weight s^2, s = min(1, 2phi/(phi + e^2))", "phi",
+                   kDcsDefaultPhi, "squared residual up to which a factor keeps its full weight", kRedescending),
+      scalarFactory<DcsKernel>("phi"));
+  add(scalarKernel("tukey", "Tukey biweight: zero weight beyond c", "c", kTukeyDefaultC,
+                   "residual beyond which the weight is zero (sigma units)", kRedescending),
+      scalarFactory<TukeyKernel>("c"));
+  add(scalarKernel("geman-mcclure", "(c^2/2) e^2/(c^2 + e^2): bounded cost, redescending", "c",
+                   kGemanMcClureDefaultC, "scale (sigma units)", kRedescending),
+      scalarFactory<GemanMcClureKernel>("c"));
+  add(scalarKernel("welsch", "(c^2/2)(1 - exp(-e^2/c^2)): Gaussian-shaped weight, redescending", "c",
+                   kWelschDefaultC, "scale (sigma units)", kRedescending),
+      scalarFactory<WelschKernel>("c"));
 
   // Skewed: NLOS only ever delays a pseudorange, so late ranges (e < 0) are
   // discounted sooner (Cauchy, small scale) than early ones (DCS, which
@@ -69,17 +81,17 @@ KernelRegistry KernelRegistry::withBuiltins() {
   skew.description =
       "skewed for NLOS: DCS(early) for ranges shorter than predicted, Cauchy(late) for longer ones";
   skew.parameters = {
-      {"early", {1.0}, "DCS phi for e >= 0: range shorter than predicted (squared sigma units)", false},
-      {"late", {0.5}, "Cauchy scale for e < 0: range longer than predicted, as NLOS makes it (sigma units)", false},
-      {"floor", {0.0}, "weight of a Huber(1) term that keeps every measurement's pull above zero (0: none)",
+      {"early", {kSkewDefaultEarly}, "DCS phi for e >= 0: range shorter than predicted (squared sigma units)", false},
+      {"late", {kSkewDefaultLate}, "Cauchy scale for e < 0: range longer than predicted, as NLOS makes it (sigma units)", false},
+      {"floor", {kSkewDefaultFloor}, "weight of a Huber(1) term that keeps every measurement's pull above zero (0: none)",
        false}};
   skew.flags = {false, false, false};
-  addOrThrow(r, std::move(skew), [](const KernelParams& p) {
+  add(std::move(skew), [](const KernelParams& p) -> Result<RobustKernelPtr> {
     const double early = p.scalar("early"), late = p.scalar("late"), floor = p.scalar("floor");
-    if (!(early > 0) || !std::isfinite(early)) return KernelCreation{nullptr, "skew: early must be a positive finite number"};
-    if (!(late > 0) || !std::isfinite(late)) return KernelCreation{nullptr, "skew: late must be a positive finite number"};
-    if (!(floor >= 0) || !std::isfinite(floor)) return KernelCreation{nullptr, "skew: floor must be a finite number >= 0"};
-    return KernelCreation{makeSkewKernel(early, late, floor), {}};
+    if (!positiveFinite(early)) return Status::invalidArgument("early must be a positive finite number");
+    if (!positiveFinite(late)) return Status::invalidArgument("late must be a positive finite number");
+    if (!(floor >= 0) || !std::isfinite(floor)) return Status::invalidArgument("floor must be a finite number >= 0");
+    return makeSkewKernel(early, late, floor);
   });
 
   KernelDescriptor sw;
@@ -89,13 +101,12 @@ KernelRegistry KernelRegistry::withBuiltins() {
                    {"sigma", {1.0}, "standard deviation of the switch prior (sigma_Xi)", false}};
   sw.family = KernelFamily::kSwitchable;
   sw.flags = {true, false, true};
-  addOrThrow(r, std::move(sw), [](const KernelParams& p) {
-    if (!(p.scalar("sigma") > 0) || !std::isfinite(p.scalar("sigma")))
-      return KernelCreation{nullptr, "switch: sigma must be a positive finite number"};
-    if (!std::isfinite(p.scalar("gamma"))) return KernelCreation{nullptr, "switch: gamma must be finite"};
-    return KernelCreation{};
+  add(std::move(sw), [](const KernelParams& p) -> Result<RobustKernelPtr> {
+    if (!positiveFinite(p.scalar("sigma"))) return Status::invalidArgument("sigma must be a positive finite number");
+    if (!std::isfinite(p.scalar("gamma"))) return Status::invalidArgument("gamma must be finite");
+    return RobustKernelPtr();  // no kernel: the switch variable is the robustness
   });
-  return r;
+  return first;
 }
 
 }  // namespace fixlag

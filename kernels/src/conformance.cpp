@@ -25,7 +25,7 @@ double call(F&& f, bool& threw) {
   }
 }
 
-std::optional<std::string> checkFiniteAt(const RobustKernel& k, double e) {
+Status checkFiniteAt(const RobustKernel& k, double e) {
   bool threw = false;
   const double r = call([&] { return k.rho(e); }, threw);
   const double d = call([&] { return k.derivative(e); }, threw);
@@ -34,14 +34,14 @@ std::optional<std::string> checkFiniteAt(const RobustKernel& k, double e) {
     std::ostringstream os;
     os.precision(6);
     os << "an exception was thrown evaluating the kernel at e = " << e;
-    return os.str();
+    return Status::numerical(os.str());
   }
-  if (!std::isfinite(r)) return describe("rho", e, r) + " is not finite";
-  if (!std::isfinite(d)) return describe("derivative", e, d) + " is not finite";
-  if (!std::isfinite(w)) return describe("weight", e, w) + " is not finite";
-  if (r < -1e-12 * (1.0 + e * e)) return describe("rho", e, r) + " is negative";
-  if (w < 0) return describe("weight", e, w) + " is negative (IRLS needs rho'(e) e >= 0)";
-  return std::nullopt;
+  if (!std::isfinite(r)) return Status::numerical(describe("rho", e, r) + " is not finite");
+  if (!std::isfinite(d)) return Status::numerical(describe("derivative", e, d) + " is not finite");
+  if (!std::isfinite(w)) return Status::numerical(describe("weight", e, w) + " is not finite");
+  if (r < -1e-12 * (1.0 + e * e)) return Status::numerical(describe("rho", e, r) + " is negative");
+  if (w < 0) return Status::numerical(describe("weight", e, w) + " is negative (IRLS needs rho'(e) e >= 0)");
+  return Status::success();
 }
 
 }  // namespace
@@ -57,30 +57,32 @@ std::vector<double> conformanceResiduals() {
   return out;
 }
 
-std::optional<std::string> checkKernelFinite(const RobustKernel& kernel) {
+Status checkKernelFinite(const RobustKernel& kernel) {
   for (double e : conformanceResiduals())
-    if (auto why = checkFiniteAt(kernel, e)) return why;
-  return std::nullopt;
+    if (Status finite = checkFiniteAt(kernel, e); !finite) return finite;
+  return Status::success();
 }
 
-std::optional<std::string> checkKernelConformance(const RobustKernel& kernel, const KernelFlags& flags) {
-  if (auto why = checkKernelFinite(kernel)) return why;
+Status checkKernelConformance(const RobustKernel& kernel, const KernelFlags& flags) {
+  if (Status finite = checkKernelFinite(kernel); !finite) return finite;
+  const auto violation = [](std::string why) { return Status::invalidArgument(std::move(why)); };
   try {
     if (const double r0 = kernel.rho(0.0); std::abs(r0) > 1e-12)
-      return describe("rho", 0.0, r0) + ", expected 0";
+      return violation(describe("rho", 0.0, r0) + ", expected 0");
     if (const double w0 = kernel.weight(0.0); std::abs(w0 - 1.0) > 1e-9)
-      return describe("weight", 0.0, w0) + ", expected 1";
+      return violation(describe("weight", 0.0, w0) + ", expected 1");
     if (kernel.isSigned() == flags.symmetric)
-      return kernel.isSigned() ? std::string("the kernel takes the signed residual but is declared symmetric")
-                               : std::string("the kernel is declared asymmetric but takes the residual's norm "
-                                             "(isSigned() is false), so only e >= 0 would ever be used");
+      return violation(kernel.isSigned()
+                           ? "the kernel takes the signed residual but is declared symmetric"
+                           : "the kernel is declared asymmetric but takes the residual's norm "
+                             "(isSigned() is false), so only e >= 0 would ever be used");
     for (double e : conformanceResiduals()) {
       const double r = kernel.rho(e), d = kernel.derivative(e), w = kernel.weight(e);
       if (flags.symmetric) {
         const double rm = kernel.rho(-e);
         if (std::abs(r - rm) > 1e-9 * (1.0 + std::abs(r)))
-          return describe("rho", e, r) + " but " + describe("rho", -e, rm) +
-                 " (the kernel is declared symmetric)";
+          return violation(describe("rho", e, r) + " but " + describe("rho", -e, rm) +
+                           " (the kernel is declared symmetric)");
       }
       // Finite differences with a step relative to |e|; tolerance covers the
       // truncation error and the round-off of ρ's own magnitude.
@@ -93,7 +95,7 @@ std::optional<std::string> checkKernelConformance(const RobustKernel& kernel, co
         os.precision(8);
         os << "derivative(" << e << ") = " << d << " disagrees with finite differences of rho ("
            << bwd << " .. " << fwd << ")";
-        return os.str();
+        return violation(os.str());
       }
       if (std::abs(e) >= 1e-3) {
         const double expected = d / e;
@@ -101,14 +103,14 @@ std::optional<std::string> checkKernelConformance(const RobustKernel& kernel, co
           std::ostringstream os;
           os.precision(10);
           os << "weight(" << e << ") = " << w << " but derivative(e)/e = " << expected;
-          return os.str();
+          return violation(os.str());
         }
       }
     }
   } catch (...) {
-    return std::string("an exception was thrown evaluating the kernel");
+    return Status::numerical("an exception was thrown evaluating the kernel");
   }
-  return std::nullopt;
+  return Status::success();
 }
 
 }  // namespace fixlag

@@ -1,16 +1,15 @@
 #include "fixlag/kernels/floored_kernel.hpp"
 
+#include <cassert>
 #include <cmath>
-#include <stdexcept>
 #include <utility>
 
 namespace fixlag {
 
 FlooredKernel::FlooredKernel(RobustKernelPtr inner, double epsilon, std::string name)
     : inner_(std::move(inner)), epsilon_(epsilon), name_(std::move(name)) {
-  if (!inner_) throw std::invalid_argument("FlooredKernel needs an inner kernel");
-  if (!(epsilon >= 0) || !std::isfinite(epsilon))
-    throw std::invalid_argument("FlooredKernel: epsilon must be a finite number >= 0");
+  assert(inner_ && "FlooredKernel needs an inner kernel");
+  assert(epsilon >= 0 && std::isfinite(epsilon) && "FlooredKernel: epsilon must be a finite number >= 0");
 }
 
 // The Huber term is symmetric; it is written for a signed e so that the sum

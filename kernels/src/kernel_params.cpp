@@ -3,7 +3,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <initializer_list>
-#include <stdexcept>
+#include <limits>
 
 namespace fixlag {
 namespace {
@@ -48,20 +48,18 @@ std::optional<double> parseNumber(std::string_view text) {
 
 double KernelParams::scalar(const std::string& name) const {
   const auto& v = list(name);
-  if (v.empty()) throw std::out_of_range("kernel parameter '" + name + "' has no value");
-  return v.front();
+  return v.empty() ? std::numeric_limits<double>::quiet_NaN() : v.front();
 }
 
 const std::vector<double>& KernelParams::list(const std::string& name) const {
+  static const std::vector<double> kNone;
   const auto it = values_.find(name);
-  if (it == values_.end()) throw std::out_of_range("kernel parameter '" + name + "' not set");
-  return it->second;
+  return it == values_.end() ? kNone : it->second;
 }
 
-std::optional<KernelSpec> parseKernelSpec(std::string_view text, std::string* error) {
-  auto fail = [&](const std::string& why) -> std::optional<KernelSpec> {
-    if (error) *error = cat({"kernel spec '", text, "': ", why});
-    return std::nullopt;
+Result<KernelSpec> parseKernelSpec(std::string_view text) {
+  auto fail = [&](const std::string& why) -> Result<KernelSpec> {
+    return Status::invalidArgument(cat({"kernel spec '", text, "': ", why}));
   };
   const auto parts = split(text, ':');
   KernelSpec spec;

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <exception>
-#include <stdexcept>
 
 #include "fixlag/kernels/conformance.hpp"
 
@@ -30,22 +29,22 @@ KernelParams defaults(const KernelDescriptor& d) {
 
 }  // namespace
 
-KernelResult KernelRegistry::instantiate(const Entry& entry, const KernelParams& params, bool check_finite) const {
+Result<KernelInstance> KernelRegistry::instantiate(const Entry& entry, const KernelParams& params,
+                                                   bool check_finite) const {
   const KernelDescriptor& d = *entry.descriptor;
-  KernelResult result;
-  KernelCreation created;
+  Result<RobustKernelPtr> created = Status::internal("the kernel's factory did not run");
   try {
     created = entry.factory(params);
   } catch (const std::exception& ex) {
-    created.error = ex.what();
+    created = Status::internal(ex.what());
   } catch (...) {
-    created.error = "the kernel's factory threw an unknown exception";
+    created = Status::internal("the kernel's factory threw an unknown exception");
   }
-  if (!created.error.empty()) {
+  if (!created.ok()) {
     // Factories of plug-ins already name the kernel ("logistic (plug-in ...): ...").
-    const bool prefixed = created.error.rfind(d.name + ":", 0) == 0 || created.error.rfind(d.name + " (", 0) == 0;
-    result.error = prefixed ? created.error : d.name + ": " + created.error;
-    return result;
+    const std::string& why = created.status().message();
+    const bool prefixed = why.rfind(d.name + ":", 0) == 0 || why.rfind(d.name + " (", 0) == 0;
+    return prefixed ? created.status() : created.status().withContext(d.name);
   }
   KernelInstance instance;
   instance.descriptor = entry.descriptor;
@@ -54,103 +53,72 @@ KernelResult KernelRegistry::instantiate(const Entry& entry, const KernelParams&
     instance.switch_parameters.gamma = params.has("gamma") ? params.scalar("gamma") : 1.0;
     instance.switch_parameters.sigma = params.has("sigma") ? params.scalar("sigma") : 1.0;
   } else {
-    if (!created.kernel) {
-      result.error = d.name + ": the kernel's factory returned no kernel";
-      return result;
+    if (!*created) return Status::internal(d.name + ": the kernel's factory returned no kernel");
+    if (check_finite) {
+      if (Status finite = checkKernelFinite(**created); !finite) return finite.withContext(d.name + " (" + d.origin + ")");
     }
-    if (auto why = check_finite ? checkKernelFinite(*created.kernel) : std::nullopt) {
-      result.error = d.name + " (" + d.origin + "): " + *why;
-      return result;
-    }
-    instance.kernel = std::move(created.kernel);
+    instance.kernel = std::move(*created);
   }
-  result.instance = std::move(instance);
-  return result;
+  return instance;
 }
 
-KernelStatus KernelRegistry::add(KernelDescriptor descriptor, KernelFactory factory) {
+Status KernelRegistry::add(KernelDescriptor descriptor, KernelFactory factory) {
   const std::string who = "kernel '" + descriptor.name + "' (" + descriptor.origin + ")";
-  if (!validName(descriptor.name))
-    return KernelStatus::failure(who + ": invalid name; use lower-case letters, digits, '-' and '_'");
+  auto refuse = [&](const std::string& why) { return Status::invalidArgument(who + why); };
+  if (!validName(descriptor.name)) return refuse(": invalid name; use lower-case letters, digits, '-' and '_'");
   if (const auto it = entries_.find(descriptor.name); it != entries_.end())
-    return KernelStatus::failure(who + ": a kernel named '" + descriptor.name +
-                                 "' is already registered (from " + it->second.descriptor->origin + ")");
-  if (!factory) return KernelStatus::failure(who + ": no factory");
+    return refuse(": a kernel named '" + descriptor.name + "' is already registered (from " +
+                  it->second.descriptor->origin + ")");
+  if (!factory) return refuse(": no factory");
   for (std::size_t i = 0; i < descriptor.parameters.size(); ++i) {
     const auto& p = descriptor.parameters[i];
     if (!validName(p.name) || p.default_value.empty())
-      return KernelStatus::failure(who + ": parameter '" + p.name + "' needs a valid name and a default");
+      return refuse(": parameter '" + p.name + "' needs a valid name and a default");
     for (std::size_t j = 0; j < i; ++j)
-      if (descriptor.parameters[j].name == p.name)
-        return KernelStatus::failure(who + ": parameter '" + p.name + "' declared twice");
+      if (descriptor.parameters[j].name == p.name) return refuse(": parameter '" + p.name + "' declared twice");
   }
   Entry entry{std::make_shared<const KernelDescriptor>(std::move(descriptor)), std::move(factory)};
   const KernelDescriptor& d = *entry.descriptor;
   // The full conformance check below includes the finiteness one.
-  const KernelResult at_defaults = instantiate(entry, defaults(d), false);
+  const Result<KernelInstance> at_defaults = instantiate(entry, defaults(d), false);
   if (!at_defaults.ok())
-    return KernelStatus::failure(who + " refused: it cannot be created at its defaults: " + at_defaults.error);
+    return refuse(" refused: it cannot be created at its defaults: " + at_defaults.status().message());
   if (!d.needsSwitchVariable()) {
-    if (auto why = checkKernelConformance(*at_defaults.instance->kernel, d.flags))
-      return KernelStatus::failure(who + " refused by the conformance check: " + *why);
+    if (Status conforms = checkKernelConformance(*at_defaults->kernel, d.flags); !conforms)
+      return refuse(" refused by the conformance check: " + conforms.message());
   }
   entries_.emplace(d.name, std::move(entry));
-  return {};
+  return Status::success();
 }
 
-KernelResult KernelRegistry::tryCreate(std::string_view spec_text) const noexcept {
-  KernelResult result;
+Result<KernelInstance> KernelRegistry::create(std::string_view spec_text) const noexcept {
   try {
-    std::string error;
-    const auto spec = parseKernelSpec(spec_text, &error);
-    if (!spec) {
-      result.error = error;
-      return result;
-    }
+    Result<KernelSpec> spec = parseKernelSpec(spec_text);
+    if (!spec) return spec.status();
     const auto it = entries_.find(spec->name);
-    if (it == entries_.end()) {
-      result.error = "unknown kernel '" + spec->name + "'; known: " + joined(names());
-      return result;
-    }
+    if (it == entries_.end()) return Status::notFound("unknown kernel '" + spec->name + "'; known: " + joined(names()));
     const KernelDescriptor& d = *it->second.descriptor;
     KernelParams params = defaults(d);
     for (const auto& [name, values] : spec->parameters) {
       const KernelParameter* p = d.findParameter(name);
-      if (!p) {
-        result.error = d.name + ": parameter '" + name + "' unknown; " +
-                       (d.parameters.empty() ? d.name + " takes no parameters"
-                                             : d.name + " takes " + describeParameters(d));
-        return result;
-      }
-      if (!p->is_list && values.size() != p->default_value.size()) {
-        result.error = d.name + ": parameter '" + name + "' takes " +
-                       std::to_string(p->default_value.size()) + " value(s), got " +
-                       std::to_string(values.size());
-        return result;
-      }
-      for (double v : values) {
-        if (std::isnan(v)) {
-          result.error = d.name + ": parameter '" + name + "' is NaN";
-          return result;
-        }
-      }
+      if (!p)
+        return Status::invalidArgument(d.name + ": parameter '" + name + "' unknown; " +
+                                       (d.parameters.empty() ? d.name + " takes no parameters"
+                                                             : d.name + " takes " + describeParameters(d)));
+      if (!p->is_list && values.size() != p->default_value.size())
+        return Status::invalidArgument(d.name + ": parameter '" + name + "' takes " +
+                                       std::to_string(p->default_value.size()) + " value(s), got " +
+                                       std::to_string(values.size()));
+      for (double v : values)
+        if (std::isnan(v)) return Status::invalidArgument(d.name + ": parameter '" + name + "' is NaN");
       params.set(name, values);
     }
     return instantiate(it->second, params, true);
-  } catch (const std::exception& ex) {
-    result.instance.reset();
-    result.error = std::string("kernel spec '") + std::string(spec_text) + "': " + ex.what();
+  } catch (const std::exception& ex) {  // allocation failure and the like
+    return Status::internal(std::string("kernel spec '") + std::string(spec_text) + "': " + ex.what());
   } catch (...) {
-    result.instance.reset();
-    result.error = "kernel spec '" + std::string(spec_text) + "': unexpected failure";
+    return Status::internal("kernel spec '" + std::string(spec_text) + "': unexpected failure");
   }
-  return result;
-}
-
-KernelInstance KernelRegistry::create(std::string_view spec) const {
-  KernelResult r = tryCreate(spec);
-  if (!r.ok()) throw std::invalid_argument(r.error);
-  return std::move(*r.instance);
 }
 
 const KernelDescriptor* KernelRegistry::find(std::string_view name) const {

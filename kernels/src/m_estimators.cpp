@@ -1,19 +1,19 @@
 #include "fixlag/kernels/m_estimators.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
-#include <stdexcept>
 
 namespace fixlag {
 namespace {
-double requirePositive(double value, const char* what) {
-  if (!(value > 0) || !std::isfinite(value))
-    throw std::invalid_argument(std::string(what) + " must be a positive finite number");
+// The constructors' precondition (see the header); the registry's factories check it first.
+double positive(double value) {
+  assert(value > 0 && std::isfinite(value) && "kernel parameters must be positive and finite");
   return value;
 }
 }  // namespace
 
-HuberKernel::HuberKernel(double k) : k_(requirePositive(k, "huber: k")) {}
+HuberKernel::HuberKernel(double k) : k_(positive(k)) {}
 double HuberKernel::rho(double e) const {
   const double a = std::abs(e);
   return a <= k_ ? 0.5 * e * e : k_ * (a - 0.5 * k_);
@@ -24,7 +24,7 @@ double HuberKernel::weight(double e) const {
   return a <= k_ ? 1.0 : k_ / a;
 }
 
-CauchyKernel::CauchyKernel(double k) : k_(requirePositive(k, "cauchy: k")) {}
+CauchyKernel::CauchyKernel(double k) : k_(positive(k)) {}
 double CauchyKernel::rho(double e) const {
   const double u = e / k_;
   return 0.5 * k_ * k_ * std::log1p(u * u);
@@ -35,7 +35,7 @@ double CauchyKernel::weight(double e) const {
   return 1.0 / (1.0 + u * u);
 }
 
-DcsKernel::DcsKernel(double phi) : phi_(requirePositive(phi, "dcs: phi")) {}
+DcsKernel::DcsKernel(double phi) : phi_(positive(phi)) {}
 double DcsKernel::scaling(double e) const { return std::min(1.0, 2.0 * phi_ / (phi_ + e * e)); }
 double DcsKernel::rho(double e) const {
   const double e2 = e * e;
@@ -48,7 +48,7 @@ double DcsKernel::weight(double e) const {
   return s * s;
 }
 
-TukeyKernel::TukeyKernel(double c) : c_(requirePositive(c, "tukey: c")) {}
+TukeyKernel::TukeyKernel(double c) : c_(positive(c)) {}
 double TukeyKernel::rho(double e) const {
   const double c2 = c_ * c_;
   if (std::abs(e) >= c_) return c2 / 6.0;
@@ -62,7 +62,7 @@ double TukeyKernel::weight(double e) const {
   return v * v;
 }
 
-GemanMcClureKernel::GemanMcClureKernel(double c) : c_(requirePositive(c, "geman-mcclure: c")) {}
+GemanMcClureKernel::GemanMcClureKernel(double c) : c_(positive(c)) {}
 double GemanMcClureKernel::rho(double e) const {
   const double c2 = c_ * c_, e2 = e * e;
   return 0.5 * c2 * e2 / (c2 + e2);
@@ -74,7 +74,7 @@ double GemanMcClureKernel::weight(double e) const {
   return (c2 / d) * (c2 / d);  // c⁴/d² without overflowing c⁴ or d²
 }
 
-WelschKernel::WelschKernel(double c) : c_(requirePositive(c, "welsch: c")) {}
+WelschKernel::WelschKernel(double c) : c_(positive(c)) {}
 double WelschKernel::rho(double e) const {
   const double u = e / c_;
   return -0.5 * c_ * c_ * std::expm1(-u * u);

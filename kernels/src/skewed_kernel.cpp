@@ -1,17 +1,16 @@
 #include "fixlag/kernels/skewed_kernel.hpp"
 
-#include <cmath>
-#include <stdexcept>
+#include <cassert>
+#include <utility>
 
 #include "fixlag/kernels/floored_kernel.hpp"
 #include "fixlag/kernels/m_estimators.hpp"
-#include <utility>
 
 namespace fixlag {
 
 SkewedKernel::SkewedKernel(RobustKernelPtr early, RobustKernelPtr late, std::string name)
     : early_(std::move(early)), late_(std::move(late)), name_(std::move(name)) {
-  if (!early_ || !late_) throw std::invalid_argument("SkewedKernel needs a kernel for each sign");
+  assert(early_ && late_ && "SkewedKernel needs a kernel for each sign");
 }
 
 double SkewedKernel::rho(double e) const { return e >= 0 ? early_->rho(e) : late_->rho(-e); }

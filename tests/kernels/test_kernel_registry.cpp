@@ -12,37 +12,46 @@ namespace fixlag {
 namespace {
 
 TEST(KernelSpec, ParsesNamesAndParameters) {
-  std::string error;
-  auto s = parseKernelSpec("cauchy", &error);
-  ASSERT_TRUE(s);
+  Result<KernelSpec> s = parseKernelSpec("cauchy");
+  ASSERT_TRUE(s) << s.status().message();
   EXPECT_EQ(s->name, "cauchy");
   EXPECT_TRUE(s->parameters.empty());
 
-  s = parseKernelSpec("maxmix:w=0.9,0.1:s=1,10", &error);
-  ASSERT_TRUE(s) << error;
+  s = parseKernelSpec("maxmix:w=0.9,0.1:s=1,10");
+  ASSERT_TRUE(s) << s.status().message();
   EXPECT_EQ(s->name, "maxmix");
   ASSERT_EQ(s->parameters.size(), 2u);
   EXPECT_EQ(s->parameters[0].first, "w");
   EXPECT_EQ(s->parameters[0].second, (std::vector<double>{0.9, 0.1}));
   EXPECT_EQ(s->parameters[1].second, (std::vector<double>{1, 10}));
 
-  s = parseKernelSpec("adaptive:alpha=-inf", &error);
-  ASSERT_TRUE(s) << error;
+  s = parseKernelSpec("adaptive:alpha=-inf");
+  ASSERT_TRUE(s) << s.status().message();
   EXPECT_TRUE(std::isinf(s->parameters[0].second[0]));
 }
 
 TEST(KernelSpec, SyntaxErrorsSayWhatIsWrong) {
-  std::string error;
-  EXPECT_FALSE(parseKernelSpec("", &error));
-  EXPECT_NE(error.find("no kernel name"), std::string::npos) << error;
-  EXPECT_FALSE(parseKernelSpec("huber:k", &error));
-  EXPECT_NE(error.find("'k' is not of the form name=value"), std::string::npos) << error;
-  EXPECT_FALSE(parseKernelSpec("huber:k=abc", &error));
-  EXPECT_NE(error.find("'abc' is not a number"), std::string::npos) << error;
-  EXPECT_FALSE(parseKernelSpec("huber:k=", &error));
-  EXPECT_NE(error.find("is not a number"), std::string::npos) << error;
-  EXPECT_FALSE(parseKernelSpec("huber:k=1:k=2", &error));
-  EXPECT_NE(error.find("given twice"), std::string::npos) << error;
+  for (const auto& [spec, why] : {std::pair{"", "no kernel name"},
+                                  std::pair{"huber:k", "'k' is not of the form name=value"},
+                                  std::pair{"huber:k=abc", "parameter 'k': 'abc' is not a number"},
+                                  std::pair{"huber:k=", "is not a number"},
+                                  std::pair{"huber:k=1:k=2", "parameter 'k' given twice"}}) {
+    const Result<KernelSpec> s = parseKernelSpec(spec);
+    ASSERT_FALSE(s) << spec;
+    EXPECT_EQ(s.status().code(), StatusCode::kInvalidArgument) << spec;
+    EXPECT_EQ(s.status().message().rfind(std::string("kernel spec '") + spec + "': ", 0), 0u) << s.status().message();
+    EXPECT_NE(s.status().message().find(why), std::string::npos) << s.status().message();
+  }
+}
+
+TEST(KernelParams, AMissingParameterReadsAsNoValue) {
+  KernelParams p;
+  p.set("w", {0.9, 0.1});
+  EXPECT_EQ(p.scalar("w"), 0.9);
+  EXPECT_TRUE(std::isnan(p.scalar("k")));
+  EXPECT_TRUE(p.list("k").empty());
+  p.set("e", {});
+  EXPECT_TRUE(std::isnan(p.scalar("e")));
 }
 
 TEST(KernelRegistry, BuiltinsAreListedSorted) {
@@ -61,41 +70,44 @@ TEST(KernelRegistry, BuiltinsAreListedSorted) {
 
 TEST(KernelRegistry, CreatesWithParameters) {
   const KernelRegistry r = KernelRegistry::withBuiltins();
-  const KernelResult huber = r.tryCreate("huber:k=2.0");
-  ASSERT_TRUE(huber.ok()) << huber.error;
-  EXPECT_EQ(huber.instance->params.scalar("k"), 2.0);
-  EXPECT_DOUBLE_EQ(huber.instance->kernel->rho(3.0), 2.0 * (3.0 - 1.0));
-  EXPECT_EQ(huber.instance->name(), "huber");
-  EXPECT_FALSE(huber.instance->needsSwitchVariable());
+  const Result<KernelInstance> huber = r.create("huber:k=2.0");
+  ASSERT_TRUE(huber.ok()) << huber.status().message();
+  EXPECT_EQ(huber->params.scalar("k"), 2.0);
+  EXPECT_DOUBLE_EQ(huber->kernel->rho(3.0), 2.0 * (3.0 - 1.0));
+  EXPECT_EQ(huber->name(), "huber");
+  EXPECT_FALSE(huber->needsSwitchVariable());
 
-  const KernelResult def = r.tryCreate("cauchy");
+  const Result<KernelInstance> def = r.create("cauchy");
   ASSERT_TRUE(def.ok());
-  EXPECT_EQ(def.instance->params.scalar("k"), 2.3849);
+  EXPECT_EQ(def->params.scalar("k"), 2.3849);
 }
 
 TEST(KernelRegistry, UnknownNameListsTheKnownOnes) {
   const KernelRegistry r = KernelRegistry::withBuiltins();
-  const KernelResult res = r.tryCreate("cauhcy");
+  const Result<KernelInstance> res = r.create("cauhcy");
   EXPECT_FALSE(res.ok());
-  EXPECT_EQ(res.error, "unknown kernel 'cauhcy'; known: cauchy, dcs, geman-mcclure, huber, l2, skew, switch, tukey, welsch");
-  EXPECT_THROW(r.create("cauhcy"), std::invalid_argument);
+  EXPECT_EQ(res.status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(res.status().message(),
+            "unknown kernel 'cauhcy'; known: cauchy, dcs, geman-mcclure, huber, l2, skew, switch, tukey, welsch");
 }
 
 TEST(KernelRegistry, BadParametersSayWhatTheKernelTakes) {
   const KernelRegistry r = KernelRegistry::withBuiltins();
-  EXPECT_EQ(r.tryCreate("huber:q=1").error, "huber: parameter 'q' unknown; huber takes k (default 1.345)");
-  EXPECT_EQ(r.tryCreate("l2:k=1").error, "l2: parameter 'k' unknown; l2 takes no parameters");
-  EXPECT_EQ(r.tryCreate("switch:tau=1").error,
+  EXPECT_EQ(r.create("huber:q=1").status().message(), "huber: parameter 'q' unknown; huber takes k (default 1.345)");
+  EXPECT_EQ(r.create("l2:k=1").status().message(), "l2: parameter 'k' unknown; l2 takes no parameters");
+  EXPECT_EQ(r.create("switch:tau=1").status().message(),
             "switch: parameter 'tau' unknown; switch takes gamma (default 1), sigma (default 1)");
-  EXPECT_EQ(r.tryCreate("huber:k=1,2").error, "huber: parameter 'k' takes 1 value(s), got 2");
-  EXPECT_EQ(r.tryCreate("huber:k=-1").error, "huber: k must be a positive finite number");
-  EXPECT_EQ(r.tryCreate("switch:sigma=0").error, "switch: sigma must be a positive finite number");
-  EXPECT_NE(r.tryCreate("huber:k=nan").error.find("NaN"), std::string::npos);
+  EXPECT_EQ(r.create("huber:k=1,2").status().message(), "huber: parameter 'k' takes 1 value(s), got 2");
+  EXPECT_EQ(r.create("huber:k=-1").status().message(), "huber: k must be a positive finite number");
+  EXPECT_EQ(r.create("switch:sigma=0").status().message(), "switch: sigma must be a positive finite number");
+  EXPECT_NE(r.create("huber:k=nan").status().message().find("NaN"), std::string::npos);
 }
 
 TEST(KernelRegistry, SwitchNeedsASwitchVariable) {
   const KernelRegistry r = KernelRegistry::withBuiltins();
-  const KernelInstance sw = r.create("switch:gamma=0.9:sigma=0.5");
+  const Result<KernelInstance> created = r.create("switch:gamma=0.9:sigma=0.5");
+  ASSERT_TRUE(created.ok()) << created.status().message();
+  const KernelInstance& sw = *created;
   EXPECT_TRUE(sw.needsSwitchVariable());
   EXPECT_TRUE(sw.descriptor->needsSwitchVariable());
   EXPECT_EQ(sw.descriptor->family, KernelFamily::kSwitchable);
@@ -161,22 +173,24 @@ class ThrowingKernel final : public RobustKernel {
 };
 
 template <class K>
-KernelStatus addKernel(KernelRegistry& r, const std::string& name, KernelFlags flags = {}) {
+Status addKernel(KernelRegistry& r, const std::string& name, KernelFlags flags = {}) {
   KernelDescriptor d;
   d.name = name;
   d.description = "test kernel";
   d.flags = flags;
   d.origin = "test";
-  return r.add(d, [](const KernelParams&) { return KernelCreation{std::make_shared<const K>(), {}}; });
+  return r.add(d, [](const KernelParams&) -> Result<RobustKernelPtr> { return RobustKernelPtr(std::make_shared<const K>()); });
 }
 
 TEST(KernelConformance, RefusesBrokenKernelsWithTheReason) {
   KernelRegistry r = KernelRegistry::withBuiltins();
   const auto before = r.names();
-  auto expectRefused = [&](const KernelStatus& s, const std::string& reason) {
-    EXPECT_FALSE(s.ok);
-    EXPECT_NE(s.message.find("refused by the conformance check"), std::string::npos) << s.message;
-    EXPECT_NE(s.message.find(reason), std::string::npos) << s.message;
+  auto expectRefused = [&](const Status& s, const std::string& reason) {
+    EXPECT_FALSE(s.ok());
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+    EXPECT_EQ(s.message().rfind("kernel '", 0), 0u) << s.message();  // names the kernel first
+    EXPECT_NE(s.message().find("refused by the conformance check"), std::string::npos) << s.message();
+    EXPECT_NE(s.message().find(reason), std::string::npos) << s.message();
   };
   expectRefused(addKernel<OffsetKernel>(r, "offset"), "rho(0) = 1, expected 0");
   expectRefused(addKernel<WrongDerivativeKernel>(r, "wrong-derivative"), "disagrees with finite differences");
@@ -189,26 +203,40 @@ TEST(KernelConformance, RefusesBrokenKernelsWithTheReason) {
   EXPECT_EQ(r.names(), before);  // nothing half-registered
 
   // Declared asymmetric, it conforms.
-  EXPECT_TRUE(addKernel<AsymmetricKernel>(r, "asymmetric", {false, false, false}).ok);
+  EXPECT_TRUE(addKernel<AsymmetricKernel>(r, "asymmetric", {false, false, false}).ok());
 }
 
 TEST(KernelRegistry, RefusesDuplicatesAndBadNames) {
   KernelRegistry r = KernelRegistry::withBuiltins();
-  const KernelStatus dup = addKernel<QuadraticKernel>(r, "huber");
-  EXPECT_FALSE(dup.ok);
-  EXPECT_NE(dup.message.find("a kernel named 'huber' is already registered (from built-in)"), std::string::npos)
-      << dup.message;
-  EXPECT_FALSE(addKernel<QuadraticKernel>(r, "Bad Name").ok);
-  EXPECT_FALSE(addKernel<QuadraticKernel>(r, "").ok);
-  EXPECT_TRUE(addKernel<QuadraticKernel>(r, "my-l2").ok);
+  const Status dup = addKernel<QuadraticKernel>(r, "huber");
+  EXPECT_FALSE(dup.ok());
+  EXPECT_NE(dup.message().find("a kernel named 'huber' is already registered (from built-in)"), std::string::npos)
+      << dup.message();
+  EXPECT_FALSE(addKernel<QuadraticKernel>(r, "Bad Name").ok());
+  EXPECT_FALSE(addKernel<QuadraticKernel>(r, "").ok());
+  EXPECT_TRUE(addKernel<QuadraticKernel>(r, "my-l2").ok());
   EXPECT_TRUE(r.contains("my-l2"));
+}
+
+TEST(KernelRegistry, ARefusedBuiltinIsAnInternalErrorAndTheRestAreStillAdded) {
+  // "huber" taken already: adding the built-ins then refuses that one only.
+  KernelRegistry r;
+  ASSERT_TRUE(addKernel<QuadraticKernel>(r, "huber").ok());
+  const Status s = r.addBuiltins();
+  EXPECT_EQ(s.code(), StatusCode::kInternal);
+  EXPECT_NE(s.message().find("built-in kernel 'huber' (built-in): a kernel named 'huber' is already registered (from test)"),
+            std::string::npos)
+      << s.message();
+  EXPECT_EQ(r.names(), KernelRegistry::withBuiltins().names());
+  EXPECT_EQ(r.find("huber")->origin, "test");
 }
 
 TEST(KernelConformance, EveryBuiltinConforms) {
   const KernelRegistry r = KernelRegistry::withBuiltins();
   for (const auto& d : r.descriptors()) {
     if (d->needsSwitchVariable()) continue;
-    EXPECT_EQ(checkKernelConformance(*r.create(d->name).kernel, d->flags), std::nullopt) << d->name;
+    const Status conforms = checkKernelConformance(*r.create(d->name)->kernel, d->flags);
+    EXPECT_TRUE(conforms.ok()) << d->name << ": " << conforms.message();
   }
   const auto e = conformanceResiduals();
   EXPECT_EQ(*std::max_element(e.begin(), e.end()), 1e6);

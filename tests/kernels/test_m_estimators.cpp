@@ -68,7 +68,9 @@ TEST(MEstimators, MatchClosedFormsAndFiniteDifferences) {
   const KernelRegistry registry = KernelRegistry::withBuiltins();
   for (const auto& form : closedForms()) {
     SCOPED_TRACE(form.spec);
-    const KernelInstance k = registry.create(form.spec);
+    const Result<KernelInstance> created = registry.create(form.spec);
+    ASSERT_TRUE(created.ok()) << created.status().message();
+    const KernelInstance& k = *created;
     ASSERT_TRUE(k.kernel);
     for (double e : residuals()) {
       SCOPED_TRACE(e);
@@ -106,13 +108,13 @@ TEST(MEstimators, Classification) {
     SCOPED_TRACE(name);
     EXPECT_TRUE(registry.find(name)->flags.redescending);
     EXPECT_FALSE(registry.find(name)->flags.convex);
-    EXPECT_TRUE(redescendsNumerically(*registry.create(name).kernel));
+    EXPECT_TRUE(redescendsNumerically(*registry.create(name)->kernel));
   }
   for (const char* name : {"huber", "l2"}) {
     SCOPED_TRACE(name);
     EXPECT_FALSE(registry.find(name)->flags.redescending);
     EXPECT_TRUE(registry.find(name)->flags.convex);
-    EXPECT_FALSE(redescendsNumerically(*registry.create(name).kernel));
+    EXPECT_FALSE(redescendsNumerically(*registry.create(name)->kernel));
   }
   const HuberKernel huber;
   EXPECT_DOUBLE_EQ(huber.derivative(1e6), 1.345);  // bounded, but never zero influence
@@ -124,7 +126,7 @@ TEST(MEstimators, ConvexityMatchesSecondDifferences) {
   const KernelRegistry registry = KernelRegistry::withBuiltins();
   for (const auto& d : registry.descriptors()) {
     if (d->needsSwitchVariable()) continue;
-    const auto k = registry.create(d->name).kernel;
+    const auto k = registry.create(d->name)->kernel;
     bool convex = true;
     for (double e = -20; e <= 20; e += 0.01) {
       const double h = 1e-3;
@@ -134,10 +136,22 @@ TEST(MEstimators, ConvexityMatchesSecondDifferences) {
   }
 }
 
-TEST(MEstimators, RejectNonPositiveParameters) {
-  EXPECT_THROW(HuberKernel(0.0), std::invalid_argument);
-  EXPECT_THROW(CauchyKernel(-1.0), std::invalid_argument);
-  EXPECT_THROW(TukeyKernel(std::nan("")), std::invalid_argument);
+// The constructors take valid parameters; the registry is where a user's
+// value is checked, and its message says which parameter is wrong.
+TEST(MEstimators, RegistryRefusesNonPositiveParameters) {
+  const KernelRegistry registry = KernelRegistry::withBuiltins();
+  for (const auto& [spec, message] :
+       {std::pair{"huber:k=0", "huber: k must be a positive finite number"},
+        std::pair{"cauchy:k=-1", "cauchy: k must be a positive finite number"},
+        std::pair{"dcs:phi=0", "dcs: phi must be a positive finite number"},
+        std::pair{"tukey:c=inf", "tukey: c must be a positive finite number"},
+        std::pair{"geman-mcclure:c=-inf", "geman-mcclure: c must be a positive finite number"},
+        std::pair{"welsch:c=-2", "welsch: c must be a positive finite number"}}) {
+    const Result<KernelInstance> r = registry.create(spec);
+    ASSERT_FALSE(r.ok()) << spec;
+    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << spec;
+    EXPECT_EQ(r.status().message(), message);
+  }
 }
 
 }  // namespace

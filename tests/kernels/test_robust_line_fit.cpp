@@ -128,7 +128,7 @@ class RobustLineFit : public ::testing::TestWithParam<unsigned> {
     ASSERT_TRUE(loaded_.ok()) << loaded_.errors.front();
     data_ = makeData(GetParam());
     sigma_ = inlierSigmas(data_);
-    huber_ = fitMEstimator(data_, registry().create("huber").kernel, Eigen::Vector2d::Zero());
+    huber_ = fitMEstimator(data_, registry().create("huber")->kernel, Eigen::Vector2d::Zero());
   }
   const KernelRegistry& registry() const { return loaded_.registry; }
   // Error in units of the inlier-only fit's σ, per parameter.
@@ -143,12 +143,12 @@ class RobustLineFit : public ::testing::TestWithParam<unsigned> {
 };
 
 TEST_P(RobustLineFit, L2IsPulledOff) {
-  const Eigen::Vector2d l2 = fitMEstimator(data_, registry().create("l2").kernel, Eigen::Vector2d::Zero());
+  const Eigen::Vector2d l2 = fitMEstimator(data_, registry().create("l2")->kernel, Eigen::Vector2d::Zero());
   EXPECT_GT(errorInSigmas(l2).maxCoeff(), 10.0) << l2.transpose();
 }
 
 TEST_P(RobustLineFit, SwitchableConstraintsRecoverTheLine) {
-  const SwitchFit fit = fitSwitchable(data_, registry().create("switch").switch_parameters, huber_);
+  const SwitchFit fit = fitSwitchable(data_, registry().create("switch")->switch_parameters, huber_);
   EXPECT_LT(errorInSigmas(fit.line).maxCoeff(), 3.0) << fit.line.transpose();
   std::vector<double> inlier_switches;
   for (std::size_t i = 0; i < data_.x.size(); ++i) {
@@ -164,7 +164,7 @@ TEST_P(RobustLineFit, SwitchableConstraintsRecoverTheLine) {
 }
 
 TEST_P(RobustLineFit, MaxMixturesRecoverTheLine) {
-  const KernelInstance maxmix = registry().create("maxmix:w=0.9,0.1:s=1,10");
+  const KernelInstance maxmix = registry().create("maxmix:w=0.9,0.1:s=1,10").value();
   EXPECT_EQ(maxmix.descriptor->family, KernelFamily::kMixture);
   const Eigen::Vector2d line = fitMEstimator(data_, maxmix.kernel, huber_);
   EXPECT_LT(errorInSigmas(line).maxCoeff(), 3.0) << line.transpose();
@@ -172,7 +172,7 @@ TEST_P(RobustLineFit, MaxMixturesRecoverTheLine) {
 
 TEST_P(RobustLineFit, RedescendingMEstimatorsRecoverTheLine) {
   for (const char* spec : {"cauchy", "dcs", "tukey", "geman-mcclure", "welsch", "adaptive:alpha=-2"}) {
-    const Eigen::Vector2d line = fitMEstimator(data_, registry().create(spec).kernel, huber_);
+    const Eigen::Vector2d line = fitMEstimator(data_, registry().create(spec)->kernel, huber_);
     EXPECT_LT(errorInSigmas(line).maxCoeff(), 3.0) << spec << ": " << line.transpose();
   }
 }

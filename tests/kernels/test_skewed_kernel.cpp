@@ -25,7 +25,9 @@ TEST(SkewedKernel, DcsEarlyCauchyLatePlusFloor) {
        {std::tuple{"skew", 1.0, 0.5, 0.0}, std::tuple{"skew:early=2:late=1.5:floor=0.2", 2.0, 1.5, 0.2},
         std::tuple{"skew:floor=0.05", 1.0, 0.5, 0.05}}) {
     SCOPED_TRACE(spec);
-    const KernelInstance k = registry.create(spec);
+    const Result<KernelInstance> created = registry.create(spec);
+    ASSERT_TRUE(created.ok()) << created.status().message();
+    const KernelInstance& k = *created;
     ASSERT_TRUE(k.kernel);
     EXPECT_TRUE(k.kernel->isSigned());
     EXPECT_FALSE(k.descriptor->flags.symmetric);
@@ -48,7 +50,8 @@ TEST(SkewedKernel, DcsEarlyCauchyLatePlusFloor) {
     // A range 1σ late (NLOS) pulls far less than one 1σ early.
     EXPECT_LT(-k.kernel->derivative(-1.0), k.kernel->derivative(1.0));
     EXPECT_EQ(k.kernel->weight(0.0), 1.0);
-    EXPECT_EQ(checkKernelConformance(*k.kernel, k.descriptor->flags), std::nullopt);
+    const Status conforms = checkKernelConformance(*k.kernel, k.descriptor->flags);
+    EXPECT_TRUE(conforms.ok()) << conforms.message();
   }
 }
 
@@ -63,18 +66,19 @@ TEST(FlooredKernel, InfluenceNeverVanishes) {
   }
   EXPECT_LT(cauchy.derivative(1e6), 1e-5);
   EXPECT_FALSE(floored.isSigned());
-  EXPECT_THROW(FlooredKernel(nullptr, eps, "x"), std::invalid_argument);
-  EXPECT_THROW(FlooredKernel(std::make_shared<const CauchyKernel>(), -1, "x"), std::invalid_argument);
 }
 
 TEST(SkewedKernel, RejectsBadParameters) {
   const KernelRegistry registry = KernelRegistry::withBuiltins();
-  for (const char* spec : {"skew:early=0", "skew:late=-1", "skew:late=inf", "skew:floor=-0.1"}) {
-    const KernelResult r = registry.tryCreate(spec);
-    EXPECT_FALSE(r.ok()) << spec;
-    EXPECT_NE(r.error.find("skew"), std::string::npos) << r.error;
+  for (const auto& [spec, message] : {std::pair{"skew:early=0", "skew: early must be a positive finite number"},
+                                      std::pair{"skew:late=-1", "skew: late must be a positive finite number"},
+                                      std::pair{"skew:late=inf", "skew: late must be a positive finite number"},
+                                      std::pair{"skew:floor=-0.1", "skew: floor must be a finite number >= 0"}}) {
+    const Result<KernelInstance> r = registry.create(spec);
+    ASSERT_FALSE(r.ok()) << spec;
+    EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument) << spec;
+    EXPECT_EQ(r.status().message(), message);
   }
-  EXPECT_THROW(SkewedKernel(nullptr, std::make_shared<const CauchyKernel>(), "x"), std::invalid_argument);
 }
 
 }  // namespace

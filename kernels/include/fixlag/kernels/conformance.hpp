@@ -8,10 +8,9 @@
 //   weight = ρ'/e away from 0.
 #pragma once
 
-#include <optional>
-#include <string>
 #include <vector>
 
+#include "fixlag/common/status.hpp"
 #include "fixlag/core/robust_kernel.hpp"
 #include "fixlag/kernels/kernel_descriptor.hpp"
 
@@ -20,13 +19,15 @@ namespace fixlag {
 /// The residuals the checks sample: 0 and ±10^k for k in [-6, 6], log-spaced.
 std::vector<double> conformanceResiduals();
 
-/// nullopt when the kernel conforms; otherwise the first violation found
-/// ("weight(0) = 0.25, expected 1").
-std::optional<std::string> checkKernelConformance(const RobustKernel& kernel, const KernelFlags& flags);
+/// Success when the kernel conforms; otherwise the first violation found
+/// ("weight(0) = 0.25, expected 1"): numerical for a non-finite or negative
+/// value or an exception, invalid argument for a shape the kernel does not have.
+Status checkKernelConformance(const RobustKernel& kernel, const KernelFlags& flags);
 
 /// The subset that holds for any parameter choice (a max-mixture whose
 /// first component has σ ≠ 1 has weight(0) ≠ 1 by design): finite outputs
-/// and ρ ≥ 0 over the same residuals. Run on every created instance.
-std::optional<std::string> checkKernelFinite(const RobustKernel& kernel);
+/// and ρ ≥ 0 over the same residuals, failing as numerical. Run on every
+/// created instance.
+Status checkKernelFinite(const RobustKernel& kernel);
 
 }  // namespace fixlag

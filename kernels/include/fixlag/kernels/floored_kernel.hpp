@@ -14,7 +14,9 @@ namespace fixlag {
 
 class FlooredKernel final : public RobustKernel {
  public:
-  /// `epsilon` ≥ 0 is the weight of the Huber term (threshold 1 σ), relative to `inner`.
+  /// `epsilon` is the weight of the Huber term (threshold 1 σ), relative to
+  /// `inner`. Preconditions (asserted in debug builds): `inner` non-null,
+  /// `epsilon` finite and ≥ 0.
   FlooredKernel(RobustKernelPtr inner, double epsilon, std::string name);
   double rho(double e) const override;
   double derivative(double e) const override;

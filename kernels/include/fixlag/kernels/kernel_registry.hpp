@@ -12,20 +12,13 @@
 #include <string_view>
 #include <vector>
 
+#include "fixlag/common/status.hpp"
 #include "fixlag/core/robust_kernel.hpp"
 #include "fixlag/kernels/kernel_descriptor.hpp"
 #include "fixlag/kernels/kernel_params.hpp"
 #include "fixlag/kernels/switchable_factor.hpp"
 
 namespace fixlag {
-
-/// Success, or what went wrong in words a user can act on.
-struct KernelStatus {
-  bool ok = true;
-  std::string message;
-  static KernelStatus failure(std::string why) { return {false, std::move(why)}; }
-  explicit operator bool() const { return ok; }
-};
 
 /// A created kernel with everything a problem builder needs.
 struct KernelInstance {
@@ -38,40 +31,40 @@ struct KernelInstance {
   const std::string& name() const { return descriptor->name; }
 };
 
-/// Either an instance or the reason there is none.
-struct KernelResult {
-  std::optional<KernelInstance> instance;
-  std::string error;
-  bool ok() const { return instance.has_value(); }
-};
-
-/// What a factory returns: the kernel, or an error text (bad parameter value).
-/// A factory may also throw; the registry catches and reports it.
-struct KernelCreation {
-  RobustKernelPtr kernel;
-  std::string error;
-};
-using KernelFactory = std::function<KernelCreation(const KernelParams&)>;
+/// Makes a kernel from parameters with every default filled in: the kernel,
+/// or a failed Status whose message says which value is wrong and why
+/// ("k must be a positive finite number"; the registry puts the kernel's
+/// name in front unless the message starts with it). A switchable kernel's
+/// factory only checks its parameters and returns a null kernel. A factory
+/// must not throw; the registry turns one that does into a failure.
+using KernelFactory = std::function<Result<RobustKernelPtr>(const KernelParams&)>;
 
 class KernelRegistry {
  public:
   /// An empty registry.
   KernelRegistry() = default;
-  /// l2, huber, cauchy, dcs, tukey, geman-mcclure, welsch and switch. The
-  /// kernels shipped as plug-ins (maxmix, adaptive) are added by
-  /// makeDefaultKernelRegistry() in fixlag/plugins/default_registry.hpp.
+  /// A registry holding the built-ins (addBuiltins()). The kernels shipped as
+  /// plug-ins (maxmix, adaptive) are added by makeDefaultKernelRegistry() in
+  /// fixlag/plugins/plugin_loader.hpp.
   static KernelRegistry withBuiltins();
 
-  /// Registers a kernel. Refused (registry unchanged) for an invalid or
-  /// duplicate name, a parameter list that does not make sense, a factory
-  /// that fails at the defaults, or a kernel failing the conformance check.
-  KernelStatus add(KernelDescriptor descriptor, KernelFactory factory);
+  /// Adds l2, huber, cauchy, dcs, tukey, geman-mcclure, welsch, skew and
+  /// switch through add(), so the built-ins pass the same checks as a
+  /// plug-in. A built-in that is refused is a bug of fixlag's: the others are
+  /// still added and the first refusal comes back as an internal error
+  /// (withBuiltins() asserts that there is none).
+  Status addBuiltins();
+
+  /// Registers a kernel. Refused (invalid argument, registry unchanged) for
+  /// an invalid or duplicate name, a parameter list that does not make sense,
+  /// a factory that fails at the defaults, or a kernel failing the
+  /// conformance check; the message names the kernel and its origin.
+  Status add(KernelDescriptor descriptor, KernelFactory factory);
 
   /// Creates from a spec (`cauchy`, `huber:k=2.0`, `maxmix:w=0.9,0.1:s=1,10`).
-  /// Never throws.
-  KernelResult tryCreate(std::string_view spec) const noexcept;
-  /// As tryCreate, but throws std::invalid_argument with the error text.
-  KernelInstance create(std::string_view spec) const;
+  /// Fails with not found for an unknown name (the message lists the known
+  /// ones) and invalid argument for bad syntax or a bad parameter value.
+  Result<KernelInstance> create(std::string_view spec) const noexcept;
 
   bool contains(std::string_view name) const { return find(name) != nullptr; }
   const KernelDescriptor* find(std::string_view name) const;
@@ -85,7 +78,7 @@ class KernelRegistry {
     std::shared_ptr<const KernelDescriptor> descriptor;
     KernelFactory factory;
   };
-  KernelResult instantiate(const Entry& entry, const KernelParams& params, bool check_finite) const;
+  Result<KernelInstance> instantiate(const Entry& entry, const KernelParams& params, bool check_finite) const;
   std::map<std::string, Entry, std::less<>> entries_;
 };
 

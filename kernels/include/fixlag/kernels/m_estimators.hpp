@@ -13,15 +13,31 @@
 //
 // The DCS ρ is the integral of e·s²(e): it is the cost whose IRLS weight is
 // exactly the DCS scaling s².
+//
+// Constructors take valid parameters: each parameter must be positive and
+// finite (a precondition, asserted in debug builds; nothing throws). A value
+// that comes from a user goes through KernelRegistry::create("huber:k=..."),
+// whose factories check it and say what to change.
 #pragma once
 
 #include "fixlag/core/robust_kernel.hpp"
 
 namespace fixlag {
 
+/// The default parameters, in σ units: the registry's defaults and every
+/// place that uses a kernel "at its default" take them from here. Huber's k
+/// and Tukey's c give 95 % efficiency at the Gaussian, Cauchy's k and
+/// Welsch's c the same (Zhang 1997).
+inline constexpr double kHuberDefaultK = 1.345;
+inline constexpr double kCauchyDefaultK = 2.3849;
+inline constexpr double kDcsDefaultPhi = 1.0;
+inline constexpr double kTukeyDefaultC = 4.6851;
+inline constexpr double kGemanMcClureDefaultC = 1.0;
+inline constexpr double kWelschDefaultC = 2.9846;
+
 class HuberKernel final : public RobustKernel {
  public:
-  explicit HuberKernel(double k = 1.345);
+  explicit HuberKernel(double k = kHuberDefaultK);
   double rho(double e) const override;
   double derivative(double e) const override;
   double weight(double e) const override;
@@ -34,7 +50,7 @@ class HuberKernel final : public RobustKernel {
 
 class CauchyKernel final : public RobustKernel {
  public:
-  explicit CauchyKernel(double k = 2.3849);
+  explicit CauchyKernel(double k = kCauchyDefaultK);
   double rho(double e) const override;
   double derivative(double e) const override;
   double weight(double e) const override;
@@ -47,7 +63,7 @@ class CauchyKernel final : public RobustKernel {
 /// Dynamic covariance scaling.
 class DcsKernel final : public RobustKernel {
  public:
-  explicit DcsKernel(double phi = 1.0);
+  explicit DcsKernel(double phi = kDcsDefaultPhi);
   double rho(double e) const override;
   double derivative(double e) const override;
   double weight(double e) const override;
@@ -62,7 +78,7 @@ class DcsKernel final : public RobustKernel {
 /// Tukey's biweight.
 class TukeyKernel final : public RobustKernel {
  public:
-  explicit TukeyKernel(double c = 4.6851);
+  explicit TukeyKernel(double c = kTukeyDefaultC);
   double rho(double e) const override;
   double derivative(double e) const override;
   double weight(double e) const override;
@@ -74,7 +90,7 @@ class TukeyKernel final : public RobustKernel {
 
 class GemanMcClureKernel final : public RobustKernel {
  public:
-  explicit GemanMcClureKernel(double c = 1.0);
+  explicit GemanMcClureKernel(double c = kGemanMcClureDefaultC);
   double rho(double e) const override;
   double derivative(double e) const override;
   double weight(double e) const override;
@@ -86,7 +102,7 @@ class GemanMcClureKernel final : public RobustKernel {
 
 class WelschKernel final : public RobustKernel {
  public:
-  explicit WelschKernel(double c = 2.9846);
+  explicit WelschKernel(double c = kWelschDefaultC);
   double rho(double e) const override;
   double derivative(double e) const override;
   double weight(double e) const override;

@@ -15,7 +15,8 @@ namespace fixlag {
 
 class SkewedKernel final : public RobustKernel {
  public:
-  /// `early` acts on e ≥ 0, `late` on e < 0; both must be non-null.
+  /// `early` acts on e ≥ 0, `late` on e < 0. Precondition (asserted in
+  /// debug builds): both non-null.
   SkewedKernel(RobustKernelPtr early, RobustKernelPtr late, std::string name);
   double rho(double e) const override;
   double derivative(double e) const override;
@@ -29,9 +30,17 @@ class SkewedKernel final : public RobustKernel {
   std::string name_;
 };
 
+/// The `skew` kernel's default parameters (the registry's defaults too).
+inline constexpr double kSkewDefaultEarly = 1.0;
+inline constexpr double kSkewDefaultLate = 0.5;
+inline constexpr double kSkewDefaultFloor = 0.0;
+
 /// The built-in `skew` kernel: DCS(Φ = early) for e ≥ 0, Cauchy(late) for
 /// e < 0, floored with weight `floor` (floored_kernel.hpp; 0 = no floor).
-/// Throws std::invalid_argument for a non-positive parameter or a negative floor.
-RobustKernelPtr makeSkewKernel(double early = 1.0, double late = 0.5, double floor = 0.0);
+/// Preconditions (asserted in debug builds): `early` and `late` positive and
+/// finite, `floor` finite and ≥ 0. The registry's `skew` factory checks
+/// values a user gives ("skew:late=0") and says which one is wrong.
+RobustKernelPtr makeSkewKernel(double early = kSkewDefaultEarly, double late = kSkewDefaultLate,
+                               double floor = kSkewDefaultFloor);
 
 }  // namespace fixlag
