@@ -84,9 +84,9 @@ KernelDescriptor toDescriptor(const fixlag_kernel_descriptor_v1& d, const std::s
   return out;
 }
 
-// Creates an instance through the ABI. Returns the kernel or fills `error`.
-std::shared_ptr<PluginKernel> createKernel(const fixlag_kernel_descriptor_v1* d, const KernelDescriptor& desc,
-                                           const KernelParams& params, std::string* error) {
+// Creates an instance through the ABI: the kernel, or what the plug-in reported.
+Result<std::shared_ptr<PluginKernel>> createKernel(const fixlag_kernel_descriptor_v1* d,
+                                                   const KernelDescriptor& desc, const KernelParams& params) {
   std::vector<fixlag_kernel_value_v1> values;
   for (const auto& p : desc.parameters) {
     const auto& v = params.has(p.name) ? params.list(p.name) : p.default_value;
@@ -98,14 +98,12 @@ std::shared_ptr<PluginKernel> createKernel(const fixlag_kernel_descriptor_v1* d,
   try {
     status = d->create(values.data(), values.size(), &state, message, sizeof message);
   } catch (...) {
-    *error = "create threw an exception across the C boundary";
-    return nullptr;
+    return Status::invalidArgument("create threw an exception across the C boundary");
   }
   message[sizeof message - 1] = '\0';
-  if (status != FIXLAG_KERNEL_OK || !state) {
-    *error = message[0] ? message : "create failed with status " + std::to_string(status);
-    return nullptr;
-  }
+  if (status != FIXLAG_KERNEL_OK || !state)
+    return Status::invalidArgument(message[0] ? std::string(message)
+                                              : "create failed with status " + std::to_string(status));
   return std::make_shared<PluginKernel>(d, state, desc.origin);
 }
 
@@ -136,40 +134,36 @@ std::optional<std::string> PluginLoader::findPlugin(const std::string& name) con
   return std::nullopt;
 }
 
-PluginLoadResult PluginLoader::load(const std::string& path_or_name, KernelRegistry& registry) const {
+Result<LoadedPlugin> PluginLoader::load(const std::string& path_or_name, KernelRegistry& registry) const {
   const bool is_path = path_or_name.find('/') != std::string::npos ||
                        (path_or_name.size() > 3 && path_or_name.ends_with(".so"));
   if (is_path) return loadFile(path_or_name, registry);
   if (auto found = findPlugin(path_or_name)) return loadFile(*found, registry);
-  PluginLoadResult r;
   std::string dirs;
   for (const auto& d : search_) dirs += (dirs.empty() ? "" : ":") + d;
-  r.error = "kernel plug-in '" + path_or_name + "' not found (searched " +
-            (dirs.empty() ? std::string("no directories") : dirs) +
-            "; set FIXLAG_PLUGIN_PATH or pass the library's path)";
-  return r;
+  return Status::notFound("kernel plug-in '" + path_or_name + "' not found (searched " +
+                          (dirs.empty() ? std::string("no directories") : dirs) +
+                          "; set FIXLAG_PLUGIN_PATH or pass the library's path)");
 }
 
-PluginLoadResult PluginLoader::loadFile(const std::string& path, KernelRegistry& registry) const {
-  PluginLoadResult r;
-  r.path = path;
-  auto fail = [&](const std::string& why) {
-    r.ok = false;
-    r.error = "kernel plug-in '" + path + "': " + why;
-    return r;
+Result<LoadedPlugin> PluginLoader::loadFile(const std::string& path, KernelRegistry& registry) const {
+  const std::string who = "kernel plug-in '" + path + "'";
+  auto fail = [&](StatusCode code, const std::string& why) -> Result<LoadedPlugin> {
+    return Status(code, who + ": " + why);
   };
+  auto invalid = [&](const std::string& why) { return fail(StatusCode::kInvalidArgument, why); };
   std::error_code ec;
-  if (!fs::exists(path, ec)) return fail("no such file");
+  if (!fs::exists(path, ec)) return fail(StatusCode::kNotFound, "no such file");
   dlerror();
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);  // never dlclose'd (see header)
   if (!handle) {
     const char* why = dlerror();
-    return fail(std::string("cannot be loaded: ") + (why ? why : "dlopen failed"));
+    return fail(StatusCode::kIoError, std::string("cannot be loaded: ") + (why ? why : "dlopen failed"));
   }
   void* symbol = dlsym(handle, FIXLAG_KERNEL_ENTRY_POINT);
   if (!symbol)
-    return fail(std::string("not a fixlag kernel plug-in: it has no entry point '") + FIXLAG_KERNEL_ENTRY_POINT +
-                "'");
+    return invalid(std::string("not a fixlag kernel plug-in: it has no entry point '") + FIXLAG_KERNEL_ENTRY_POINT +
+                   "'");
   fixlag_kernel_plugin_entry_v1 entry = nullptr;
   static_assert(sizeof entry == sizeof symbol);
   std::memcpy(&entry, &symbol, sizeof entry);  // object to function pointer, as POSIX allows
@@ -177,52 +171,51 @@ PluginLoadResult PluginLoader::loadFile(const std::string& path, KernelRegistry&
   try {
     d = entry();
   } catch (...) {
-    return fail("its entry point threw an exception");
+    return invalid("its entry point threw an exception");
   }
-  if (!d) return fail("its entry point returned no descriptor");
-  if (std::string why = validateDescriptor(*d); !why.empty()) return fail(why);
-  r.kernel_name = d->name;
+  if (!d) return invalid("its entry point returned no descriptor");
+  if (std::string why = validateDescriptor(*d); !why.empty()) return invalid(why);
 
   KernelDescriptor descriptor = toDescriptor(*d, path);
   // Check at the defaults here as well as in the registry, so that the
   // message can say what the plug-in itself reported (an exception, a status).
-  std::string error;
   KernelParams defaults;
   for (const auto& p : descriptor.parameters) defaults.set(p.name, p.default_value);
-  auto probe = createKernel(d, descriptor, defaults, &error);
-  if (!probe) return fail("kernel '" + descriptor.name + "' cannot be created at its defaults: " + error);
-  if (auto why = checkKernelConformance(*probe, descriptor.flags)) {
-    const std::string reported = probe->failure();
-    return fail("kernel '" + descriptor.name + "' refused by the conformance check: " + *why +
-                (reported.empty() ? "" : " (" + reported + ")"));
+  const auto probe = createKernel(d, descriptor, defaults);
+  if (!probe)
+    return invalid("kernel '" + descriptor.name + "' cannot be created at its defaults: " + probe.status().message());
+  if (Status conforms = checkKernelConformance(**probe, descriptor.flags); !conforms) {
+    const std::string reported = (*probe)->failure();
+    return invalid("kernel '" + descriptor.name + "' refused by the conformance check: " + conforms.message() +
+                   (reported.empty() ? "" : " (" + reported + ")"));
   }
 
-  const std::string kernel_name = descriptor.name;
-  KernelFactory factory = [d, descriptor](const KernelParams& params) {
-    std::string why;
-    auto kernel = createKernel(d, descriptor, params, &why);
-    if (!kernel) return KernelCreation{nullptr, descriptor.name + " (plug-in " + descriptor.origin + "): " + why};
-    return KernelCreation{std::move(kernel), {}};
+  LoadedPlugin loaded{path, descriptor.name};
+  KernelFactory factory = [d, descriptor](const KernelParams& params) -> Result<RobustKernelPtr> {
+    auto kernel = createKernel(d, descriptor, params);
+    if (!kernel) return kernel.status().withContext(descriptor.name + " (plug-in " + descriptor.origin + ")");
+    return RobustKernelPtr(std::move(*kernel));
   };
-  if (KernelStatus s = registry.add(std::move(descriptor), std::move(factory)); !s) return fail(s.message);
-  r.ok = true;
-  return r;
+  if (Status added = registry.add(std::move(descriptor), std::move(factory)); !added)
+    return fail(added.code(), added.message());
+  return loaded;
 }
 
 std::vector<std::string> defaultPluginKernels() { return {"adaptive", "maxmix"}; }
 
 DefaultKernelRegistry makeDefaultKernelRegistry(const std::vector<std::string>& extra_plugins,
                                                 const PluginLoader& loader) {
-  DefaultKernelRegistry out{KernelRegistry::withBuiltins(), {}, {}};
+  DefaultKernelRegistry out;
+  if (Status builtins = out.registry.addBuiltins(); !builtins) out.errors.push_back(builtins.message());
   for (const auto& name : defaultPluginKernels()) {
-    const PluginLoadResult r = loader.load(name, out.registry);
-    if (r.ok) out.loaded.push_back(r.path);
-    else out.errors.push_back("default " + r.error);
+    const Result<LoadedPlugin> r = loader.load(name, out.registry);
+    if (r.ok()) out.loaded.push_back(r->path);
+    else out.errors.push_back("default " + r.status().message());
   }
   for (const auto& p : extra_plugins) {
-    const PluginLoadResult r = loader.load(p, out.registry);
-    if (r.ok) out.loaded.push_back(r.path);
-    else out.errors.push_back(r.error);
+    const Result<LoadedPlugin> r = loader.load(p, out.registry);
+    if (r.ok()) out.loaded.push_back(r->path);
+    else out.errors.push_back(r.status().message());
   }
   return out;
 }

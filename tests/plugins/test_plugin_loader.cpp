@@ -76,7 +76,7 @@ TEST(MaxMixturePlugin, MatchesTheMixtureNegativeLogLikelihood) {
   const KernelRegistry r = defaultRegistry();
   for (const char* spec : {"maxmix", "maxmix:w=0.9,0.1:s=1,10", "maxmix:w=0.5,0.3,0.2:s=1,4,30"}) {
     SCOPED_TRACE(spec);
-    const KernelInstance k = r.create(spec);
+    const KernelInstance k = r.create(spec).value();
     const auto& w = k.params.list("w");
     const auto& s = k.params.list("s");
     for (double e : {0.0, 0.3, 1.0, 2.0, 2.2, 2.5, 3.0, 7.0, 25.0, 100.0, 1e4}) {
@@ -98,16 +98,16 @@ TEST(MaxMixturePlugin, MatchesTheMixtureNegativeLogLikelihood) {
     }
   }
   // Default: the inlier component is chosen at 0, so the weight starts at 1.
-  EXPECT_EQ(r.create("maxmix").kernel->weight(0), 1.0);
-  EXPECT_EQ(r.create("maxmix").kernel->rho(0), 0.0);
+  EXPECT_EQ(r.create("maxmix")->kernel->weight(0), 1.0);
+  EXPECT_EQ(r.create("maxmix")->kernel->rho(0), 0.0);
 }
 
 TEST(MaxMixturePlugin, RejectsInconsistentComponents) {
   const KernelRegistry r = defaultRegistry();
-  EXPECT_TRUE(contains(r.tryCreate("maxmix:w=0.9,0.1:s=1").error, "same number of values")) <<
-      r.tryCreate("maxmix:w=0.9,0.1:s=1").error;
-  EXPECT_TRUE(contains(r.tryCreate("maxmix:w=0.9,-0.1").error, "weights must be positive"));
-  EXPECT_TRUE(contains(r.tryCreate("maxmix:q=1").error, "maxmix takes w (default 0.9,0.1), s (default 1,10)"));
+  EXPECT_TRUE(contains(r.create("maxmix:w=0.9,0.1:s=1").status().message(), "same number of values")) <<
+      r.create("maxmix:w=0.9,0.1:s=1").status().message();
+  EXPECT_TRUE(contains(r.create("maxmix:w=0.9,-0.1").status().message(), "weights must be positive"));
+  EXPECT_TRUE(contains(r.create("maxmix:q=1").status().message(), "maxmix takes w (default 0.9,0.1), s (default 1,10)"));
 }
 
 TEST(AdaptivePlugin, MatchesBarronsLossAndItsSpecialCases) {
@@ -119,7 +119,7 @@ TEST(AdaptivePlugin, MatchesBarronsLossAndItsSpecialCases) {
   };
   for (double alpha : {1.0, 0.5, -2.0, 4.0, 1.5}) {
     for (double c : {1.0, 2.5}) {
-      const auto k = r.create("adaptive:alpha=" + std::to_string(alpha) + ":c=" + std::to_string(c)).kernel;
+      const auto k = r.create("adaptive:alpha=" + std::to_string(alpha) + ":c=" + std::to_string(c))->kernel;
       for (double e : {-20.0, -3.0, -0.5, 0.0, 0.1, 1.0, 2.0, 7.0, 50.0}) {
         EXPECT_NEAR(k->rho(e), general(e, alpha, c), 1e-9 * (1 + std::abs(general(e, alpha, c))))
             << alpha << " " << c << " " << e;
@@ -129,10 +129,10 @@ TEST(AdaptivePlugin, MatchesBarronsLossAndItsSpecialCases) {
       }
     }
   }
-  const auto l2 = r.create("adaptive:alpha=2").kernel;
-  const auto cauchy = r.create("adaptive:alpha=0:c=2").kernel;
-  const auto welsch = r.create("adaptive:alpha=-inf:c=2").kernel;
-  const auto pseudo_huber = r.create("adaptive").kernel;
+  const auto l2 = r.create("adaptive:alpha=2")->kernel;
+  const auto cauchy = r.create("adaptive:alpha=0:c=2")->kernel;
+  const auto welsch = r.create("adaptive:alpha=-inf:c=2")->kernel;
+  const auto pseudo_huber = r.create("adaptive")->kernel;
   for (double e : {0.0, 0.5, 3.0, 40.0}) {
     EXPECT_DOUBLE_EQ(l2->rho(e), e * e / 2);
     EXPECT_NEAR(cauchy->rho(e), 4 * std::log(e * e / 8 + 1), 1e-12 * (1 + e * e));
@@ -141,36 +141,38 @@ TEST(AdaptivePlugin, MatchesBarronsLossAndItsSpecialCases) {
     EXPECT_NEAR(welsch->weight(e), std::exp(-e * e / 8), 1e-15);
   }
   EXPECT_TRUE(r.find("adaptive")->flags.convex);
-  EXPECT_TRUE(contains(r.tryCreate("adaptive:c=0").error, "c must be a positive"));
+  EXPECT_TRUE(contains(r.create("adaptive:c=0").status().message(), "c must be a positive"));
 }
 
 TEST(PluginLoader, LoadsAThirdPartyPluginByPathAndByName) {
   KernelRegistry r = KernelRegistry::withBuiltins();
-  const PluginLoadResult byPath = PluginLoader().load(testPlugin("logistic"), r);
-  ASSERT_TRUE(byPath.ok) << byPath.error;
-  EXPECT_EQ(byPath.kernel_name, "logistic");
+  const Result<LoadedPlugin> byPath = PluginLoader().load(testPlugin("logistic"), r);
+  ASSERT_TRUE(byPath.ok()) << byPath.status().message();
+  EXPECT_EQ(byPath->kernel_name, "logistic");
+  EXPECT_EQ(byPath->path, testPlugin("logistic"));
   const KernelDescriptor* d = r.find("logistic");
   ASSERT_NE(d, nullptr);
   EXPECT_EQ(d->version, "2.1");
   EXPECT_EQ(d->licence, "BSD-3-Clause");
   EXPECT_EQ(d->parameters.at(0).default_value, std::vector<double>{1.205});
-  const auto k = r.create("logistic:c=2").kernel;
+  const auto k = r.create("logistic:c=2")->kernel;
   for (double e : {-30.0, -1.0, 0.0, 0.5, 4.0, 300.0}) {
     EXPECT_NEAR(k->rho(e), 4 * std::log(std::cosh(e / 2)), 1e-9 * (1 + std::abs(e)));
     EXPECT_NEAR(k->derivative(e), 2 * std::tanh(e / 2), 1e-12);
   }
-  EXPECT_EQ(r.tryCreate("logistic:c=-1").error, "logistic (plug-in " + testPlugin("logistic") +
+  EXPECT_EQ(r.create("logistic:c=-1").status().message(), "logistic (plug-in " + testPlugin("logistic") +
                                                     "): logistic: c must be positive");
 
   KernelRegistry r2 = KernelRegistry::withBuiltins();
-  const PluginLoadResult byName = PluginLoader({kTestPlugins}).load("logistic", r2);
-  ASSERT_TRUE(byName.ok) << byName.error;
-  EXPECT_EQ(byName.path, testPlugin("logistic"));
+  const Result<LoadedPlugin> byName = PluginLoader({kTestPlugins}).load("logistic", r2);
+  ASSERT_TRUE(byName.ok()) << byName.status().message();
+  EXPECT_EQ(byName->path, testPlugin("logistic"));
 }
 
 struct BadCase {
   const char* file;
   const char* expected;
+  StatusCode code = StatusCode::kInvalidArgument;
 };
 
 class BadPlugin : public ::testing::TestWithParam<BadCase> {};
@@ -179,18 +181,20 @@ TEST_P(BadPlugin, IsRefusedWithAClearErrorAndTheRegistryIsUnchanged) {
   KernelRegistry r = defaultRegistry();
   const auto before = r.names();
   const std::string path = testPlugin(GetParam().file);
-  const PluginLoadResult res = PluginLoader().load(path, r);
-  EXPECT_FALSE(res.ok);
-  EXPECT_TRUE(contains(res.error, "kernel plug-in '" + path + "'")) << res.error;  // names the plug-in
-  EXPECT_TRUE(contains(res.error, GetParam().expected)) << res.error;
+  const Result<LoadedPlugin> res = PluginLoader().load(path, r);
+  ASSERT_FALSE(res.ok());
+  const std::string& error = res.status().message();
+  EXPECT_EQ(error.rfind("kernel plug-in '" + path + "': ", 0), 0u) << error;  // names the plug-in first
+  EXPECT_TRUE(contains(error, GetParam().expected)) << error;
+  EXPECT_EQ(res.status().code(), GetParam().code) << error;
   EXPECT_EQ(r.names(), before);
-  EXPECT_TRUE(r.tryCreate("maxmix").ok());  // still usable
+  EXPECT_TRUE(r.create("maxmix").ok());  // still usable
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, BadPlugin,
-    ::testing::Values(BadCase{"missing", "no such file"},
-                      BadCase{"not_a_library", "cannot be loaded"},
+    ::testing::Values(BadCase{"missing", "no such file", StatusCode::kNotFound},
+                      BadCase{"not_a_library", "cannot be loaded", StatusCode::kIoError},
                       BadCase{"no_entry", "no entry point 'fixlag_kernel_plugin_v1'"},
                       BadCase{"null_descriptor", "returned no descriptor"},
                       BadCase{"wrong_abi", "ABI version 999, but this fixlag loads ABI version 1"},
@@ -203,17 +207,18 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(PluginLoader, LoadingTheSamePluginTwiceIsADuplicate) {
   KernelRegistry r = defaultRegistry();
-  const PluginLoadResult again = PluginLoader().load("maxmix", r);
-  EXPECT_FALSE(again.ok);
-  EXPECT_TRUE(contains(again.error, "already registered")) << again.error;
-  EXPECT_TRUE(r.tryCreate("maxmix").ok());
+  const Result<LoadedPlugin> again = PluginLoader().load("maxmix", r);
+  ASSERT_FALSE(again.ok());
+  EXPECT_TRUE(contains(again.status().message(), "already registered")) << again.status().message();
+  EXPECT_TRUE(r.create("maxmix").ok());
 }
 
 TEST(PluginLoader, UnknownNameSaysWhereItLooked) {
   KernelRegistry r;
-  const PluginLoadResult res = PluginLoader({"/x", "/y"}).load("nosuch", r);
-  EXPECT_FALSE(res.ok);
-  EXPECT_EQ(res.error, "kernel plug-in 'nosuch' not found (searched /x:/y; set FIXLAG_PLUGIN_PATH or pass the "
+  const Result<LoadedPlugin> res = PluginLoader({"/x", "/y"}).load("nosuch", r);
+  ASSERT_FALSE(res.ok());
+  EXPECT_EQ(res.status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(res.status().message(), "kernel plug-in 'nosuch' not found (searched /x:/y; set FIXLAG_PLUGIN_PATH or pass the "
                        "library's path)");
 }
 
@@ -224,9 +229,9 @@ FactorPtr prior(Key key, double z, RobustKernelPtr kernel) {
 
 TEST(PluginLoader, AKernelFailingInsideASmootherIsReportedAndTheSmootherGoesOn) {
   KernelRegistry r = defaultRegistry();
-  ASSERT_TRUE(PluginLoader().load(testPlugin("trap"), r).ok);
-  const RobustKernelPtr trap = r.create("trap").kernel;
-  auto smoother = makeBatchSmoother();
+  ASSERT_TRUE(PluginLoader().load(testPlugin("trap"), r).ok());
+  const RobustKernelPtr trap = r.create("trap")->kernel;
+  auto smoother = makeBatchSmoother().value();
   const Key x = symbol('x', 0);
 
   UpdateRequest first;
@@ -243,10 +248,10 @@ TEST(PluginLoader, AKernelFailingInsideASmootherIsReportedAndTheSmootherGoesOn) 
   EXPECT_EQ(refused.status, UpdateStatus::kNonFinite) << refused.message;
 
   // A loading failure meanwhile does not disturb the smoother or the registry.
-  EXPECT_FALSE(PluginLoader().load(testPlugin("wrong_abi"), r).ok);
+  EXPECT_FALSE(PluginLoader().load(testPlugin("wrong_abi"), r).ok());
 
   UpdateRequest good;
-  good.addFactor(prior(x, 1.0, r.create("cauchy").kernel));
+  good.addFactor(prior(x, 1.0, r.create("cauchy")->kernel));
   const UpdateResult ok = smoother->update(good);
   ASSERT_TRUE(ok.ok()) << ok.message;
   const double estimate = (*smoother->estimate(x))[0];

@@ -34,7 +34,7 @@ TEST(PluginTemplate, LoadsByPathAndMatchesTheFairClosedForm) {
   ASSERT_NE(fair, nullptr);
   EXPECT_EQ(fair->origin, path);
   EXPECT_TRUE(fair->flags.convex);
-  const auto k = d.registry.create("fair:c=2").kernel;
+  const auto k = d.registry.create("fair:c=2")->kernel;
   for (double e : {-50.0, -1.0, 0.0, 0.3, 2.0, 9.0}) {
     const double a = std::abs(e) / 2;
     EXPECT_NEAR(k->rho(e), 4 * (a - std::log(1 + a)), 1e-12 * (1 + std::abs(e)));
@@ -44,9 +44,10 @@ TEST(PluginTemplate, LoadsByPathAndMatchesTheFairClosedForm) {
 
 TEST(PluginTemplate, LoadsByNameFromThePluginPath) {
   KernelRegistry r = KernelRegistry::withBuiltins();
-  const PluginLoadResult res = PluginLoader().load("fair", r);  // FIXLAG_PLUGIN_PATH includes the template build
-  ASSERT_TRUE(res.ok) << res.error;
-  EXPECT_EQ(res.path, env("FIXLAG_TEMPLATE_PLUGIN"));
+  const Result<LoadedPlugin> res = PluginLoader().load("fair", r);  // FIXLAG_PLUGIN_PATH includes the template build
+  ASSERT_TRUE(res.ok()) << res.status().message();
+  EXPECT_EQ(res->path, env("FIXLAG_TEMPLATE_PLUGIN"));
+  EXPECT_EQ(res->kernel_name, "fair");
 }
 
 // x_k − x_{k−1} ~ N(v Δ, q).
@@ -73,11 +74,11 @@ class PluginTemplateSmoother : public ::testing::TestWithParam<bool> {};
 TEST_P(PluginTemplateSmoother, DrivesAFixedLagSmoother) {
   DefaultKernelRegistry d = makeDefaultKernelRegistry({env("FIXLAG_TEMPLATE_PLUGIN")});
   ASSERT_TRUE(d.ok()) << d.errors.front();
-  const RobustKernelPtr fair = d.registry.create("fair").kernel;
+  const RobustKernelPtr fair = d.registry.create("fair")->kernel;
   SmootherOptions options;
   options.lag = 3.0;
   options.iterations = 3;
-  auto smoother = GetParam() ? makeIncrementalSmoother(options) : makeBatchSmoother(options);
+  auto smoother = (GetParam() ? makeIncrementalSmoother(options) : makeBatchSmoother(options)).value();
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0, 0.1);
   double worst = 0;

@@ -16,10 +16,9 @@
 
 namespace fixlag {
 
-struct PluginLoadResult {
-  bool ok = false;
-  std::string error;        ///< names the plug-in and says what is wrong
-  std::string path;         ///< the file opened (empty if none was found)
+/// A plug-in that loaded, and the kernel it registered.
+struct LoadedPlugin {
+  std::string path;         ///< the file opened
   std::string kernel_name;  ///< the kernel registered
 };
 
@@ -39,10 +38,14 @@ class PluginLoader {
   const std::vector<std::string>& searchPath() const { return search_; }
 
   /// A path (anything with a '/' or ending in ".so") is opened as is; a bare
-  /// name is looked up with findPlugin(). The registry is unchanged on failure.
-  PluginLoadResult load(const std::string& path_or_name, KernelRegistry& registry) const;
+  /// name is looked up with findPlugin(). On failure the registry is
+  /// unchanged and the message names the plug-in ("kernel plug-in 'x.so':
+  /// ..."): not found for a name or file that is not there, I/O error for a
+  /// library dlopen refuses, invalid argument for a library that is not a
+  /// conforming fixlag kernel plug-in (or whose kernel the registry refuses).
+  Result<LoadedPlugin> load(const std::string& path_or_name, KernelRegistry& registry) const;
   /// Opens exactly `path`.
-  PluginLoadResult loadFile(const std::string& path, KernelRegistry& registry) const;
+  Result<LoadedPlugin> loadFile(const std::string& path, KernelRegistry& registry) const;
   /// First of fixlag_kernel_<name>.so, libfixlag_kernel_<name>.so, lib<name>.so,
   /// <name>.so in the search path.
   std::optional<std::string> findPlugin(const std::string& name) const;
@@ -54,9 +57,12 @@ class PluginLoader {
 /// The kernels fixlag ships as plug-ins, loaded by makeDefaultKernelRegistry().
 std::vector<std::string> defaultPluginKernels();
 
+/// A registry made of what did load, with a message for each part that did
+/// not: a partial success the caller decides about (the CLI warns, or stops
+/// when a plug-in it was asked for is missing).
 struct DefaultKernelRegistry {
   KernelRegistry registry;
-  std::vector<std::string> errors;  ///< one per default or extra plug-in that did not load
+  std::vector<std::string> errors;  ///< one per default or extra plug-in that did not load (or a refused built-in)
   std::vector<std::string> loaded;  ///< paths of the plug-ins loaded
   bool ok() const { return errors.empty(); }
 };
