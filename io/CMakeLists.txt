@@ -1,4 +1,4 @@
-# fixlag::io — reading the GNSS text format, ground truth, geodesy, writers.
+# fixlag::io — reading the GNSS text format, ground truth and RINEX navigation files; writers.
 # On common only (and Eigen, nlohmann-json).
 fixlag_add_module(NAME io
   SOURCES

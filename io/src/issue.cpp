@@ -17,4 +17,6 @@ std::string Issue::toString() const {
   return text;
 }
 
+Status Issue::toStatus() const { return line > 0 ? Status::parseError(toString()) : Status::ioError(toString()); }
+
 }  // namespace fixlag::io

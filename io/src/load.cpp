@@ -4,22 +4,21 @@
 
 namespace fixlag::io {
 
-LoadResult loadFile(const std::string& path, const ReaderOptions& options) {
-  LoadResult result;
+Result<LoadedData> loadFile(const std::string& path, const ReaderOptions& options) {
   try {
+    LoadedData data;
     DataReader reader(path, options);
     Epoch epoch;
     ReadStatus status;
-    while ((status = reader.nextEpoch(epoch)) == ReadStatus::kOk) result.epochs.push_back(std::move(epoch));
-    result.ok = status == ReadStatus::kEndOfInput;
-    result.issues = reader.issues();
-    result.error = reader.error();
-    result.stats = reader.stats();
-  } catch (const std::exception& e) {
-    result.ok = false;
-    result.error = Issue{path, 0, "", 0, std::string("internal error: ") + e.what()};
+    while ((status = reader.nextEpoch(epoch)) == ReadStatus::kOk) data.epochs.push_back(std::move(epoch));
+    if (status != ReadStatus::kEndOfInput)
+      return reader.error() ? reader.error()->toStatus() : Status::internal(path + ": the reader stopped without an error");
+    data.issues = reader.issues();
+    data.stats = reader.stats();
+    return data;
+  } catch (const std::exception& e) {  // allocation failure and the like
+    return Status::internal(Issue{path, 0, "", 0, std::string("internal error: ") + e.what()}.toString());
   }
-  return result;
 }
 
 }  // namespace fixlag::io

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <exception>
 #include <fstream>
+#include <optional>
 
 namespace fixlag::io {
 namespace {
@@ -71,7 +72,10 @@ int recordLines(char system) {
 
 class NavParser {
  public:
-  NavParser(const std::string& path, NavLoadResult& out) : path_(path), out_(out) {}
+  NavParser(const std::string& path, NavFile& out) : path_(path), out_(out) {}
+
+  /// The first problem that makes the file unusable; none after a successful run().
+  const std::optional<Issue>& error() const { return error_; }
 
   void run() {
     std::ifstream in(path_);
@@ -92,12 +96,11 @@ class NavParser {
       }
       i = v3 ? readRecord3(i) : readRecord2(i);
     }
-    out_.ok = true;
   }
 
  private:
   void fail(int line, const std::string& field_name, int column, const std::string& message) {
-    out_.error = Issue{path_, line, field_name, column, message};
+    error_ = Issue{path_, line, field_name, column, message};
   }
   void skip(int line, const std::string& field_name, int column, const std::string& message) {
     out_.issues.push_back(Issue{path_, line, field_name, column, message + "; the record is skipped"});
@@ -230,22 +233,24 @@ class NavParser {
   }
 
   const std::string& path_;
-  NavLoadResult& out_;
+  NavFile& out_;
+  std::optional<Issue> error_;
   std::vector<std::string> lines_;
   std::size_t header_lines_ = 0;
 };
 
 }  // namespace
 
-NavLoadResult loadRinexNav(const std::string& path) {
-  NavLoadResult out;
+Result<NavFile> loadRinexNav(const std::string& path) {
   try {
-    NavParser(path, out).run();
+    NavFile out;
+    NavParser parser(path, out);
+    parser.run();
+    if (parser.error()) return parser.error()->toStatus();
+    return out;
   } catch (const std::exception& e) {  // allocation failure and the like
-    out = NavLoadResult{};
-    out.error = Issue{path, 0, "", 0, std::string("internal error: ") + e.what()};
+    return Status::internal(Issue{path, 0, "", 0, std::string("internal error: ") + e.what()}.toString());
   }
-  return out;
 }
 
 }  // namespace fixlag::io

@@ -43,23 +43,16 @@ nlohmann::json toJson(const ErrorStats& stats) {
           {"rmse", stats.rmse},   {"p95", stats.p95},       {"max", stats.max}};
 }
 
-bool writeJsonFile(const std::string& path, const nlohmann::json& summary, std::string* why) {
+Status writeJsonFile(const std::string& path, const nlohmann::json& summary) {
   try {
     std::ofstream out(path);
-    if (!out.is_open()) {
-      if (why) *why = "cannot open " + path + " for writing";
-      return false;
-    }
-    // Replace NaN/inf by null instead of throwing on invalid UTF-8 or similar.
+    if (!out.is_open()) return Status::ioError("cannot open " + path + " for writing");
+    // Invalid UTF-8 is replaced instead of throwing; NaN and inf become null.
     out << summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
-    if (!out.good()) {
-      if (why) *why = "write to " + path + " failed";
-      return false;
-    }
-    return true;
+    if (!out.good()) return Status::ioError("write to " + path + " failed");
+    return Status::success();
   } catch (const std::exception& e) {
-    if (why) *why = e.what();
-    return false;
+    return Status::ioError(e.what());
   }
 }
 

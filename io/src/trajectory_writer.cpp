@@ -31,7 +31,8 @@ TrajectoryRow makeTrajectoryRow(double t, const Eigen::Vector3d& ecef,
   row.lon_deg = degrees(g.lon_rad);
   row.h_m = g.height_m;
   if (truth_ecef) {
-    // The error is expressed in the local frame at the truth point (PROBLEM.md).
+    // The error is expressed in the local frame at the truth point: the
+    // reference is the truth, so the frame does not move with the estimate's error.
     const Eigen::Vector3d enu = ecefToEnu(ecef, *truth_ecef);
     row.enu_error = enu;
     row.err_2d = enu.head<2>().norm();

@@ -31,9 +31,9 @@ const PointRecord* Truth::nearest(double t, double tolerance) const {
   return best;
 }
 
-TruthResult loadTruth(const std::string& path, const ReaderOptions& options) {
-  TruthResult result;
+Result<LoadedTruth> loadTruth(const std::string& path, const ReaderOptions& options) {
   try {
+    LoadedTruth result;
     DataReader reader(path, options);
     std::vector<PointRecord> points;
     Record r;
@@ -45,15 +45,14 @@ TruthResult loadTruth(const std::string& path, const ReaderOptions& options) {
         ++result.other_records;
       }
     }
-    result.ok = status == ReadStatus::kEndOfInput;
+    if (status != ReadStatus::kEndOfInput)
+      return reader.error() ? reader.error()->toStatus() : Status::internal(path + ": the reader stopped without an error");
     result.truth = Truth(std::move(points));
     result.issues = reader.issues();
-    result.error = reader.error();
-  } catch (const std::exception& e) {
-    result.ok = false;
-    result.error = Issue{path, 0, "", 0, std::string("internal error: ") + e.what()};
+    return result;
+  } catch (const std::exception& e) {  // allocation failure and the like
+    return Status::internal(Issue{path, 0, "", 0, std::string("internal error: ") + e.what()}.toString());
   }
-  return result;
 }
 
 }  // namespace fixlag::io

@@ -3,7 +3,9 @@
 // through both the whole-file and the streaming interface.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "fixlag/io/data_reader.hpp"
@@ -45,45 +47,63 @@ std::size_t countPseudoranges(const std::vector<Epoch>& epochs) {
   return n;
 }
 
+// The text of a bad-line problem names the file, the line and the field.
+std::string expectedPrefix(const Expected& x) {
+  return kBadDir + x.file + ":" + std::to_string(x.line) + ": field '" + x.field + "' (column " +
+         std::to_string(x.column) + "): ";
+}
+
 void expectIssue(const Issue& issue, const Expected& x) {
   EXPECT_EQ(issue.line, x.line) << issue.toString();
   EXPECT_EQ(issue.field, x.field) << issue.toString();
   EXPECT_EQ(issue.column, x.column) << issue.toString();
   EXPECT_NE(issue.message.find(x.message), std::string::npos)
       << "got: " << issue.toString() << "\nwant: " << x.message;
-  // The text names the file, the line and the field.
-  const std::string prefix = kBadDir + x.file + ":" + std::to_string(x.line) + ": field '" +
-                             x.field + "' (column " + std::to_string(x.column) + "): ";
-  EXPECT_EQ(issue.toString().rfind(prefix, 0), 0u) << issue.toString();
+  EXPECT_EQ(issue.toString().rfind(expectedPrefix(x), 0), 0u) << issue.toString();
 }
 
-TEST(BadInput, CorpusIsComplete) {
-  // One case per kind of problem the reader must catch; the table lists 16.
-  EXPECT_EQ(readExpected().size(), 16u);
+// A load that failed on the listed line: a parse error whose message is that Issue's text.
+void expectFailure(const Status& status, const Expected& x) {
+  EXPECT_EQ(status.code(), StatusCode::kParseError) << status.message();
+  EXPECT_EQ(status.message().rfind(expectedPrefix(x), 0), 0u) << status.message();
+  EXPECT_NE(status.message().find(x.message), std::string::npos)
+      << "got: " << status.message() << "\nwant: " << x.message;
+}
+
+TEST(BadInput, EveryCorpusFileHasOneExpectationAndEveryExpectationAFile) {
+  std::set<std::string> files;
+  for (const auto& entry : std::filesystem::directory_iterator(kBadDir))
+    if (entry.is_regular_file() && entry.path().filename() != "EXPECTED.txt")
+      files.insert(entry.path().filename().string());
+  std::set<std::string> listed;
+  for (const Expected& x : readExpected()) {
+    EXPECT_TRUE(listed.insert(x.file).second) << "EXPECTED.txt lists " << x.file << " twice";
+    EXPECT_TRUE(files.count(x.file)) << "EXPECTED.txt lists " << x.file << ", which is not in " << kBadDir;
+  }
+  for (const std::string& f : files)
+    EXPECT_TRUE(listed.count(f)) << kBadDir << f << " has no line in EXPECTED.txt";
+  EXPECT_FALSE(files.empty());
 }
 
 TEST(BadInput, StrictStopsAtTheListedProblem) {
   for (const Expected& x : readExpected()) {
     SCOPED_TRACE(x.file);
-    const LoadResult r = loadFile(kBadDir + x.file, {.strict = true});
-    EXPECT_FALSE(r.ok);
-    ASSERT_TRUE(r.error.has_value());
-    expectIssue(*r.error, x);
-    EXPECT_TRUE(r.issues.empty());  // strict: the error is the only report
+    const Result<LoadedData> r = loadFile(kBadDir + x.file, {.strict = true});
+    ASSERT_FALSE(r.ok());
+    expectFailure(r.status(), x);
   }
 }
 
 TEST(BadInput, LenientSkipsTheLineAndGoesOn) {
   for (const Expected& x : readExpected()) {
     SCOPED_TRACE(x.file);
-    const LoadResult r = loadFile(kBadDir + x.file, {.strict = false});
-    EXPECT_TRUE(r.ok);
-    EXPECT_FALSE(r.error.has_value());
-    ASSERT_EQ(r.issues.size(), 1u);
-    expectIssue(r.issues[0], x);
-    EXPECT_EQ(r.stats.invalid_lines, 1);
-    EXPECT_EQ(r.epochs.size(), x.epochs);
-    EXPECT_EQ(countPseudoranges(r.epochs), x.pseudoranges);
+    const Result<LoadedData> r = loadFile(kBadDir + x.file, {.strict = false});
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    ASSERT_EQ(r->issues.size(), 1u);
+    expectIssue(r->issues[0], x);
+    EXPECT_EQ(r->stats.invalid_lines, 1);
+    EXPECT_EQ(r->epochs.size(), x.epochs);
+    EXPECT_EQ(countPseudoranges(r->epochs), x.pseudoranges);
   }
 }
 

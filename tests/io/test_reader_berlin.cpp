@@ -14,8 +14,9 @@ namespace {
 const std::string kBerlin = std::string(FIXLAG_REPO_DATA_DIR) + "/Berlin_Potsdamer_Platz_Input.txt";
 
 TEST(BerlinFile, WholeFileHasTheKnownCounts) {
-  const LoadResult r = loadFile(kBerlin, {.strict = true});
-  ASSERT_TRUE(r.ok) << (r.error ? r.error->toString() : "");
+  const Result<LoadedData> loaded = loadFile(kBerlin, {.strict = true});
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  const LoadedData& r = *loaded;
   EXPECT_TRUE(r.issues.empty());
   ASSERT_EQ(r.epochs.size(), 1372u);
   std::size_t prs = 0, odo = 0, imu = 0, min_pr = 1000, max_pr = 0;
@@ -61,8 +62,9 @@ TEST(BerlinFile, WholeFileHasTheKnownCounts) {
 }
 
 TEST(BerlinFile, StreamingEpochsMatchWholeFile) {
-  const LoadResult whole = loadFile(kBerlin);
-  ASSERT_TRUE(whole.ok);
+  const Result<LoadedData> loaded = loadFile(kBerlin);
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  const LoadedData& whole = *loaded;
   std::ifstream in(kBerlin);
   DataReader reader(in, "berlin");
   Epoch e;
@@ -113,9 +115,10 @@ TEST(DataReader, MissingFileIsAnErrorNotAThrow) {
   EXPECT_EQ(reader.nextEpoch(e), ReadStatus::kError);
   ASSERT_TRUE(reader.error().has_value());
   EXPECT_EQ(reader.error()->toString(), "/nonexistent/dir/file.txt: cannot open the file for reading");
-  const LoadResult r = loadFile("/nonexistent/dir/file.txt");
-  EXPECT_FALSE(r.ok);
-  EXPECT_TRUE(r.error.has_value());
+  const Result<LoadedData> r = loadFile("/nonexistent/dir/file.txt");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kIoError);
+  EXPECT_EQ(r.status().message(), "/nonexistent/dir/file.txt: cannot open the file for reading");
 }
 
 }  // namespace

@@ -32,8 +32,9 @@ const std::string kRinex2 =
     "    0.864180000000D+05 0.400000000000D+01\n";
 
 TEST(RinexNav, Version2RecordReadsEveryField) {
-  const NavLoadResult r = loadRinexNav(writeTemp("v2.16n", kRinex2));
-  ASSERT_TRUE(r.ok) << r.error->toString();
+  const Result<NavFile> loaded = loadRinexNav(writeTemp("v2.16n", kRinex2));
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  const NavFile& r = *loaded;
   EXPECT_DOUBLE_EQ(r.version, 2.0);
   ASSERT_EQ(r.gps.size(), 1u);
   const GpsEphemeris& e = r.gps[0];
@@ -78,8 +79,9 @@ TEST(RinexNav, Version3MixedFileKeepsGpsAndSkipsTheRest) {
       "     1.0e+00 1.0e+00 1.0e+00 1.0e+00\n     1.0e+00 1.0e+00 1.0e+00 1.0e+00\n"
       "     1.0e+00 1.0e+00 1.0e+00 1.0e+00\n     1.0e+00 1.0e+00 1.0e+00 1.0e+00\n"
       "     1.0e+00 1.0e+00\n";
-  const NavLoadResult r = loadRinexNav(writeTemp("v3.rnx", text));
-  ASSERT_TRUE(r.ok) << r.error->toString();
+  const Result<NavFile> loaded = loadRinexNav(writeTemp("v3.rnx", text));
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  const NavFile& r = *loaded;
   EXPECT_NEAR(r.version, 3.03, 1e-12);
   ASSERT_EQ(r.gps.size(), 1u);
   EXPECT_EQ(r.gps[0].prn, 30);
@@ -96,8 +98,9 @@ TEST(RinexNav, ABadFieldSkipsItsRecordAndNamesLineAndField) {
   // The second record's TGD (line 17, column 42 onwards): not a number.
   const std::size_t at = text.rfind("-0.200234353542D-07");
   text.replace(at, 19, "  -0.2002343x542D-7");
-  const NavLoadResult r = loadRinexNav(writeTemp("bad.16n", text));
-  ASSERT_TRUE(r.ok);
+  const Result<NavFile> loaded = loadRinexNav(writeTemp("bad.16n", text));
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  const NavFile& r = *loaded;
   EXPECT_EQ(r.gps.size(), 1u);
   ASSERT_EQ(r.issues.size(), 1u);
   EXPECT_EQ(r.issues[0].line, 17);
@@ -109,8 +112,9 @@ TEST(RinexNav, ABadFieldSkipsItsRecordAndNamesLineAndField) {
 TEST(RinexNav, AGroupDelayTheMessageCannotCarryIsReported) {
   std::string text = kRinex2;
   text.replace(text.find("-0.200234353542D-07"), 19, "-0.200234353542D-05");
-  const NavLoadResult r = loadRinexNav(writeTemp("tgd.16n", text));
-  ASSERT_TRUE(r.ok);
+  const Result<NavFile> loaded = loadRinexNav(writeTemp("tgd.16n", text));
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  const NavFile& r = *loaded;
   EXPECT_TRUE(r.gps.empty());
   ASSERT_EQ(r.issues.size(), 1u);
   EXPECT_EQ(r.issues[0].line, 9);
@@ -120,8 +124,9 @@ TEST(RinexNav, AGroupDelayTheMessageCannotCarryIsReported) {
 
 TEST(RinexNav, ARecordCutShortIsReported) {
   const std::string text = kRinex2.substr(0, kRinex2.find("    0.200000000000D+01"));
-  const NavLoadResult r = loadRinexNav(writeTemp("short.16n", text));
-  ASSERT_TRUE(r.ok);
+  const Result<NavFile> loaded = loadRinexNav(writeTemp("short.16n", text));
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  const NavFile& r = *loaded;
   EXPECT_TRUE(r.gps.empty());
   ASSERT_EQ(r.issues.size(), 1u);
   EXPECT_EQ(r.issues[0].line, 3);
@@ -129,31 +134,35 @@ TEST(RinexNav, ARecordCutShortIsReported) {
 }
 
 TEST(RinexNav, WhatIsNotAGpsNavigationFileIsAnError) {
-  const NavLoadResult missing = loadRinexNav("/nonexistent/brdc.16n");
-  ASSERT_FALSE(missing.ok);
-  EXPECT_NE(missing.error->message.find("cannot open"), std::string::npos);
+  const Result<NavFile> missing = loadRinexNav("/nonexistent/brdc.16n");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.status().code(), StatusCode::kIoError);
+  EXPECT_EQ(missing.status().message(), "/nonexistent/brdc.16n: cannot open the file for reading");
 
-  const NavLoadResult data = loadRinexNav(writeTemp("data.txt", "pseudorange3 0 2e7 4 2e7 1e7 1e7 5 1 40 45\n"));
-  ASSERT_FALSE(data.ok);
-  EXPECT_EQ(data.error->line, 1);
-  EXPECT_NE(data.error->message.find("not a RINEX file"), std::string::npos);
+  const std::string data_path = writeTemp("data.txt", "pseudorange3 0 2e7 4 2e7 1e7 1e7 5 1 40 45\n");
+  const Result<NavFile> data = loadRinexNav(data_path);
+  ASSERT_FALSE(data.ok());
+  EXPECT_EQ(data.status().code(), StatusCode::kParseError);
+  EXPECT_EQ(data.status().message().rfind(data_path + ":1: ", 0), 0u) << data.status().message();
+  EXPECT_NE(data.status().message().find("not a RINEX file"), std::string::npos);
 
   const std::string glonass =
       "     2.01           GLONASS NAV DATA                        RINEX VERSION / TYPE\n"
       "                                                            END OF HEADER\n";
-  const NavLoadResult g = loadRinexNav(writeTemp("glo.16g", glonass));
-  ASSERT_FALSE(g.ok);
-  EXPECT_EQ(g.error->field, "file_type");
+  const Result<NavFile> g = loadRinexNav(writeTemp("glo.16g", glonass));
+  ASSERT_FALSE(g.ok());
+  EXPECT_NE(g.status().message().find(":1: field 'file_type' (column 21): "), std::string::npos) << g.status().message();
 
   const std::string rinex4 = "     4.00           N: GNSS NAV DATA    M: MIXED            RINEX VERSION / TYPE\n";
-  const NavLoadResult v4 = loadRinexNav(writeTemp("v4.rnx", rinex4));
-  ASSERT_FALSE(v4.ok);
-  EXPECT_EQ(v4.error->field, "version");
+  const Result<NavFile> v4 = loadRinexNav(writeTemp("v4.rnx", rinex4));
+  ASSERT_FALSE(v4.ok());
+  EXPECT_NE(v4.status().message().find(":1: field 'version' (column 1): "), std::string::npos) << v4.status().message();
 }
 
 TEST(RinexNav, TheBundledBerlinFileReadsWhole) {
-  const NavLoadResult r = loadRinexNav(std::string(FIXLAG_REPO_DATA_DIR) + "/brdc1580.16n");
-  ASSERT_TRUE(r.ok) << r.error->toString();
+  const Result<NavFile> loaded = loadRinexNav(std::string(FIXLAG_REPO_DATA_DIR) + "/brdc1580.16n");
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  const NavFile& r = *loaded;
   // 418 records (3352 lines: 8 header lines + 418 x 8), counted with awk.
   EXPECT_EQ(r.gps.size(), 418u);
   EXPECT_TRUE(r.issues.empty());

@@ -18,8 +18,9 @@ namespace {
 const std::string kGt = std::string(FIXLAG_REPO_DATA_DIR) + "/Berlin_Potsdamer_Platz_GT.txt";
 
 TEST(Truth, BerlinGroundTruthCoversEveryEpoch) {
-  const TruthResult t = loadTruth(kGt, {.strict = true});
-  ASSERT_TRUE(t.ok) << (t.error ? t.error->toString() : "");
+  const Result<LoadedTruth> loaded = loadTruth(kGt, {.strict = true});
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  const LoadedTruth& t = *loaded;
   EXPECT_EQ(t.truth.size(), 1372u);
   EXPECT_EQ(t.other_records, 0);
   // First line: point3 0 3785108.1107158 899901.49390314 5037234.4571748
@@ -28,10 +29,10 @@ TEST(Truth, BerlinGroundTruthCoversEveryEpoch) {
   EXPECT_DOUBLE_EQ(p->position[0], 3785108.1107158);
   EXPECT_DOUBLE_EQ(p->position[2], 5037234.4571748);
   // The measurement times and the truth times agree within 1 ms at every epoch.
-  const LoadResult data = loadFile(std::string(FIXLAG_REPO_DATA_DIR) + "/Berlin_Potsdamer_Platz_Input.txt");
-  ASSERT_TRUE(data.ok);
+  const Result<LoadedData> data = loadFile(std::string(FIXLAG_REPO_DATA_DIR) + "/Berlin_Potsdamer_Platz_Input.txt");
+  ASSERT_TRUE(data.ok()) << data.status().message();
   std::size_t covered = 0;
-  for (const Epoch& e : data.epochs) covered += t.truth.nearest(e.time) != nullptr;
+  for (const Epoch& e : data->epochs) covered += t.truth.nearest(e.time) != nullptr;
   EXPECT_EQ(covered, 1372u);
   // The Berlin drive is near 52.51 N, 13.38 E.
   const Geodetic g = ecefToGeodetic({p->position[0], p->position[1], p->position[2]});
@@ -99,16 +100,17 @@ TEST(Summary, JsonFileRoundTrip) {
   const auto path = std::filesystem::temp_directory_path() / "fixlag_test_summary.json";
   nlohmann::json j = {{"input", "x.txt"}, {"epochs", 3}};
   j["err_3d"] = toJson(*computeErrorStats({1.0, 2.0, 3.0}));
-  std::string why;
-  ASSERT_TRUE(writeJsonFile(path.string(), j, &why)) << why;
+  const Status written = writeJsonFile(path.string(), j);
+  ASSERT_TRUE(written.ok()) << written.message();
   std::ifstream in(path);
   const nlohmann::json back = nlohmann::json::parse(in);
   EXPECT_EQ(back.at("epochs"), 3);
   EXPECT_DOUBLE_EQ(back.at("err_3d").at("median").get<double>(), 2.0);
   EXPECT_DOUBLE_EQ(back.at("err_3d").at("max").get<double>(), 3.0);
   std::filesystem::remove(path);
-  EXPECT_FALSE(writeJsonFile("/nonexistent/dir/x.json", j, &why));
-  EXPECT_FALSE(why.empty());
+  const Status refused = writeJsonFile("/nonexistent/dir/x.json", j);
+  EXPECT_EQ(refused.code(), StatusCode::kIoError);
+  EXPECT_EQ(refused.message(), "cannot open /nonexistent/dir/x.json for writing");
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 #include <cstddef>
 #include <string>
 
+#include "fixlag/common/status.hpp"
+
 namespace fixlag::io {
 
 /// One problem in an input file: where it is and what is wrong.
@@ -16,6 +18,10 @@ struct Issue {
 
   /// "data.txt:12: field 'variance' (column 4): negative value -3"
   std::string toString() const;
+  /// The failed Status a loader returns for this issue: its toString() as the
+  /// message; a parse error when it is about a line, an I/O error when it is
+  /// about the whole file (line 0: missing, unreadable).
+  Status toStatus() const;
 };
 
 struct ReaderOptions {

@@ -4,10 +4,10 @@
 #pragma once
 
 #include <array>
-#include <optional>
 #include <string>
 #include <vector>
 
+#include "fixlag/common/status.hpp"
 #include "fixlag/io/issue.hpp"
 
 namespace fixlag::io {
@@ -32,19 +32,19 @@ struct GpsEphemeris {
   double iodc() const { return orbit[23]; }
 };
 
-struct NavLoadResult {
-  bool ok = false;  ///< false: `error` says why (nothing usable)
+/// A navigation file, read.
+struct NavFile {
   double version = 0;
   std::vector<GpsEphemeris> gps;
   long other_records = 0;  ///< records of other constellations (skipped)
   std::vector<Issue> issues;  ///< records skipped for a bad field
-  std::optional<Issue> error;
 };
 
 /// Reads every GPS record of a RINEX 2.x GPS or 3.x GPS/mixed navigation
 /// file. A record with a bad field (not a number, or a TGD beyond the
-/// ±5.96e-8 s the message can carry) is skipped and reported; a file that is
-/// not a RINEX navigation file (or a GLONASS-only one) is an error.
-NavLoadResult loadRinexNav(const std::string& path);
+/// ±5.96e-8 s the message can carry) is skipped and reported in `issues`; a
+/// file that cannot be read (I/O error) or is not a RINEX navigation file,
+/// or a GLONASS-only one (parse error), fails with the Issue's text.
+Result<NavFile> loadRinexNav(const std::string& path);
 
 }  // namespace fixlag::io

@@ -6,9 +6,11 @@
 #include <string>
 #include <vector>
 
+#include "fixlag/common/status.hpp"
+
 namespace fixlag::io {
 
-/// The statistics PROBLEM.md asks for, of a list of errors (m).
+/// Summary statistics of a list of errors (m): what a run reports per error kind.
 struct ErrorStats {
   std::size_t count = 0;
   double median = 0;
@@ -27,9 +29,8 @@ double quantileSorted(const std::vector<double>& sorted, double q);
 
 nlohmann::json toJson(const ErrorStats& stats);
 
-/// Writes `summary` pretty-printed to `path`. Returns false and sets `why`
-/// when the file cannot be written. Never throws.
-bool writeJsonFile(const std::string& path, const nlohmann::json& summary,
-                   std::string* why = nullptr);
+/// Writes `summary` pretty-printed to `path`. Fails with an I/O error naming
+/// the file when it cannot be written. Never throws.
+Status writeJsonFile(const std::string& path, const nlohmann::json& summary);
 
 }  // namespace fixlag::io

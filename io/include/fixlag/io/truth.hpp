@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "fixlag/common/status.hpp"
 #include "fixlag/io/issue.hpp"
 #include "fixlag/common/records.hpp"
 
@@ -27,15 +28,15 @@ class Truth {
   std::vector<PointRecord> points_;
 };
 
-struct TruthResult {
-  bool ok = false;
+/// A ground-truth file, read.
+struct LoadedTruth {
   Truth truth;
-  std::vector<Issue> issues;
-  std::optional<Issue> error;
-  long other_records = 0;  ///< non-point3 records found in the file (ignored)
+  std::vector<Issue> issues;  ///< skipped lines (lenient mode)
+  long other_records = 0;     ///< non-point3 records found in the file (ignored)
 };
 
-/// Reads the `point3` lines of a file. Never throws.
-TruthResult loadTruth(const std::string& path, const ReaderOptions& options = {});
+/// Reads the `point3` lines of a file. Never throws. Fails as loadFile() does
+/// (load.hpp): the reader's error as Issue::toStatus() gives it.
+Result<LoadedTruth> loadTruth(const std::string& path, const ReaderOptions& options = {});
 
 }  // namespace fixlag::io
