@@ -8,13 +8,14 @@ namespace fixlag::gnss {
 
 std::optional<GroupDelayCorrection> GroupDelayCorrection::fromNavFile(const std::string& path, std::string& error,
                                                                       std::vector<std::string>* issues) {
-  const io::NavLoadResult nav = io::loadRinexNav(path);
-  if (issues)
-    for (const auto& i : nav.issues) issues->push_back(i.toString());
-  if (!nav.ok) {
-    error = nav.error ? nav.error->toString() : path + ": cannot read the navigation file";
+  const Result<io::NavFile> loaded = io::loadRinexNav(path);
+  if (!loaded) {
+    error = loaded.status().message();
     return std::nullopt;
   }
+  const io::NavFile& nav = *loaded;
+  if (issues)
+    for (const auto& i : nav.issues) issues->push_back(i.toString());
   if (nav.gps.empty()) {
     error = path + ": no GPS ephemeris record" +
             (nav.issues.empty() ? std::string() : " (" + std::to_string(nav.issues.size()) + " skipped as bad)") +

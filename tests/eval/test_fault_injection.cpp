@@ -23,8 +23,11 @@ const std::string kBerlin = std::string(FIXLAG_REPO_DATA_DIR) + "/Berlin_Potsdam
 
 std::vector<Epoch> loadBerlin() {
   auto loaded = io::loadFile(kBerlin);
-  EXPECT_TRUE(loaded.ok);
-  return loaded.epochs;
+  if (!loaded.ok()) {
+    ADD_FAILURE() << loaded.status().message();
+    return {};
+  }
+  return std::move(loaded->epochs);
 }
 
 long countPseudoranges(const std::vector<Epoch>& epochs) {
@@ -140,14 +143,14 @@ TEST(FaultInjection, FaultedFileMatchesTheListAndTheInMemoryVersion) {
   EXPECT_TRUE(sameFaults(eval::injectFaults(memory, options), r.faults));
 
   const auto faulted = io::loadFile(data);
-  ASSERT_TRUE(faulted.ok);
-  ASSERT_TRUE(faulted.issues.empty());
-  ASSERT_EQ(faulted.epochs.size(), clean.size());
+  ASSERT_TRUE(faulted.ok()) << faulted.status().message();
+  ASSERT_TRUE(faulted->issues.empty());
+  ASSERT_EQ(faulted->epochs.size(), clean.size());
   const auto expected = byMeasurement(r.faults);
   long changed = 0;
   for (std::size_t k = 0; k < clean.size(); ++k) {
     const auto& ce = clean[k];
-    const auto& fe = faulted.epochs[k];
+    const auto& fe = faulted->epochs[k];
     ASSERT_EQ(ce.pseudoranges.size(), fe.pseudoranges.size());
     ASSERT_EQ(ce.odometry.size(), fe.odometry.size());
     for (std::size_t j = 0; j < ce.odometry.size(); ++j)
@@ -183,12 +186,12 @@ TEST(FaultInjection, ReadsTheSharedFaultLists) {
   // The list describes the shared faulted file: its pseudoranges minus the clean ones.
   const auto clean = loadBerlin();
   const auto faulted = io::loadFile(input.string());
-  ASSERT_TRUE(faulted.ok);
+  ASSERT_TRUE(faulted.ok()) << faulted.status().message();
   std::map<Key, double> diff;
   for (std::size_t k = 0; k < clean.size(); ++k)
     for (std::size_t j = 0; j < clean[k].pseudoranges.size(); ++j) {
       const auto& c = clean[k].pseudoranges[j];
-      const double d = faulted.epochs[k].pseudoranges[j].pseudorange - c.pseudorange;
+      const double d = faulted->epochs[k].pseudoranges[j].pseudorange - c.pseudorange;
       if (d != 0.0) diff[{c.time, c.satellite_id, static_cast<int>(c.system)}] = d;
     }
   EXPECT_EQ(diff.size(), r.faults.size());

@@ -69,15 +69,18 @@ TEST(GroupDelay, ANavigationFileThatCannotBeUsedIsAnErrorNamingIt) {
 // same for PRN 12, which is tracked at every epoch: the epoch's clock
 // difference cancels, what is left is the satellites' constant offset.
 std::map<int, std::pair<double, int>> offsetsAgainstPrn12() {
-  const io::LoadResult raw = io::loadFile(test::berlinInput());
-  const io::LoadResult rtk = io::loadFile(FIXLAG_REPO_DATA_DIR "/Berlin_Potsdamer_Platz_RTK_Input.txt");
-  EXPECT_TRUE(raw.ok && rtk.ok);
+  const Result<io::LoadedData> raw = io::loadFile(test::berlinInput());
+  const Result<io::LoadedData> rtk = io::loadFile(FIXLAG_REPO_DATA_DIR "/Berlin_Potsdamer_Platz_RTK_Input.txt");
+  if (!raw.ok() || !rtk.ok()) {
+    ADD_FAILURE() << raw.status().message() << rtk.status().message();
+    return {};
+  }
   std::map<long, std::map<int, double>> rtk_by_time;  // ms -> PRN -> rho
-  for (const auto& e : rtk.epochs)
+  for (const auto& e : rtk->epochs)
     for (const auto& m : e.pseudoranges)
       if (m.system == Constellation::kGps) rtk_by_time[std::lround(e.time * 1e3)][m.satellite_id] = m.pseudorange;
   std::map<int, std::vector<double>> d;
-  for (const auto& e : raw.epochs) {
+  for (const auto& e : raw->epochs) {
     const auto it = rtk_by_time.find(std::lround(e.time * 1e3));
     if (it == rtk_by_time.end() || !it->second.count(12)) continue;
     double ref = 0;

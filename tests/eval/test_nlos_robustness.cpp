@@ -177,10 +177,10 @@ TEST(NlosRobustness, StartWindowPutsRedescendingKernelsInTheRightBasin) {
 }
 
 TEST(NlosRobustness, StartWindowCoversItsSecondsOnlyAndNotSkewOrConvexKernels) {
-  const io::LoadResult data = io::loadFile(test::berlinInput());
-  ASSERT_TRUE(data.ok);
+  const Result<io::LoadedData> data = io::loadFile(test::berlinInput());
+  ASSERT_TRUE(data.ok()) << data.status().message();
   long expected = 0;
-  for (const auto& e : data.epochs) expected += e.time - data.epochs.front().time < 10.0;
+  for (const auto& e : data->epochs) expected += e.time - data->epochs.front().time < 10.0;
   ASSERT_GT(expected, 20);
   EXPECT_EQ(runBerlin(test::berlinInput(), "dcs").start_window_epochs, expected);
   EXPECT_EQ(runBerlin(test::berlinInput(), "dcs", true, false).start_window_epochs, 0);  // cauchy initial fix
