@@ -93,11 +93,12 @@ void runInspect(const InspectOptions& opt) {
 
   // Ground truth: given, or the _GT.txt beside an _Input.txt.
   std::string truth_file = opt.truth.empty() ? matchingTruth(opt.file) : opt.truth;
-  std::optional<io::TruthResult> truth;
+  std::optional<io::LoadedTruth> truth;
   long covered = 0;
   if (!truth_file.empty()) {
-    truth = io::loadTruth(truth_file, {.strict = opt.strict});
-    if (!truth->ok) fail(truth->error->toString());
+    Result<io::LoadedTruth> loaded = io::loadTruth(truth_file, {.strict = opt.strict});
+    if (!loaded) fail(loaded.status().message());
+    truth = std::move(*loaded);
     for (double t : s.epoch_times) covered += truth->truth.nearest(t) != nullptr;
   }
 

@@ -338,12 +338,12 @@ FaultDetection scoreFaults(const std::vector<InjectedFault>& faults, const std::
 
 void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCallback& progress) {
   const RunOptions& opt = result.options;
-  const KernelResult kernel = registry.tryCreate(opt.kernel);
+  const Result<KernelInstance> kernel = registry.create(opt.kernel);
   if (!kernel.ok()) {
-    result.error = "kernel '" + opt.kernel + "': " + kernel.error;
+    result.error = "kernel '" + opt.kernel + "': " + kernel.status().message();
     return;
   }
-  result.kernel = kernel.instance->name();
+  result.kernel = kernel->name();
   result.problem = resolveProblem(opt);
   // spp weighs by its own robust fix, whatever --kernel says: report that.
   if (result.problem == "spp") result.kernel = "cauchy";
@@ -378,12 +378,12 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   io::Truth truth;
   const std::optional<std::string> truth_path = opt.truth_path ? opt.truth_path : defaultTruthPath(opt.data_path);
   if (truth_path) {
-    io::TruthResult t = io::loadTruth(*truth_path);
-    if (t.ok) {
-      truth = std::move(t.truth);
+    Result<io::LoadedTruth> t = io::loadTruth(*truth_path);
+    if (t.ok()) {
+      truth = std::move(t->truth);
       result.truth_used = *truth_path;
     } else {
-      result.warnings.push_back("ground truth not used: " + (t.error ? t.error->toString() : *truth_path));
+      result.warnings.push_back("ground truth not used: " + t.status().message());
     }
   }
   std::vector<InjectedFault> faults;
@@ -415,7 +415,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   smoother_options.lag = opt.lag;
   smoother_options.iterations = opt.iterations;
   smoother_options.relinearize_horizon = opt.relinearize_horizon;
-  gnss::ProblemOptions problem_options{*kernel.instance};
+  gnss::ProblemOptions problem_options{*kernel};
   problem_options.lock_in.enabled = opt.lock_in_guard;
   if (opt.guard_fix_distance_m)
     problem_options.lock_in.fix_distance_m = problem_options.lock_in.cv_fix_distance_m = *opt.guard_fix_distance_m;

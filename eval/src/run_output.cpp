@@ -199,7 +199,9 @@ bool writeRunOutputs(const RunResult& result, const std::string& dir, std::strin
         for (const auto& m : result.measurements) out << measurementsCsvRow(m) << '\n';
       }))
     return false;
-  return io::writeJsonFile((fs::path(dir) / "summary.json").string(), summaryJson(result), why);
+  const Status written = io::writeJsonFile((fs::path(dir) / "summary.json").string(), summaryJson(result));
+  if (!written.ok() && why) *why = written.message();
+  return written.ok();
 }
 
 }  // namespace fixlag::eval

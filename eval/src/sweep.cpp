@@ -200,9 +200,9 @@ SweepResult runSweep(const SweepOptions& options, const SweepProgress& progress,
     DefaultKernelRegistry loaded = makeDefaultKernelRegistry(o.plugins);
     if (w == 0)
       for (const auto& kernel : o.kernels) {
-        const KernelResult k = loaded.registry.tryCreate(kernel);
+        const Result<KernelInstance> k = loaded.registry.create(kernel);
         if (!k.ok()) {
-          std::string why = "kernel '" + kernel + "': " + k.error;
+          std::string why = "kernel '" + kernel + "': " + k.status().message();
           for (const auto& e : loaded.errors) why += "\n  (" + e + ")";
           throw std::invalid_argument(why);
         }

@@ -156,8 +156,8 @@ void plotTracks(const SweepResult& r, const fs::path& dir, bool draw, SweepPlots
   if (o.track_level) level = *o.track_level;
   const std::string base = "tracks_f" + levelText(level);
 
-  const io::TruthResult truth = io::loadTruth(o.truth_path);
-  if (!truth.ok || truth.truth.empty()) {
+  const Result<io::LoadedTruth> truth = io::loadTruth(o.truth_path);
+  if (!truth.ok() || truth->truth.empty()) {
     plots.warnings.push_back("tracks: cannot read the truth " + o.truth_path);
     return;
   }
@@ -203,7 +203,7 @@ void plotTracks(const SweepResult& r, const fs::path& dir, bool draw, SweepPlots
     }
   }
   std::vector<Eigen::Vector3d> truth_track;
-  for (const auto& p : truth.truth.points())
+  for (const auto& p : truth->truth.points())
     if (t1 < t0 || (p.time >= t0 - 1e-3 && p.time <= t1 + 1e-3))
       truth_track.emplace_back(p.position[0], p.position[1], p.position[2]);
   if (truth_track.empty()) {

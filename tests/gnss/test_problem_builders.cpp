@@ -36,10 +36,10 @@ TEST(ClockJump, OrdinaryResidualsAndOtherJumps) {
 class ProblemBuilders : public ::testing::Test {
  protected:
   void SetUp() override {
-    io::LoadResult data = io::loadFile(FIXLAG_REPO_DATA_DIR "/Berlin_Potsdamer_Platz_Input.txt");
-    ASSERT_TRUE(data.ok);
-    data.epochs.resize(5);
-    epochs_ = std::move(data.epochs);
+    Result<io::LoadedData> data = io::loadFile(FIXLAG_REPO_DATA_DIR "/Berlin_Potsdamer_Platz_Input.txt");
+    ASSERT_TRUE(data.ok()) << data.status().message();
+    data->epochs.resize(5);
+    epochs_ = std::move(data->epochs);
   }
   std::vector<Epoch> epochs_;
   DefaultKernelRegistry reg_ = makeDefaultKernelRegistry();
@@ -47,7 +47,7 @@ class ProblemBuilders : public ::testing::Test {
 
 TEST_F(ProblemBuilders, SwitchKernelAddsOneSwitchPerPseudorange) {
   for (const std::string name : {"gnss-cv", "gnss-odo"}) {
-    ProblemOptions options{reg_.registry.create("switch")};
+    ProblemOptions options{reg_.registry.create("switch").value()};
     options.start_window_s = 0;  // else the first 10 s get skew, without switches
     auto problem = makeProblem(name, options);
     ASSERT_TRUE(problem);
@@ -69,7 +69,7 @@ TEST_F(ProblemBuilders, SwitchKernelAddsOneSwitchPerPseudorange) {
 
 TEST_F(ProblemBuilders, StartWindowGivesSkewWithoutSwitches) {
   for (const std::string name : {"gnss-cv", "gnss-odo"}) {
-    auto problem = makeProblem(name, ProblemOptions{reg_.registry.create("switch")});
+    auto problem = makeProblem(name, ProblemOptions{reg_.registry.create("switch").value()});
     ASSERT_TRUE(problem);
     const EpochPlan plan = problem->plan(epochs_[0]);
     ASSERT_TRUE(plan.skip_reason.empty()) << plan.skip_reason;
@@ -86,7 +86,7 @@ TEST_F(ProblemBuilders, StartWindowGivesSkewWithoutSwitches) {
 }
 
 TEST_F(ProblemBuilders, StateThresholdsFollowTheCurvature) {
-  auto problem = makeProblem("gnss-odo", ProblemOptions{reg_.registry.create("cauchy")});
+  auto problem = makeProblem("gnss-odo", ProblemOptions{reg_.registry.create("cauchy").value()});
   const EpochPlan plan = problem->plan(epochs_[0]);
   const auto& x = plan.request.variables.front();
   EXPECT_EQ(x.key, plan.state_key);
@@ -101,7 +101,7 @@ TEST_F(ProblemBuilders, StateThresholdsFollowTheCurvature) {
 
 TEST_F(ProblemBuilders, RejectedEpochIsForgotten) {
   for (const std::string name : {"gnss-cv", "gnss-odo"}) {
-    auto problem = makeProblem(name, ProblemOptions{reg_.registry.create("l2")});
+    auto problem = makeProblem(name, ProblemOptions{reg_.registry.create("l2").value()});
     auto smoother = makeIncrementalSmoother({});
     EpochPlan p0 = problem->plan(epochs_[0]);
     UpdateResult r0 = smoother->update(p0.request);

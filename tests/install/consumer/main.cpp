@@ -22,8 +22,8 @@ int main(int argc, char** argv) {
   const Eigen::Vector3d eq = fixlag::geodeticToEcef({0, 0, 0});
   if (std::abs(eq.x() - 6378137.0) > 1e-6) return 1;
 
-  const fixlag::io::LoadResult data = fixlag::io::loadFile(argv[1]);
-  if (!data.ok) return 1;
-  std::printf("consumer ok: %zu epochs\n", data.epochs.size());
+  const fixlag::Result<fixlag::io::LoadedData> data = fixlag::io::loadFile(argv[1]);
+  if (!data.ok()) return 1;
+  std::printf("consumer ok: %zu epochs\n", data->epochs.size());
   return 0;
 }

@@ -61,7 +61,7 @@ struct EpochPlan {
 /// below 0.5) once `delay_epochs` newer epochs have refined it (right after
 /// its own update the newest state has bent towards them, which hides the
 /// lock-in), as a moving average over epochs: above `enter_share`, new
-/// pseudoranges get a convex kernel (no switch variable; Huber k = 1.345 on
+/// pseudoranges get a convex kernel (no switch variable; Huber kHuberDefaultK on
 /// early ranges, 0.5 on late ones, so its pull is not the NLOS-biased one of
 /// a symmetric Huber) until the share falls below `leave_share`.
 /// A second, independent check: every `fix_interval_epochs` epochs the epoch

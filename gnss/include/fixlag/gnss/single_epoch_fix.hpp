@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "fixlag/core/robust_kernel.hpp"
+#include "fixlag/kernels/m_estimators.hpp"
 
 namespace fixlag::gnss {
 
@@ -61,8 +62,8 @@ struct SingleEpochFixOptions {
 
   enum class Weighting { kNone, kHuber, kCauchy };
   Weighting weighting = Weighting::kNone;
-  double huber_k = 1.345;
-  double cauchy_k = 2.3849;
+  double huber_k = kHuberDefaultK;
+  double cauchy_k = kCauchyDefaultK;
 
   bool reject_outliers = false;
   double rejection_threshold = 4.0;  ///< on the standardized residual
