@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
 
   fixlag::io::DataReader reader(args.data_file);
   if (!reader.ok()) {
-    std::fprintf(stderr, "%s\n", reader.error()->message.c_str());
+    std::fprintf(stderr, "%s\n", reader.error()->toString().c_str());
     return 1;
   }
   // The factory checks the options (a lag <= 0, say) and says what to change.
@@ -109,12 +109,9 @@ int main(int argc, char** argv) {
       // First epoch: a robust single-epoch fix (Cauchy, outlier rejection,
       // then the skew pass) gives the initial state, held by a loose prior
       // (velocity and drift start at 0).
-      std::vector<fixlag::gnss::EpochPseudorange> ranges;
-      for (const fixlag::PseudorangeRecord& m : epoch.pseudoranges)
-        ranges.push_back({Eigen::Vector3d(m.satellite.data()), m.pseudorange, m.variance, static_cast<int>(m.system)});
       fixlag::gnss::SingleEpochFixOptions fix_options = fixlag::gnss::robustSingleEpochFixOptions();
       fix_options.refine_kernel = fix_kernel.ok() ? fix_kernel->kernel : nullptr;
-      const fixlag::gnss::SingleEpochFix fix = fixlag::gnss::solveSingleEpochFix(ranges, fix_options);
+      const fixlag::gnss::SingleEpochFix fix = fixlag::gnss::solveSingleEpochFix(epoch.pseudoranges, fix_options);
       if (!fix.ok()) {
         std::fprintf(stderr, "%.3f: no single-epoch fix yet (%s)\n", epoch.time, toString(fix.status).c_str());
         continue;
@@ -187,7 +184,7 @@ int main(int argc, char** argv) {
     std::printf("%.3f %.3f %.3f %.3f %.2f\n", epoch.time, p.x(), p.y(), p.z(), sigma);
   }
 
-  if (!reader.ok()) std::fprintf(stderr, "%s\n", reader.error()->message.c_str());
+  if (!reader.ok()) std::fprintf(stderr, "%s\n", reader.error()->toString().c_str());
   std::fprintf(stderr, "%ld epochs read, %ld solved, kernel %s\n", read, solved, kernel->name().c_str());
   return reader.ok() ? 0 : 1;
 }
