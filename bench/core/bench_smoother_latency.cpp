@@ -79,7 +79,7 @@ class MotionFactor final : public Factor {
   }
 
  private:
-  static fixlag::NoiseModelPtr noise(double dt) {
+  static fixlag::Result<fixlag::NoiseModelPtr> noise(double dt) {
     Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(kStateDim, kStateDim);
     const double qa = 1.0, qb = 0.1, qd = 0.01;
     for (int i = 0; i < 3; ++i) {

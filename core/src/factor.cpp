@@ -1,18 +1,35 @@
 #include "fixlag/core/factor.hpp"
 
-#include <stdexcept>
-
 namespace fixlag {
 
-Factor::Factor(std::vector<Key> keys, NoiseModelPtr noise, RobustKernelPtr kernel)
-    : keys_(std::move(keys)), noise_(std::move(noise)), kernel_(std::move(kernel)) {
-  if (!noise_) throw std::invalid_argument("Factor: a noise model is required");
-  if (keys_.empty()) throw std::invalid_argument("Factor: a factor needs at least one key");
+namespace {
+// What an invalid factor whitens with: never used for a solve (the factor is
+// refused), only so that noise() and residualDim() have something to show.
+const NoiseModelPtr& standInNoise() {
+  static const NoiseModelPtr unit = NoiseModel::isotropic(1, 1.0).value();
+  return unit;
+}
+}  // namespace
+
+Factor::Factor(std::vector<Key> keys, Result<NoiseModelPtr> noise, RobustKernelPtr kernel)
+    : keys_(std::move(keys)), kernel_(std::move(kernel)) {
+  if (!noise.ok())
+    status_ = noise.status();
+  else if (!noise.value())
+    invalidate("Factor: the noise model is null; give a NoiseModel");
+  else
+    noise_ = std::move(noise).value();
+  if (!noise_) noise_ = standInNoise();
+  if (keys_.empty()) invalidate("Factor: no key; give the keys of the variables the factor ties");
+}
+
+void Factor::invalidate(std::string why) {
+  if (status_.ok()) status_ = Status::invalidArgument(std::move(why));
 }
 
 bool Factor::whitened(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> e,
                       std::span<Eigen::MatrixXd> jacobians) const {
-  if (!evaluate(x, e, jacobians)) return false;
+  if (!status_.ok() || !evaluate(x, e, jacobians)) return false;
   noise_->whiten(e);
   for (auto& J : jacobians) noise_->whitenRows(J);
   return true;

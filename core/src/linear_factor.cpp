@@ -1,11 +1,11 @@
 #include "fixlag/core/linear_factor.hpp"
 
 #include <Eigen/Eigenvalues>
-#include <stdexcept>
+#include <string>
 
 namespace fixlag {
 
-NoiseModelPtr LinearFactor::unitNoise(const Eigen::MatrixXd& H) {
+Result<NoiseModelPtr> LinearFactor::unitNoise(const Eigen::MatrixXd& H) {
   return NoiseModel::isotropic(static_cast<int>(std::max<Eigen::Index>(H.rows(), 1)), 1.0);
 }
 
@@ -17,15 +17,21 @@ LinearFactor::LinearFactor(std::vector<Key> keys, std::vector<VariableType> type
       lin_(std::move(linearization_point)),
       H_(std::move(H)),
       g_(std::move(g)) {
-  if (types_.size() != keys.size() || lin_.size() != keys.size())
-    throw std::invalid_argument("LinearFactor: one type and one linearization value per key");
+  if (types_.size() != keys.size() || lin_.size() != keys.size()) {
+    invalidate("LinearFactor: " + std::to_string(keys.size()) + " keys but " +
+               std::to_string(types_.size()) + " types and " + std::to_string(lin_.size()) +
+               " linearization values; give one type and one linearization value per key");
+    return;
+  }
   int n = 0;
   for (const auto& t : types_) {
     offsets_.push_back(n);
     n += t.dim;
   }
   if (H_.rows() != n || H_.cols() != n || g_.size() != n)
-    throw std::invalid_argument("LinearFactor: H and g must match the keys' tangent dimensions");
+    invalidate("LinearFactor: H is " + std::to_string(H_.rows()) + " x " +
+               std::to_string(H_.cols()) + " and g has " + std::to_string(g_.size()) +
+               " entries; give both the keys' stacked tangent dimension (" + std::to_string(n) + ")");
 }
 
 void LinearFactor::computeSquareRoot() const {
@@ -53,6 +59,7 @@ Eigen::VectorXd LinearFactor::delta(std::span<const double* const> x) const {
 
 bool LinearFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
                             std::span<Eigen::MatrixXd> jacobians) const {
+  if (!status().ok() || x.size() != types_.size()) return false;
   std::call_once(sqrt_once_, [this] { computeSquareRoot(); });
   residual = A_ * delta(x) - b_;
   if (!jacobians.empty()) {

@@ -2,7 +2,8 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
-#include <stdexcept>
+#include <cstdio>
+#include <string>
 
 namespace fixlag {
 
@@ -12,65 +13,72 @@ bool allPositiveFinite(const Eigen::VectorXd& v) {
     if (!(v[i] > 0) || !std::isfinite(v[i])) return false;
   return true;
 }
+
+std::string shown(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+Status invalid(const char* factory, const std::string& what) {
+  return Status::invalidArgument(std::string("NoiseModel::") + factory + ": " + what);
+}
 }  // namespace
 
-std::shared_ptr<const NoiseModel> NoiseModel::isotropic(int dim, double sigma) {
-  if (dim <= 0 || !(sigma > 0) || !std::isfinite(sigma))
-    throw std::invalid_argument("NoiseModel::isotropic: dimension and sigma must be positive");
+Result<NoiseModelPtr> NoiseModel::isotropic(int dim, double sigma) {
+  if (dim <= 0)
+    return invalid("isotropic", "dimension " + std::to_string(dim) + "; give at least 1");
+  if (!(sigma > 0) || !std::isfinite(sigma))
+    return invalid("isotropic", "sigma " + shown(sigma) + "; give a positive, finite sigma");
   auto m = std::shared_ptr<NoiseModel>(new NoiseModel(Kind::kIsotropic, dim));
   m->inv_sigma_ = 1.0 / sigma;
-  return m;
+  return NoiseModelPtr(std::move(m));
 }
 
-std::shared_ptr<const NoiseModel> NoiseModel::diagonal(const Eigen::VectorXd& sigmas) {
+Result<NoiseModelPtr> NoiseModel::diagonal(const Eigen::VectorXd& sigmas) {
   if (sigmas.size() == 0 || !allPositiveFinite(sigmas))
-    throw std::invalid_argument("NoiseModel::diagonal: every sigma must be positive and finite");
+    return invalid("diagonal", "a sigma is not positive and finite (or none is given); give one "
+                               "positive, finite sigma per axis");
   auto m = std::shared_ptr<NoiseModel>(new NoiseModel(Kind::kDiagonal, int(sigmas.size())));
   m->inv_sigmas_ = sigmas.cwiseInverse();
-  return m;
+  return NoiseModelPtr(std::move(m));
 }
 
-std::shared_ptr<const NoiseModel> NoiseModel::fromVariances(const Eigen::VectorXd& variances) {
+Result<NoiseModelPtr> NoiseModel::fromVariances(const Eigen::VectorXd& variances) {
   if (variances.size() == 0 || !allPositiveFinite(variances))
-    throw std::invalid_argument("NoiseModel::fromVariances: every variance must be positive and finite");
+    return invalid("fromVariances", "a variance is not positive and finite (or none is given); "
+                                    "give one positive, finite variance per axis");
   return diagonal(variances.cwiseSqrt());
 }
 
-std::shared_ptr<const NoiseModel> NoiseModel::tryCovariance(const Eigen::MatrixXd& sigma,
-                                                            std::string* why) {
-  auto fail = [&](const char* reason) -> std::shared_ptr<const NoiseModel> {
-    if (why) *why = reason;
-    return nullptr;
-  };
-  if (sigma.rows() == 0 || sigma.rows() != sigma.cols()) return fail("covariance must be square and non-empty");
-  if (!sigma.allFinite()) return fail("covariance has a non-finite entry");
+Result<NoiseModelPtr> NoiseModel::covariance(const Eigen::MatrixXd& sigma) {
+  auto fail = [](const char* what) { return invalid("covariance", what); };
+  if (sigma.rows() == 0 || sigma.rows() != sigma.cols())
+    return fail("covariance is empty or not square; give an n x n matrix, n >= 1");
+  if (!sigma.allFinite()) return fail("covariance has a non-finite entry; give finite entries");
   if ((sigma - sigma.transpose()).cwiseAbs().maxCoeff() > 1e-9 * (1.0 + sigma.cwiseAbs().maxCoeff()))
-    return fail("covariance is not symmetric");
+    return fail("covariance is not symmetric; give a symmetric matrix");
   // W = chol(Σ⁻¹)ᵀ: from Σ = LLᵀ, Σ⁻¹ = L⁻ᵀL⁻¹, so W = L⁻¹ (lower); use the
   // upper factor of Σ⁻¹ instead to keep W upper triangular.
   Eigen::LLT<Eigen::MatrixXd> llt(sigma);
-  if (llt.info() != Eigen::Success) return fail("covariance is not positive definite");
+  if (llt.info() != Eigen::Success)
+    return fail("covariance is not positive definite; give a positive definite matrix");
   const Eigen::MatrixXd info = llt.solve(Eigen::MatrixXd::Identity(sigma.rows(), sigma.cols()));
   Eigen::LLT<Eigen::MatrixXd> llt_info(0.5 * (info + info.transpose()));
-  if (llt_info.info() != Eigen::Success) return fail("covariance is too badly conditioned");
+  if (llt_info.info() != Eigen::Success)
+    return fail("covariance is too badly conditioned to invert; give a better conditioned matrix");
   auto m = std::shared_ptr<NoiseModel>(new NoiseModel(Kind::kFull, int(sigma.rows())));
   m->W_ = llt_info.matrixU();
-  return m;
+  return NoiseModelPtr(std::move(m));
 }
 
-std::shared_ptr<const NoiseModel> NoiseModel::covariance(const Eigen::MatrixXd& sigma) {
-  std::string why;
-  auto m = tryCovariance(sigma, &why);
-  if (!m) throw std::invalid_argument("NoiseModel::covariance: " + why);
-  return m;
-}
-
-std::shared_ptr<const NoiseModel> NoiseModel::sqrtInformation(const Eigen::MatrixXd& W) {
+Result<NoiseModelPtr> NoiseModel::sqrtInformation(const Eigen::MatrixXd& W) {
   if (W.rows() == 0 || W.rows() != W.cols() || !W.allFinite())
-    throw std::invalid_argument("NoiseModel::sqrtInformation: W must be square and finite");
+    return invalid("sqrtInformation", "W is empty, not square or not finite; give a finite n x n "
+                                      "matrix, n >= 1");
   auto m = std::shared_ptr<NoiseModel>(new NoiseModel(Kind::kFull, int(W.rows())));
   m->W_ = W;
-  return m;
+  return NoiseModelPtr(std::move(m));
 }
 
 void NoiseModel::whiten(Eigen::Ref<Eigen::VectorXd> r) const {

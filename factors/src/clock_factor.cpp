@@ -1,17 +1,20 @@
 #include "fixlag/factors/clock_factor.hpp"
 
 #include <cmath>
-#include <stdexcept>
 
 #include "factor_checks.hpp"
 
 namespace fixlag {
 
 namespace {
-NoiseModelPtr clockNoiseModel(double dt, const ClockNoise& noise) {
-  if (!(dt > 0) || !std::isfinite(dt)) throw std::invalid_argument("ClockFactor: dt must be positive");
+Result<NoiseModelPtr> clockNoiseModel(double dt, const ClockNoise& noise) {
+  if (!detail::positiveFinite(dt))
+    return detail::invalidFactor("ClockFactor", "dt " + detail::shown(dt) +
+                                                    " s; give a positive, finite time step");
   if (!(noise.q_bias > 0) || !(noise.q_drift > 0))
-    throw std::invalid_argument("ClockFactor: clock noise densities must be positive");
+    return detail::invalidFactor("ClockFactor", "clock noise densities q_bias " +
+                                                    detail::shown(noise.q_bias) + ", q_drift " +
+                                                    detail::shown(noise.q_drift) + "; give both positive");
   return NoiseModel::covariance(clockCovariance(dt, noise));
 }
 }  // namespace
@@ -20,12 +23,14 @@ ClockFactor::ClockFactor(Key previous, Key current, const GnssStateLayout& layou
                          const ClockNoise& noise)
     : Factor({previous, current}, clockNoiseModel(dt, noise)), layout_(layout), dt_(dt) {
   if (!layout.valid() || layout.drift < 0)
-    throw std::invalid_argument("ClockFactor: the layout needs clock and drift");
-  if (previous == current) throw std::invalid_argument("ClockFactor: keys coincide");
+    invalidate("ClockFactor: the layout has no clock drift; give a layout with clock and drift");
+  if (previous == current)
+    invalidate("ClockFactor: previous and current key coincide; give two different epochs");
 }
 
 bool ClockFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
                            std::span<Eigen::MatrixXd> jacobians) const {
+  if (!status().ok()) return false;
   if (!detail::shapesMatch(x, residual, jacobians, 2, {layout_.dim, layout_.dim})) return false;
   const double b0 = x[0][layout_.clock], d0 = x[0][layout_.drift];
   const double b1 = x[1][layout_.clock], d1 = x[1][layout_.drift];

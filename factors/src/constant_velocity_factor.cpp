@@ -1,28 +1,30 @@
 #include "fixlag/factors/constant_velocity_factor.hpp"
 
 #include <cmath>
-#include <stdexcept>
 
 #include "factor_checks.hpp"
 
 namespace fixlag {
 
 namespace {
-void checkLayout(const GnssStateLayout& layout) {
-  if (!layout.valid() || layout.velocity < 0 || layout.drift < 0)
-    throw std::invalid_argument(
-        "ConstantVelocityFactor: the layout needs position, velocity, clock and drift");
-  if (layout.n_isb > 0 && !layout.isbInState())
-    throw std::invalid_argument("ConstantVelocityFactor: the ISBs must be inside the epoch state");
-}
+constexpr const char* kName = "ConstantVelocityFactor";
 
-NoiseModelPtr motionNoise(const GnssStateLayout& layout, double dt, const ConstantVelocityNoise& noise) {
-  checkLayout(layout);
-  if (!(dt > 0) || !std::isfinite(dt))
-    throw std::invalid_argument("ConstantVelocityFactor: dt must be positive");
+// Checked before the covariance is sized from the layout.
+Result<NoiseModelPtr> motionNoise(const GnssStateLayout& layout, double dt,
+                                  const ConstantVelocityNoise& noise) {
+  if (!layout.valid() || layout.velocity < 0 || layout.drift < 0)
+    return detail::invalidFactor(kName, "the layout lacks velocity or clock drift; give a layout "
+                                        "with position, velocity, clock and drift");
+  if (layout.n_isb > 0 && !layout.isbInState())
+    return detail::invalidFactor(kName, "the ISBs are a separate variable; give a layout with the "
+                                        "ISBs inside the epoch state");
+  if (!detail::positiveFinite(dt))
+    return detail::invalidFactor(kName, "dt " + detail::shown(dt) +
+                                            " s; give a positive, finite time step");
   if (!(noise.q_acceleration > 0) || !(noise.clock.q_bias > 0) || !(noise.clock.q_drift > 0) ||
       !(noise.q_isb > 0))
-    throw std::invalid_argument("ConstantVelocityFactor: noise densities must be positive");
+    return detail::invalidFactor(kName, "a noise density (q_acceleration, clock q_bias, q_drift, "
+                                        "q_isb) is not positive; give all four positive");
   return NoiseModel::covariance(ConstantVelocityFactor::covariance(dt, layout.n_isb, noise));
 }
 }  // namespace
@@ -47,12 +49,15 @@ ConstantVelocityFactor::ConstantVelocityFactor(Key previous, Key current,
                                                const GnssStateLayout& layout, double dt,
                                                const ConstantVelocityNoise& noise)
     : Factor({previous, current}, motionNoise(layout, dt, noise)), layout_(layout), dt_(dt) {
-  if (previous == current) throw std::invalid_argument("ConstantVelocityFactor: keys coincide");
+  if (previous == current)
+    invalidate("ConstantVelocityFactor: previous and current key coincide; give two different "
+               "epochs");
 }
 
 bool ConstantVelocityFactor::evaluate(std::span<const double* const> x,
                                       Eigen::Ref<Eigen::VectorXd> residual,
                                       std::span<Eigen::MatrixXd> jacobians) const {
+  if (!status().ok()) return false;
   const GnssStateLayout& L = layout_;
   const int n_isb = L.n_isb;
   if (!detail::shapesMatch(x, residual, jacobians, 8 + n_isb, {L.dim, L.dim})) return false;

@@ -1,12 +1,32 @@
-// Small checks shared by the factors' evaluate() (private to the module).
+// Small checks shared by the factors (private to the module): the shapes and
+// finiteness evaluate() needs, and the messages of an invalid construction.
 #pragma once
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdio>
 #include <initializer_list>
 #include <span>
+#include <string>
+
+#include "fixlag/common/status.hpp"
 
 namespace fixlag::detail {
+
+/// A number for a message ("-1", "0.25", "nan").
+inline std::string shown(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+/// Positive and finite (a dt, a variance, a noise density).
+inline bool positiveFinite(double v) { return v > 0 && std::isfinite(v); }
+
+/// The failure a factor's noise-model helper returns: "<factor>: <what>".
+inline Status invalidFactor(const char* factor, const std::string& what) {
+  return Status::invalidArgument(std::string(factor) + ": " + what);
+}
 
 inline bool allFinite(const double* x, int n) {
   for (int i = 0; i < n; ++i)

@@ -1,7 +1,6 @@
 #include "fixlag/factors/imu_factor.hpp"
 
 #include <cmath>
-#include <stdexcept>
 #include <string>
 
 #include "factor_checks.hpp"
@@ -12,11 +11,12 @@
 namespace fixlag {
 
 namespace {
-NoiseModelPtr imuNoise(const ImuPreintegration& pim) {
-  if (!(pim.dt() > 0)) throw std::invalid_argument("ImuFactor: the preintegration holds no samples");
-  std::string why;
-  auto m = NoiseModel::tryCovariance(pim.covariance(), &why);
-  if (!m) throw std::invalid_argument("ImuFactor: preintegration covariance: " + why);
+Result<NoiseModelPtr> imuNoise(const ImuPreintegration& pim) {
+  if (!(pim.dt() > 0))
+    return detail::invalidFactor("ImuFactor", "the preintegration holds no samples; give one "
+                                              "that integrated the samples between the two epochs");
+  Result<NoiseModelPtr> m = NoiseModel::covariance(pim.covariance());
+  if (!m) return m.status().withContext("ImuFactor: preintegration covariance");
   return m;
 }
 }  // namespace
@@ -28,13 +28,16 @@ ImuFactor::ImuFactor(Key attitude_i, Key state_i, Key attitude_j, Key state_j, c
       pim_(preintegration),
       gravitation_(gravitationEcef(gravity_reference)) {
   if (!layout.valid() || layout.velocity < 0 || layout.accel_bias < 0 || layout.gyro_bias < 0)
-    throw std::invalid_argument("ImuFactor: the layout needs position, velocity and both IMU biases");
+    invalidate("ImuFactor: the layout lacks velocity or an IMU bias; give a layout with position, "
+               "velocity and both IMU biases");
   if (!gravitation_.allFinite() || gravity_reference.norm() < 1e6)
-    throw std::invalid_argument("ImuFactor: the gravity reference must be an ECEF point near the earth");
+    invalidate("ImuFactor: the gravity reference is not near the earth; give an ECEF point "
+               "(metres) near the receiver");
 }
 
 bool ImuFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
                          std::span<Eigen::MatrixXd> jacobians) const {
+  if (!status().ok()) return false;
   const GnssStateLayout& L = layout_;
   if (!detail::shapesMatch(x, residual, jacobians, 9, {3, L.dim, 3, L.dim})) return false;
   const VariableType so3 = VariableType::so3();

@@ -1,18 +1,21 @@
 #include "fixlag/factors/isb_random_walk_factor.hpp"
 
 #include <cmath>
-#include <stdexcept>
 
 #include "factor_checks.hpp"
 
 namespace fixlag {
 
 namespace {
-NoiseModelPtr isbNoise(const GnssStateLayout& layout, double dt, double q_isb) {
+Result<NoiseModelPtr> isbNoise(const GnssStateLayout& layout, double dt, double q_isb) {
   if (!layout.valid() || !layout.isbInState() || layout.n_isb < 1)
-    throw std::invalid_argument("IsbRandomWalkFactor: the layout needs ISBs inside the state");
-  if (!(dt > 0) || !std::isfinite(dt) || !(q_isb > 0) || !std::isfinite(q_isb))
-    throw std::invalid_argument("IsbRandomWalkFactor: dt and q_isb must be positive");
+    return detail::invalidFactor("IsbRandomWalkFactor", "the layout has no ISB inside the epoch "
+                                                        "state; give a layout with n_isb >= 1 "
+                                                        "ISBs in the state");
+  if (!detail::positiveFinite(dt) || !detail::positiveFinite(q_isb))
+    return detail::invalidFactor("IsbRandomWalkFactor", "dt " + detail::shown(dt) + " s, q_isb " +
+                                                            detail::shown(q_isb) +
+                                                            "; give both positive and finite");
   return NoiseModel::isotropic(layout.n_isb, std::sqrt(q_isb * dt));
 }
 }  // namespace
@@ -20,12 +23,14 @@ NoiseModelPtr isbNoise(const GnssStateLayout& layout, double dt, double q_isb) {
 IsbRandomWalkFactor::IsbRandomWalkFactor(Key previous, Key current, const GnssStateLayout& layout,
                                          double dt, double q_isb)
     : Factor({previous, current}, isbNoise(layout, dt, q_isb)), layout_(layout) {
-  if (previous == current) throw std::invalid_argument("IsbRandomWalkFactor: keys coincide");
+  if (previous == current)
+    invalidate("IsbRandomWalkFactor: previous and current key coincide; give two different epochs");
 }
 
 bool IsbRandomWalkFactor::evaluate(std::span<const double* const> x,
                                    Eigen::Ref<Eigen::VectorXd> residual,
                                    std::span<Eigen::MatrixXd> jacobians) const {
+  if (!status().ok()) return false;
   const int n = layout_.n_isb;
   if (!detail::shapesMatch(x, residual, jacobians, n, {layout_.dim, layout_.dim})) return false;
   if (!detail::allFinite(x[0] + layout_.isb, n) || !detail::allFinite(x[1] + layout_.isb, n))

@@ -1,17 +1,19 @@
 #include "fixlag/factors/odometry_factor.hpp"
 
 #include <cmath>
-#include <stdexcept>
+#include <string>
 
 #include "factor_checks.hpp"
 
 namespace fixlag {
 
 namespace {
-NoiseModelPtr odometryNoise(const Eigen::Vector3d& variances) {
+Result<NoiseModelPtr> odometryNoise(const Eigen::Vector3d& variances) {
   for (int i = 0; i < 3; ++i)
-    if (!(variances[i] > 0) || !std::isfinite(variances[i]))
-      throw std::invalid_argument("OdometryFactor: variances must be positive and finite");
+    if (!detail::positiveFinite(variances[i]))
+      return detail::invalidFactor("OdometryFactor", "variance " + detail::shown(variances[i]) +
+                                                         " of axis " + std::to_string(i) +
+                                                         "; give three positive, finite variances");
   return NoiseModel::fromVariances(variances);
 }
 }  // namespace
@@ -33,15 +35,19 @@ OdometryFactor::OdometryFactor(Key previous, Key current, const GnssStateLayout&
       dt_(dt),
       measured_velocity_(measured_velocity) {
   if (!layout.valid() || layout.heading < 0)
-    throw std::invalid_argument("OdometryFactor: the layout needs position and heading");
-  if (!(dt > 0) || !std::isfinite(dt)) throw std::invalid_argument("OdometryFactor: dt must be positive");
+    invalidate("OdometryFactor: the layout has no heading; give a layout with position and heading");
+  if (!detail::positiveFinite(dt))
+    invalidate("OdometryFactor: dt " + detail::shown(dt) + " s; give a positive, finite time step");
   if (!ecef_to_enu.allFinite() || !measured_velocity.allFinite())
-    throw std::invalid_argument("OdometryFactor: non-finite rotation or measurement");
-  if (previous == current) throw std::invalid_argument("OdometryFactor: keys coincide");
+    invalidate("OdometryFactor: the rotation or the measured velocity is not finite; give finite "
+               "numbers");
+  if (previous == current)
+    invalidate("OdometryFactor: previous and current key coincide; give two different epochs");
 }
 
 bool OdometryFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
                               std::span<Eigen::MatrixXd> jacobians) const {
+  if (!status().ok()) return false;
   const GnssStateLayout& L = layout_;
   if (!detail::shapesMatch(x, residual, jacobians, 3, {L.dim, L.dim})) return false;
   const Eigen::Map<const Eigen::Vector3d> p0(x[0] + L.position), p1(x[1] + L.position);

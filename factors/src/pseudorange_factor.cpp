@@ -1,7 +1,7 @@
 #include "fixlag/factors/pseudorange_factor.hpp"
 
 #include <cmath>
-#include <stdexcept>
+#include <string>
 
 #include "factor_checks.hpp"
 #include "fixlag/factors/pseudorange_model.hpp"
@@ -9,16 +9,21 @@
 namespace fixlag {
 
 namespace {
-NoiseModelPtr pseudorangeNoise(double variance) {
-  if (!(variance > 0) || !std::isfinite(variance))
-    throw std::invalid_argument("PseudorangeFactor: variance must be positive and finite");
+Result<NoiseModelPtr> pseudorangeNoise(double variance) {
+  if (!detail::positiveFinite(variance))
+    return detail::invalidFactor("PseudorangeFactor", "variance " + detail::shown(variance) +
+                                                          " m^2; give a positive, finite variance");
   return NoiseModel::isotropic(1, std::sqrt(variance));
 }
 
-void checkCommon(const GnssStateLayout& layout, const Eigen::Vector3d& satellite, double rho) {
-  if (!layout.valid()) throw std::invalid_argument("PseudorangeFactor: invalid state layout");
+// Why the layout or measurement cannot be used, or empty.
+std::string commonProblem(const GnssStateLayout& layout, const Eigen::Vector3d& satellite, double rho) {
+  if (!layout.valid())
+    return "PseudorangeFactor: the state layout is invalid; give a layout with position and clock";
   if (!satellite.allFinite() || !std::isfinite(rho))
-    throw std::invalid_argument("PseudorangeFactor: non-finite measurement");
+    return "PseudorangeFactor: the satellite position or the pseudorange is not finite; give "
+           "finite numbers";
+  return {};
 }
 }  // namespace
 
@@ -30,9 +35,11 @@ PseudorangeFactor::PseudorangeFactor(Key state, const GnssStateLayout& layout,
       satellite_(satellite),
       pseudorange_(pseudorange),
       isb_index_(isb_index) {
-  checkCommon(layout, satellite, pseudorange);
+  if (std::string why = commonProblem(layout, satellite, pseudorange); !why.empty()) invalidate(why);
   if (isb_index < -1 || (isb_index >= 0 && (!layout.isbInState() || isb_index >= layout.n_isb)))
-    throw std::invalid_argument("PseudorangeFactor: ISB index not inside the epoch state");
+    invalidate("PseudorangeFactor: ISB index " + std::to_string(isb_index) +
+               " is not inside the epoch state; give -1 (no ISB) or an index below the layout's "
+               "n_isb with the ISBs in the state");
 }
 
 PseudorangeFactor::PseudorangeFactor(Key state, Key isb_key, const GnssStateLayout& layout,
@@ -43,15 +50,18 @@ PseudorangeFactor::PseudorangeFactor(Key state, Key isb_key, const GnssStateLayo
       satellite_(satellite),
       pseudorange_(pseudorange),
       isb_index_(isb_index) {
-  checkCommon(layout, satellite, pseudorange);
+  if (std::string why = commonProblem(layout, satellite, pseudorange); !why.empty()) invalidate(why);
   if (isb_index < 0 || isb_index >= layout.n_isb)
-    throw std::invalid_argument("PseudorangeFactor: ISB index outside the ISB variable");
-  if (state == isb_key) throw std::invalid_argument("PseudorangeFactor: state and ISB keys coincide");
+    invalidate("PseudorangeFactor: ISB index " + std::to_string(isb_index) +
+               " is outside the ISB variable; give an index in [0, n_isb)");
+  if (state == isb_key)
+    invalidate("PseudorangeFactor: the state and ISB keys coincide; give the ISB variable its own key");
 }
 
 bool PseudorangeFactor::evaluate(std::span<const double* const> x,
                                  Eigen::Ref<Eigen::VectorXd> residual,
                                  std::span<Eigen::MatrixXd> jacobians) const {
+  if (!status().ok()) return false;
   const bool separate = hasIsbKey();
   const bool ok = separate ? detail::shapesMatch(x, residual, jacobians, 1, {layout_.dim, layout_.n_isb})
                            : detail::shapesMatch(x, residual, jacobians, 1, {layout_.dim});

@@ -2,16 +2,16 @@
 
 #include <cmath>
 #include <numbers>
-#include <stdexcept>
 
 #include "factor_checks.hpp"
 
 namespace fixlag {
 
 namespace {
-NoiseModelPtr yawRateNoise(double variance) {
-  if (!(variance > 0) || !std::isfinite(variance))
-    throw std::invalid_argument("YawRateFactor: variance must be positive and finite");
+Result<NoiseModelPtr> yawRateNoise(double variance) {
+  if (!detail::positiveFinite(variance))
+    return detail::invalidFactor("YawRateFactor", "variance " + detail::shown(variance) +
+                                                      "; give a positive, finite variance (rad/s)^2");
   return NoiseModel::isotropic(1, std::sqrt(variance));
 }
 
@@ -31,15 +31,18 @@ YawRateFactor::YawRateFactor(Key previous, Key current, const GnssStateLayout& l
       dt_(dt),
       measured_yaw_rate_(measured_yaw_rate) {
   if (!layout.valid() || layout.heading < 0)
-    throw std::invalid_argument("YawRateFactor: the layout needs a heading");
-  if (!(dt > 0) || !std::isfinite(dt)) throw std::invalid_argument("YawRateFactor: dt must be positive");
+    invalidate("YawRateFactor: the layout has no heading; give a layout with a heading");
+  if (!detail::positiveFinite(dt))
+    invalidate("YawRateFactor: dt " + detail::shown(dt) + " s; give a positive, finite time step");
   if (!std::isfinite(measured_yaw_rate))
-    throw std::invalid_argument("YawRateFactor: non-finite measurement");
-  if (previous == current) throw std::invalid_argument("YawRateFactor: keys coincide");
+    invalidate("YawRateFactor: the measured yaw rate is not finite; give a finite number");
+  if (previous == current)
+    invalidate("YawRateFactor: previous and current key coincide; give two different epochs");
 }
 
 bool YawRateFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
                              std::span<Eigen::MatrixXd> jacobians) const {
+  if (!status().ok()) return false;
   if (!detail::shapesMatch(x, residual, jacobians, 1, {dim_, dim_})) return false;
   const double psi0 = x[0][heading_], psi1 = x[1][heading_];
   if (!std::isfinite(psi0) || !std::isfinite(psi1)) return false;

@@ -20,7 +20,7 @@ namespace fixlag::test {
 /// r = x − mean.
 class PriorFactor final : public Factor {
  public:
-  PriorFactor(Key key, Eigen::VectorXd mean, NoiseModelPtr noise)
+  PriorFactor(Key key, Eigen::VectorXd mean, Result<NoiseModelPtr> noise)
       : Factor({key}, std::move(noise)), mean_(std::move(mean)) {}
   bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> r,
                 std::span<Eigen::MatrixXd> J) const override {
@@ -183,7 +183,7 @@ class ThrowingFactor final : public Factor {
 class LinearMeasurement final : public Factor {
  public:
   LinearMeasurement(std::vector<Key> keys, std::vector<Eigen::MatrixXd> A, Eigen::VectorXd b,
-                    NoiseModelPtr noise)
+                    Result<NoiseModelPtr> noise)
       : Factor(std::move(keys), std::move(noise)), A_(std::move(A)), b_(std::move(b)) {}
   bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> r,
                 std::span<Eigen::MatrixXd> J) const override {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <string>
 #include <vector>
 
 #include "fixlag/core/linear_factor.hpp"
@@ -136,8 +137,23 @@ INSTANTIATE_TEST_SUITE_P(FullAndSingular, LinearFactorTest, ::testing::Values(fa
 
 TEST(LinearFactor, RejectsMismatchedSizes) {
   const Problem s = makeSetup(false);
-  EXPECT_THROW(LinearFactor(s.keys, s.types, s.lin, Eigen::MatrixXd::Identity(4, 4), s.g),
-               std::invalid_argument);
+  // H of 4 for keys of 2 + 3 tangent dimensions: invalid, with the sizes.
+  const LinearFactor small(s.keys, s.types, s.lin, Eigen::MatrixXd::Identity(4, 4), s.g);
+  EXPECT_EQ(small.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(small.status().message().find("H is 4 x 4 and g has 5 entries; give both the keys' "
+                                          "stacked tangent dimension (5)"),
+            std::string::npos)
+      << small.status().message();
+  std::vector<const double*> x;
+  for (const auto& v : s.lin) x.push_back(v.data());
+  Eigen::VectorXd r = Eigen::VectorXd::Zero(small.residualDim());
+  EXPECT_FALSE(small.evaluate(x, r, {}));
+  // One type short.
+  const LinearFactor short_types(s.keys, {s.types[0]}, s.lin, s.H, s.g);
+  EXPECT_NE(short_types.status().message().find("2 keys but 1 types"), std::string::npos)
+      << short_types.status().message();
+  EXPECT_FALSE(short_types.evaluate(x, r, {}));
+  EXPECT_TRUE(LinearFactor(s.keys, s.types, s.lin, s.H, s.g).status().ok());
 }
 
 }  // namespace

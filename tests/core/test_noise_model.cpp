@@ -32,25 +32,30 @@ void expectWhitens(const NoiseModel& m, const Eigen::MatrixXd& Sigma) {
   EXPECT_TRUE(WJ.isApprox(W * J, 1e-12));
 }
 
+// The model a factory returned; fails the test (and gives null) on a failure.
+NoiseModelPtr made(const Result<NoiseModelPtr>& m) {
+  EXPECT_TRUE(m.ok()) << m.status().message();
+  return m.ok() ? m.value() : nullptr;
+}
+
 TEST(NoiseModel, Isotropic) {
-  auto m = NoiseModel::isotropic(3, 0.5);
+  auto m = made(NoiseModel::isotropic(3, 0.5));
+  ASSERT_TRUE(m);
   expectWhitens(*m, 0.25 * Eigen::MatrixXd::Identity(3, 3));
 }
 
 TEST(NoiseModel, DiagonalAndVariances) {
   Eigen::VectorXd s(3);
   s << 0.1, 2.0, 30.0;
-  expectWhitens(*NoiseModel::diagonal(s), Eigen::MatrixXd(s.array().square().matrix().asDiagonal()));
-  expectWhitens(*NoiseModel::fromVariances(s), Eigen::MatrixXd(s.asDiagonal()));
+  expectWhitens(*made(NoiseModel::diagonal(s)), Eigen::MatrixXd(s.array().square().matrix().asDiagonal()));
+  expectWhitens(*made(NoiseModel::fromVariances(s)), Eigen::MatrixXd(s.asDiagonal()));
 }
 
 TEST(NoiseModel, FullCovariance) {
   Eigen::MatrixXd A(3, 3);
   A << 2.0, 0.3, -0.1, 0.0, 1.0, 0.4, 0.2, -0.5, 0.7;
   const Eigen::MatrixXd Sigma = A * A.transpose() + 0.1 * Eigen::MatrixXd::Identity(3, 3);
-  expectWhitens(*NoiseModel::covariance(Sigma), Sigma);
-  std::string why;
-  auto m = NoiseModel::tryCovariance(Sigma, &why);
+  auto m = made(NoiseModel::covariance(Sigma));
   ASSERT_TRUE(m);
   expectWhitens(*m, Sigma);
 }
@@ -59,54 +64,50 @@ TEST(NoiseModel, SqrtInformation) {
   Eigen::MatrixXd W(2, 2);
   W << 2.0, 0.5, 0.0, 3.0;
   const Eigen::MatrixXd Sigma = (W.transpose() * W).inverse();
-  expectWhitens(*NoiseModel::sqrtInformation(W), Sigma);
+  expectWhitens(*made(NoiseModel::sqrtInformation(W)), Sigma);
 }
 
-TEST(NoiseModel, TryCovarianceRejectsWithAReason) {
-  std::string why;
+// A failure is an invalid argument whose message names the factory, says what
+// is wrong (`fragment`) and what to give.
+void expectRefused(const Result<NoiseModelPtr>& m, const std::string& factory,
+                   const std::string& fragment) {
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.status().code(), StatusCode::kInvalidArgument);
+  const std::string& why = m.status().message();
+  EXPECT_EQ(why.rfind("NoiseModel::" + factory + ": ", 0), 0u) << why;
+  EXPECT_NE(why.find(fragment), std::string::npos) << why;
+  EXPECT_NE(why.find("; give"), std::string::npos) << why;
+}
+
+TEST(NoiseModel, CovarianceRefusesWithAReason) {
   Eigen::MatrixXd indefinite(2, 2);
   indefinite << 1.0, 2.0, 2.0, 1.0;  // eigenvalues 3 and −1
-  EXPECT_FALSE(NoiseModel::tryCovariance(indefinite, &why));
-  EXPECT_FALSE(why.empty());
-
-  why.clear();
+  expectRefused(NoiseModel::covariance(indefinite), "covariance", "not positive definite");
   Eigen::MatrixXd singular(2, 2);
   singular << 1.0, 1.0, 1.0, 1.0;
-  EXPECT_FALSE(NoiseModel::tryCovariance(singular, &why));
-  EXPECT_FALSE(why.empty());
-
-  why.clear();
+  expectRefused(NoiseModel::covariance(singular), "covariance", "not positive definite");
   Eigen::MatrixXd nan = Eigen::MatrixXd::Identity(2, 2);
   nan(0, 1) = nan(1, 0) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_FALSE(NoiseModel::tryCovariance(nan, &why));
-  EXPECT_FALSE(why.empty());
-
-  why.clear();
+  expectRefused(NoiseModel::covariance(nan), "covariance", "non-finite");
   Eigen::MatrixXd inf = Eigen::MatrixXd::Identity(2, 2);
   inf(1, 1) = std::numeric_limits<double>::infinity();
-  EXPECT_FALSE(NoiseModel::tryCovariance(inf, &why));
-  EXPECT_FALSE(why.empty());
-
-  why.clear();
+  expectRefused(NoiseModel::covariance(inf), "covariance", "non-finite");
   Eigen::MatrixXd asym(2, 2);
   asym << 1.0, 0.5, -0.5, 1.0;
-  EXPECT_FALSE(NoiseModel::tryCovariance(asym, &why));
-  EXPECT_FALSE(why.empty());
-
-  why.clear();
-  EXPECT_FALSE(NoiseModel::tryCovariance(Eigen::MatrixXd(2, 3), &why));
-  EXPECT_FALSE(why.empty());
+  expectRefused(NoiseModel::covariance(asym), "covariance", "not symmetric");
+  expectRefused(NoiseModel::covariance(Eigen::MatrixXd(2, 3)), "covariance", "not square");
 }
 
-TEST(NoiseModel, FactoriesThrowOnBadSigmas) {
-  EXPECT_THROW(NoiseModel::isotropic(2, 0.0), std::invalid_argument);
-  EXPECT_THROW(NoiseModel::isotropic(2, -1.0), std::invalid_argument);
+TEST(NoiseModel, FactoriesRefuseBadSigmas) {
+  expectRefused(NoiseModel::isotropic(2, 0.0), "isotropic", "sigma 0");
+  expectRefused(NoiseModel::isotropic(2, -1.0), "isotropic", "sigma -1");
+  expectRefused(NoiseModel::isotropic(0, 1.0), "isotropic", "dimension 0");
   Eigen::VectorXd s(2);
   s << 1.0, std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THROW(NoiseModel::diagonal(s), std::invalid_argument);
-  Eigen::MatrixXd bad(2, 2);
-  bad << 1.0, 2.0, 2.0, 1.0;
-  EXPECT_THROW(NoiseModel::covariance(bad), std::invalid_argument);
+  expectRefused(NoiseModel::diagonal(s), "diagonal", "not positive and finite");
+  expectRefused(NoiseModel::fromVariances(Eigen::Vector2d(1.0, -2.0)), "fromVariances",
+                "not positive and finite");
+  expectRefused(NoiseModel::sqrtInformation(Eigen::MatrixXd(2, 3)), "sqrtInformation", "not square");
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "fixlag/core/factor.hpp"
@@ -23,7 +24,25 @@ inline std::vector<const double*> pointers(const Point& x) {
   return p;
 }
 
+// A construction that must fail: the factor is invalid with a message that
+// starts with `factor` (the class that found the fault) and contains
+// `fragment`, and it refuses to evaluate, even at a point of a plausible size.
+inline void expectInvalid(const Factor& f, const std::string& factor, const std::string& fragment) {
+  EXPECT_FALSE(f.status().ok());
+  EXPECT_EQ(f.status().code(), StatusCode::kInvalidArgument);
+  const std::string& m = f.status().message();
+  EXPECT_EQ(m.rfind(factor + ": ", 0), 0u) << m;
+  EXPECT_NE(m.find(fragment), std::string::npos) << m;
+  EXPECT_NE(m.find("; give"), std::string::npos) << "the message says what to give: " << m;
+  const std::vector<double> zeros(64, 0.0);
+  std::vector<const double*> x(f.keys().size(), zeros.data());
+  Eigen::VectorXd r = Eigen::VectorXd::Zero(f.residualDim());
+  EXPECT_FALSE(f.evaluate(x, r, {}));
+  EXPECT_FALSE(f.whitened(x, r, {}));
+}
+
 inline Eigen::VectorXd residualAt(const Factor& f, const Point& x) {
+  EXPECT_TRUE(f.status().ok()) << f.status().message();
   Eigen::VectorXd r(f.residualDim());
   const auto p = pointers(x);
   EXPECT_TRUE(f.evaluate(p, r, {}));

@@ -213,6 +213,26 @@ TEST(ImuFactor, JacobiansMatchFiniteDifferences) {
   }
 }
 
+TEST(ImuFactor, RejectsBadConstruction) {
+  const Eigen::Vector3d p(3.8e6, 0.9e6, 5.0e6);
+  test::expectInvalid(ImuFactor(0, 1, 2, 3, kLayout, ImuPreintegration{}, p), "ImuFactor", "no samples");
+  ImuPreintegration pim;  // ten samples: a positive definite covariance
+  for (int k = 0; k < 10; ++k)
+    ASSERT_TRUE(pim.integrate(Eigen::Vector3d(0, 0, 9.8), Eigen::Vector3d::Zero(), 0.01,
+                              Eigen::Vector3d::Constant(1e-4), Eigen::Vector3d::Constant(1e-6)));
+  EXPECT_TRUE(ImuFactor(0, 1, 2, 3, kLayout, pim, p).status().ok());
+  test::expectInvalid(ImuFactor(0, 1, 2, 3, GnssStateLayout::constantVelocity(0), pim, p), "ImuFactor",
+                      "lacks velocity or an IMU bias");
+  test::expectInvalid(ImuFactor(0, 1, 2, 3, kLayout, pim, Eigen::Vector3d::Zero()), "ImuFactor",
+                      "gravity reference");
+  // Zero sample noise leaves a singular covariance: the noise model's reason, in context.
+  ImuPreintegration noiseless;
+  ASSERT_TRUE(noiseless.integrate(Eigen::Vector3d(0, 0, 9.8), Eigen::Vector3d::Zero(), 0.01,
+                                  Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()));
+  test::expectInvalid(ImuFactor(0, 1, 2, 3, kLayout, noiseless, p),
+                      "ImuFactor: preintegration covariance", "positive definite");
+}
+
 TEST(RandomWalkFactor, ImuBiasWalk) {
   std::mt19937 rng(8);
   Eigen::VectorXd rates(6);

@@ -7,6 +7,7 @@
 #include "fixlag/factors/clock_factor.hpp"
 #include "fixlag/factors/constant_velocity_factor.hpp"
 #include "fixlag/factors/isb_random_walk_factor.hpp"
+#include "fixlag/factors/random_walk_factor.hpp"
 
 namespace fixlag {
 namespace {
@@ -144,12 +145,27 @@ TEST(IsbRandomWalkFactor, ResidualNoiseAndJacobians) {
 }
 
 TEST(MotionFactors, RejectBadConstruction) {
-  EXPECT_THROW(ConstantVelocityFactor(0, 1, GnssStateLayout::constantVelocity(0), 0.0),
-               std::invalid_argument);
-  EXPECT_THROW(ConstantVelocityFactor(0, 1, GnssStateLayout::odometry(), 0.2), std::invalid_argument);
-  EXPECT_THROW(ClockFactor(0, 1, GnssStateLayout::odometry(), -1.0), std::invalid_argument);
-  EXPECT_THROW(IsbRandomWalkFactor(0, 1, GnssStateLayout::constantVelocity(0), 0.2),
-               std::invalid_argument);
+  const auto cv = GnssStateLayout::constantVelocity(0);
+  test::expectInvalid(ConstantVelocityFactor(0, 1, cv, 0.0), "ConstantVelocityFactor", "dt 0 s");
+  test::expectInvalid(ConstantVelocityFactor(0, 1, GnssStateLayout::odometry(), 0.2),
+                      "ConstantVelocityFactor", "lacks velocity");
+  ConstantVelocityNoise no_acceleration;
+  no_acceleration.q_acceleration = 0.0;
+  test::expectInvalid(ConstantVelocityFactor(0, 1, cv, 0.2, no_acceleration),
+                      "ConstantVelocityFactor", "noise density");
+  test::expectInvalid(ConstantVelocityFactor(3, 3, cv, 0.2), "ConstantVelocityFactor", "coincide");
+  test::expectInvalid(ClockFactor(0, 1, GnssStateLayout::odometry(), -1.0), "ClockFactor", "dt -1 s");
+  test::expectInvalid(ClockFactor(0, 1, cv, 0.2, ClockNoise{0.0, 1.0}), "ClockFactor", "q_bias 0");
+  test::expectInvalid(ClockFactor(0, 0, cv, 0.2), "ClockFactor", "coincide");
+  test::expectInvalid(IsbRandomWalkFactor(0, 1, cv, 0.2), "IsbRandomWalkFactor", "no ISB");
+  test::expectInvalid(IsbRandomWalkFactor(0, 1, GnssStateLayout::constantVelocity(2), 0.2, -1.0),
+                      "IsbRandomWalkFactor", "q_isb -1");
+  test::expectInvalid(RandomWalkFactor(0, 1, 4, 3, Eigen::Vector2d(1, 1), 0.1), "RandomWalkFactor",
+                      "outside a variable of 4");
+  test::expectInvalid(RandomWalkFactor(0, 1, 4, 0, Eigen::Vector2d(1, 0), 0.1), "RandomWalkFactor",
+                      "variance rate 0");
+  test::expectInvalid(RandomWalkFactor(0, 1, 4, 0, Eigen::Vector2d(1, 1), 0.0), "RandomWalkFactor",
+                      "dt 0 s");
 }
 
 }  // namespace

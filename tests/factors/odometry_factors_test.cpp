@@ -104,13 +104,20 @@ TEST(YawRateFactor, ResidualAndJacobians) {
 
 TEST(OdometryFactors, RejectBadConstruction) {
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
-  EXPECT_THROW(OdometryFactor(0, 1, GnssStateLayout::constantVelocity(0), I, 0.2, Eigen::Vector3d::Zero(),
-                              Eigen::Vector3d::Ones()),
-               std::invalid_argument);
-  EXPECT_THROW(OdometryFactor(0, 1, GnssStateLayout::odometry(), I, 0.0, Eigen::Vector3d::Zero(),
-                              Eigen::Vector3d::Ones()),
-               std::invalid_argument);
-  EXPECT_THROW(YawRateFactor(0, 1, GnssStateLayout::odometry(), 0.2, 0.0, 0.0), std::invalid_argument);
+  const auto odo = GnssStateLayout::odometry();
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero(), ones = Eigen::Vector3d::Ones();
+  test::expectInvalid(OdometryFactor(0, 1, GnssStateLayout::constantVelocity(0), I, 0.2, zero, ones),
+                      "OdometryFactor", "no heading");
+  test::expectInvalid(OdometryFactor(0, 1, odo, I, 0.0, zero, ones), "OdometryFactor", "dt 0 s");
+  test::expectInvalid(OdometryFactor(0, 1, odo, I, 0.2, zero, Eigen::Vector3d(1, -1, 1)),
+                      "OdometryFactor", "variance -1 of axis 1");
+  test::expectInvalid(OdometryFactor(0, 1, odo, I, 0.2, Eigen::Vector3d(NAN, 0, 0), ones),
+                      "OdometryFactor", "not finite");
+  test::expectInvalid(OdometryFactor(2, 2, odo, I, 0.2, zero, ones), "OdometryFactor", "coincide");
+  test::expectInvalid(YawRateFactor(0, 1, odo, 0.2, 0.0, 0.0), "YawRateFactor", "variance 0");
+  test::expectInvalid(YawRateFactor(0, 1, odo, -0.2, 0.0, 1.0), "YawRateFactor", "dt -0.2 s");
+  test::expectInvalid(YawRateFactor(0, 1, GnssStateLayout::constantVelocity(0), 0.2, 0.0, 1.0),
+                      "YawRateFactor", "no heading");
 }
 
 }  // namespace

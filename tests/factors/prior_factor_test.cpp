@@ -61,9 +61,21 @@ TEST(PriorFactor, SelectedComponentsOfGnssState) {
 TEST(PriorFactor, RejectsBadConstruction) {
   Eigen::VectorXd v(2);
   v << 1, 2;
-  EXPECT_THROW(PriorFactor(0, v, NoiseModel::isotropic(3, 1.0)), std::invalid_argument);
-  EXPECT_THROW(PriorFactor(0, 4, {0, 4}, v, NoiseModel::isotropic(2, 1.0)), std::invalid_argument);
-  EXPECT_THROW(PriorFactor(0, 4, {1, 1}, v, NoiseModel::isotropic(2, 1.0)), std::invalid_argument);
+  test::expectInvalid(PriorFactor(0, v, NoiseModel::isotropic(3, 1.0)), "PriorFactor",
+                      "a value of 2 and a noise model of 3");
+  test::expectInvalid(PriorFactor(0, 4, {0, 4}, v, NoiseModel::isotropic(2, 1.0)), "PriorFactor",
+                      "component 4 is out of range");
+  test::expectInvalid(PriorFactor(0, 4, {1, 1}, v, NoiseModel::isotropic(2, 1.0)), "PriorFactor",
+                      "component 1 is out of range or repeated");
+  test::expectInvalid(PriorFactor(0, 0, {0}, v.head(1), NoiseModel::isotropic(1, 1.0)),
+                      "PriorFactor", "variable dimension 0");
+  test::expectInvalid(PriorFactor(0, Eigen::Vector2d(1, NAN), NoiseModel::isotropic(2, 1.0)),
+                      "PriorFactor", "not finite");
+  // The noise model's own failure is the factor's.
+  test::expectInvalid(PriorFactor(0, v, NoiseModel::isotropic(2, -1.0)), "NoiseModel::isotropic",
+                      "sigma -1");
+  test::expectInvalid(PriorFactor(0, v, NoiseModelPtr{}), "Factor", "noise model is null");
+  EXPECT_TRUE(PriorFactor(0, v, NoiseModel::isotropic(2, 1.0)).status().ok());
 }
 
 }  // namespace

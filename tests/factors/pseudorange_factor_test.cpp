@@ -118,12 +118,19 @@ TEST(PseudorangeFactor, NonFiniteInputReturnsFalse) {
 
 TEST(PseudorangeFactor, RejectsBadConstruction) {
   const auto cv = GnssStateLayout::constantVelocity(1);
-  EXPECT_THROW(PseudorangeFactor(0, cv, kSat, 2e7, 0.0), std::invalid_argument);
-  EXPECT_THROW(PseudorangeFactor(0, cv, kSat, 2e7, 1.0, 1), std::invalid_argument);
-  EXPECT_THROW(PseudorangeFactor(0, GnssStateLayout::odometry(1), kSat, 2e7, 1.0, 0),
-               std::invalid_argument);
-  EXPECT_THROW(PseudorangeFactor(0, 1, GnssStateLayout::odometry(1), kSat, 2e7, 1.0, 1),
-               std::invalid_argument);
+  test::expectInvalid(PseudorangeFactor(0, cv, kSat, 2e7, 0.0), "PseudorangeFactor", "variance 0");
+  test::expectInvalid(PseudorangeFactor(0, cv, kSat, 2e7, -4.0), "PseudorangeFactor", "variance -4");
+  test::expectInvalid(PseudorangeFactor(0, cv, kSat, 2e7, 1.0, 1), "PseudorangeFactor",
+                      "ISB index 1 is not inside the epoch state");
+  test::expectInvalid(PseudorangeFactor(0, GnssStateLayout::odometry(1), kSat, 2e7, 1.0, 0),
+                      "PseudorangeFactor", "ISB index 0 is not inside the epoch state");
+  test::expectInvalid(PseudorangeFactor(0, 1, GnssStateLayout::odometry(1), kSat, 2e7, 1.0, 1),
+                      "PseudorangeFactor", "ISB index 1 is outside the ISB variable");
+  test::expectInvalid(PseudorangeFactor(0, 0, GnssStateLayout::odometry(1), kSat, 2e7, 1.0, 0),
+                      "PseudorangeFactor", "state and ISB keys coincide");
+  test::expectInvalid(PseudorangeFactor(0, cv, kSat, NAN, 1.0), "PseudorangeFactor", "not finite");
+  test::expectInvalid(PseudorangeFactor(0, GnssStateLayout{}, kSat, 2e7, 1.0), "PseudorangeFactor",
+                      "layout is invalid");
 }
 
 }  // namespace

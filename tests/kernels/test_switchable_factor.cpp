@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "fixlag/kernels/switchable_factor.hpp"
 #include "fixlag/kernels/m_estimators.hpp"
@@ -109,11 +111,26 @@ TEST(SwitchableFactor, SwitchCanLeaveGammaAndIsFlatOutsideTheClamp) {
 
 TEST(SwitchableFactor, RefusesAnInnerKernelAndRepeatedKeys) {
   const Key x = symbol('x', 0), y = symbol('y', 0);
-  EXPECT_THROW(SwitchableFactor(std::make_shared<TwoVariableFactor>(x, y, std::make_shared<HuberKernel>()),
-                                symbol('s', 0)),
-               std::invalid_argument);
-  EXPECT_THROW(SwitchableFactor(std::make_shared<TwoVariableFactor>(x, y), y), std::invalid_argument);
-  EXPECT_THROW(SwitchableFactor(nullptr, y), std::invalid_argument);
+  // Each is made invalid with a reason, and refuses to evaluate.
+  auto expectInvalid = [](const SwitchableFactor& f, const std::string& fragment) {
+    EXPECT_EQ(f.status().code(), StatusCode::kInvalidArgument);
+    const std::string& m = f.status().message();
+    EXPECT_EQ(m.rfind("SwitchableFactor: ", 0), 0u) << m;
+    EXPECT_NE(m.find(fragment), std::string::npos) << m;
+    const double zero[2] = {0.0, 0.0};
+    std::vector<const double*> xs(f.keys().size(), zero);
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(f.residualDim());
+    EXPECT_FALSE(f.evaluate(xs, e, {}));
+  };
+  expectInvalid(SwitchableFactor(std::make_shared<TwoVariableFactor>(x, y, std::make_shared<HuberKernel>()),
+                                 symbol('s', 0)),
+                "robust kernel");
+  expectInvalid(SwitchableFactor(std::make_shared<TwoVariableFactor>(x, y), y), "is one of the inner");
+  expectInvalid(SwitchableFactor(nullptr, y), "null");
+  EXPECT_TRUE(SwitchableFactor(std::make_shared<TwoVariableFactor>(x, y), symbol('s', 0)).status().ok());
+  const SwitchPriorFactor bad_prior(symbol('s', 0), {1.0, -1.0});
+  EXPECT_EQ(bad_prior.status().message().rfind("SwitchPriorFactor: the switch prior's sigma: ", 0), 0u)
+      << bad_prior.status().message();
 }
 
 TEST(SwitchPriorFactor, IsGaussianAroundGamma) {

@@ -2,25 +2,41 @@
 // keys, its residual and the residual's analytic Jacobians; nothing else.
 // The smoother whitens with the factor's noise model and weights with its
 // robust kernel (if any).
+//
+// Construction never throws. A factor that cannot be what it was asked to be
+// (no key, a failed noise model, or what a derived constructor finds: a
+// non-positive dt, a bad layout, ...) is still made, but invalid: status()
+// holds the first reason, evaluate() returns false, and the smoothers refuse
+// a request holding it (UpdateStatus::kInvalidRequest, the reason in the
+// message) without changing anything.
 #pragma once
 
 #include <Eigen/Core>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "fixlag/core/key.hpp"
 #include "fixlag/core/noise_model.hpp"
 #include "fixlag/core/robust_kernel.hpp"
+#include "fixlag/common/status.hpp"
 
 namespace fixlag {
 
 class Factor {
  public:
-  Factor(std::vector<Key> keys, NoiseModelPtr noise, RobustKernelPtr kernel = nullptr);
+  /// `noise` is a NoiseModelPtr or the Result of a NoiseModel factory; a
+  /// failed Result, a null model or no key makes the factor invalid (a unit
+  /// 1-D noise model stands in, so that noise() and residualDim() stay safe).
+  Factor(std::vector<Key> keys, Result<NoiseModelPtr> noise, RobustKernelPtr kernel = nullptr);
   virtual ~Factor() = default;
   Factor(const Factor&) = delete;
   Factor& operator=(const Factor&) = delete;
+
+  /// Ok, or why this factor is invalid ("PseudorangeFactor: variance -1; give
+  /// a positive, finite variance"). Only a valid factor may be evaluated.
+  const Status& status() const { return status_; }
 
   const std::vector<Key>& keys() const { return keys_; }
   int residualDim() const { return noise_->dim(); }
@@ -46,7 +62,13 @@ class Factor {
   /// True for factors that carry a fixed linearization (the marginal prior).
   virtual bool isLinear() const { return false; }
 
+ protected:
+  /// Marks the factor invalid with `why` ("<Class>: <what is wrong>; <what to
+  /// give>"); the first reason is kept. For derived constructors.
+  void invalidate(std::string why);
+
  private:
+  Status status_;
   std::vector<Key> keys_;
   NoiseModelPtr noise_;
   RobustKernelPtr kernel_;

@@ -16,7 +16,9 @@ namespace fixlag {
 class LinearFactor final : public Factor {
  public:
   /// `H` (symmetric, positive semi-definite) and `g` over the stacked tangent
-  /// spaces of `keys`, around the ambient values `linearization_point`.
+  /// spaces of `keys`, around the ambient values `linearization_point`. One
+  /// type and one value per key, H and g of the stacked tangent dimension;
+  /// otherwise the factor is invalid (status()).
   LinearFactor(std::vector<Key> keys, std::vector<VariableType> types,
                std::vector<Eigen::VectorXd> linearization_point, Eigen::MatrixXd H,
                Eigen::VectorXd g);
@@ -39,7 +41,7 @@ class LinearFactor final : public Factor {
   Eigen::VectorXd delta(std::span<const double* const> x) const;
 
  private:
-  static NoiseModelPtr unitNoise(const Eigen::MatrixXd& H);
+  static Result<NoiseModelPtr> unitNoise(const Eigen::MatrixXd& H);
   void computeSquareRoot() const;
   std::vector<VariableType> types_;
   std::vector<Eigen::VectorXd> lin_;

@@ -5,29 +5,32 @@
 
 #include <Eigen/Core>
 #include <memory>
-#include <optional>
-#include <string>
+
+#include "fixlag/common/status.hpp"
 
 namespace fixlag {
 
+class NoiseModel;
+using NoiseModelPtr = std::shared_ptr<const NoiseModel>;
+
+/// The factories never throw: a σ, variance or matrix they cannot use gives a
+/// failed Result (StatusCode::kInvalidArgument) whose message names the
+/// factory, what is wrong and what to give. A Factor takes the Result as it
+/// is, so a failed noise model makes an invalid factor (Factor::status()).
 class NoiseModel {
  public:
-  /// Same σ on every axis.
-  static std::shared_ptr<const NoiseModel> isotropic(int dim, double sigma);
-  /// One σ per axis.
-  static std::shared_ptr<const NoiseModel> diagonal(const Eigen::VectorXd& sigmas);
-  /// From variances (σ²) per axis.
-  static std::shared_ptr<const NoiseModel> fromVariances(const Eigen::VectorXd& variances);
-  /// Full covariance Σ (must be symmetric positive definite).
-  static std::shared_ptr<const NoiseModel> covariance(const Eigen::MatrixXd& sigma);
-  /// Square-root information matrix W (upper triangular, WᵀW = Σ⁻¹).
-  static std::shared_ptr<const NoiseModel> sqrtInformation(const Eigen::MatrixXd& W);
-
-  /// Like covariance(), but returns nullptr with a reason in `why` (if not
-  /// null) instead of throwing: Σ not square, not finite, not symmetric, not
-  /// positive definite, or too badly conditioned to invert.
-  static std::shared_ptr<const NoiseModel> tryCovariance(const Eigen::MatrixXd& sigma,
-                                                         std::string* why);
+  /// Same σ on every axis (dim > 0, σ positive and finite).
+  static Result<NoiseModelPtr> isotropic(int dim, double sigma);
+  /// One σ per axis (each positive and finite).
+  static Result<NoiseModelPtr> diagonal(const Eigen::VectorXd& sigmas);
+  /// From variances (σ²) per axis (each positive and finite).
+  static Result<NoiseModelPtr> fromVariances(const Eigen::VectorXd& variances);
+  /// Full covariance Σ: fails when Σ is not square, not finite, not
+  /// symmetric, not positive definite, or too badly conditioned to invert.
+  static Result<NoiseModelPtr> covariance(const Eigen::MatrixXd& sigma);
+  /// Square-root information matrix W (upper triangular, WᵀW = Σ⁻¹; square
+  /// and finite).
+  static Result<NoiseModelPtr> sqrtInformation(const Eigen::MatrixXd& W);
 
   int dim() const { return dim_; }
   /// e = W r, in place.
@@ -46,7 +49,5 @@ class NoiseModel {
   Eigen::VectorXd inv_sigmas_;  // diagonal
   Eigen::MatrixXd W_;           // full
 };
-
-using NoiseModelPtr = std::shared_ptr<const NoiseModel>;
 
 }  // namespace fixlag

@@ -12,7 +12,7 @@ namespace fixlag {
 class ClockFactor final : public Factor {
  public:
   /// Keys are the epoch states k-1 and k (same layout, which needs clock and
-  /// drift). Throws std::invalid_argument for dt <= 0 or a layout without drift.
+  /// drift). dt <= 0 or a layout without drift make the factor invalid (status()).
   ClockFactor(Key previous, Key current, const GnssStateLayout& layout, double dt,
               const ClockNoise& noise = {});
 

@@ -24,7 +24,7 @@ class ConstantVelocityFactor final : public Factor {
  public:
   /// Keys are the epoch states k-1 and k, both with `layout` (needs position,
   /// velocity, clock, drift; the ISBs inside the state if layout.n_isb > 0).
-  /// Throws std::invalid_argument for dt <= 0 or an unsuitable layout.
+  /// dt <= 0 or an unsuitable layout make the factor invalid (status()).
   ConstantVelocityFactor(Key previous, Key current, const GnssStateLayout& layout, double dt,
                          const ConstantVelocityNoise& noise = {});
 

@@ -30,8 +30,8 @@ namespace fixlag {
 
 class ImuFactor final : public Factor {
  public:
-  /// Throws std::invalid_argument for an unsuitable layout, an empty
-  /// preintegration or a covariance that is not positive definite.
+  /// An unsuitable layout, an empty preintegration or a covariance that is
+  /// not positive definite make the factor invalid (status()).
   ImuFactor(Key attitude_i, Key state_i, Key attitude_j, Key state_j, const GnssStateLayout& layout,
             const ImuPreintegration& preintegration, const Eigen::Vector3d& gravity_reference);
 

@@ -10,7 +10,8 @@ namespace fixlag {
 class IsbRandomWalkFactor final : public Factor {
  public:
   /// The ISBs are inside the epoch states (layout.isb >= 0, layout.n_isb >= 1).
-  /// `q_isb` in m²/s. Throws std::invalid_argument for dt <= 0 or q_isb <= 0.
+  /// `q_isb` in m²/s. dt <= 0 or q_isb <= 0 make the factor
+  /// invalid (status()).
   IsbRandomWalkFactor(Key previous, Key current, const GnssStateLayout& layout, double dt,
                       double q_isb = 1e-4);
 

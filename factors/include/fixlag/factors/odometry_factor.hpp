@@ -16,8 +16,8 @@ namespace fixlag {
 class OdometryFactor final : public Factor {
  public:
   /// Keys are the epoch states k-1 and k (layout needs position and heading).
-  /// Throws std::invalid_argument for dt <= 0, a layout without heading, or
-  /// non-positive variances.
+  /// dt <= 0, a layout without heading, non-finite numbers or non-positive
+  /// variances make the factor invalid (status()).
   OdometryFactor(Key previous, Key current, const GnssStateLayout& layout,
                  const Eigen::Matrix3d& ecef_to_enu, double dt,
                  const Eigen::Vector3d& measured_velocity, const Eigen::Vector3d& variances,

@@ -13,14 +13,15 @@ namespace fixlag {
 class PriorFactor final : public Factor {
  public:
   /// Prior on the whole variable (dimension value.size() == noise->dim()).
-  PriorFactor(Key key, const Eigen::VectorXd& value, NoiseModelPtr noise,
+  PriorFactor(Key key, const Eigen::VectorXd& value, Result<NoiseModelPtr> noise,
               RobustKernelPtr kernel = nullptr);
 
   /// Prior on `components` (distinct indices into a variable of dimension
   /// `variable_dim`); value[i] is the prior of component components[i].
-  /// Throws std::invalid_argument on size mismatches or bad indices.
+  /// Size mismatches, bad indices or a non-finite value make the factor
+  /// invalid (status()).
   PriorFactor(Key key, int variable_dim, std::vector<int> components, const Eigen::VectorXd& value,
-              NoiseModelPtr noise, RobustKernelPtr kernel = nullptr);
+              Result<NoiseModelPtr> noise, RobustKernelPtr kernel = nullptr);
 
   bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
                 std::span<Eigen::MatrixXd> jacobians) const override;

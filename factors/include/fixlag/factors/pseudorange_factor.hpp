@@ -18,8 +18,8 @@ namespace fixlag {
 class PseudorangeFactor final : public Factor {
  public:
   /// The ISB (if isb_index >= 0) is component layout.isb + isb_index of the
-  /// epoch state; isb_index = -1 for the reference constellation. Throws
-  /// std::invalid_argument on an invalid layout/index or variance <= 0.
+  /// epoch state; isb_index = -1 for the reference constellation. An
+  /// invalid layout/index or variance <= 0 make the factor invalid (status()).
   PseudorangeFactor(Key state, const GnssStateLayout& layout, const Eigen::Vector3d& satellite,
                     double pseudorange, double variance, int isb_index = -1,
                     RobustKernelPtr kernel = nullptr);

@@ -12,8 +12,8 @@ namespace fixlag {
 class RandomWalkFactor final : public Factor {
  public:
   /// `variance_rates` (one per component, units²/s) sets the block length.
-  /// Throws std::invalid_argument for dt <= 0, rates <= 0 or a block outside
-  /// the variable.
+  /// dt <= 0, rates <= 0 or a block outside the variable make the factor
+  /// invalid (status()).
   RandomWalkFactor(Key previous, Key current, int variable_dim, int offset,
                    const Eigen::VectorXd& variance_rates, double dt);
 

@@ -11,8 +11,8 @@ namespace fixlag {
 
 class YawRateFactor final : public Factor {
  public:
-  /// Keys are the epoch states k-1 and k (layout needs heading). Throws
-  /// std::invalid_argument for dt <= 0, no heading or variance <= 0.
+  /// Keys are the epoch states k-1 and k (layout needs heading). dt <= 0,
+  /// no heading or variance <= 0 make the factor invalid (status()).
   YawRateFactor(Key previous, Key current, const GnssStateLayout& layout, double dt,
                 double measured_yaw_rate, double variance, RobustKernelPtr kernel = nullptr);
 

@@ -32,9 +32,9 @@ double switchScaleDerivative(double s);
 /// column ψ'(s)·(W r_inner) for s.
 class SwitchableFactor final : public Factor {
  public:
-  /// Throws std::invalid_argument for a null inner factor, an inner factor
-  /// with a robust kernel (the switch is the robustness) or a switch key that
-  /// is already one of the inner keys.
+  /// A null or invalid inner factor, an inner factor with a robust kernel
+  /// (the switch is the robustness) or a switch key that is already one of
+  /// the inner keys make the factor invalid (status()).
   SwitchableFactor(FactorPtr inner, Key switch_key);
 
   bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
@@ -47,7 +47,8 @@ class SwitchableFactor final : public Factor {
   FactorPtr inner_;
 };
 
-/// The switch prior: residual s − γ, σ = σ_Ξ.
+/// The switch prior: residual s − γ, σ = σ_Ξ (a σ_Ξ that is not positive and
+/// finite makes it invalid).
 class SwitchPriorFactor final : public Factor {
  public:
   SwitchPriorFactor(Key switch_key, const SwitchParameters& parameters = {});
