@@ -21,5 +21,6 @@ fixlag_add_module(NAME core
     src/marginalization.cpp
     src/update_journal.cpp
     src/batch_smoother.cpp
+    src/smoother_checks.cpp
   PUBLIC_DEPS fixlag::common Eigen3::Eigen
   PRIVATE_DEPS SuiteSparse::CHOLMOD SuiteSparse::CCOLAMD)

@@ -260,14 +260,14 @@ int main(int argc, char** argv) {
       const Drive drive = makeDrive(skip + after_fill, 42);
       fixlag::SmootherOptions options;
       options.lag = lag;
-      auto inc = fixlag::makeIncrementalSmoother(options);
+      auto inc = fixlag::makeIncrementalSmoother(options).value();
       const Figures fi = runSmoother(*inc, drive, skip, thresholds);
       std::printf("%-6g %-12s %9.1f %9.1f %9.1f %14.2f %9.3f %8d\n", lag, "incremental", fi.p50,
                   fi.p99, fi.max, fi.mean_cliques, fi.rms_error, fi.failures);
       if (lag == 1) p99_at_1 = fi.p99;
       if (lag == 60) p99_at_60 = fi.p99;
       if (batch) {
-        auto bat = fixlag::makeBatchSmoother(options);
+        auto bat = fixlag::makeBatchSmoother(options).value();
         // The batch smoother is slow at long lags: time a shorter stretch.
         const int batch_epochs =
             std::min<int>(drive.truth.size(), skip + std::min(after_fill, 100));

@@ -13,6 +13,7 @@
 #include <unordered_set>
 
 #include "fixlag/core/smoother.hpp"
+#include "smoother_checks.hpp"
 #include "sparse_cholesky.hpp"
 
 namespace fixlag {
@@ -171,8 +172,11 @@ class BatchSmoother final : public Smoother {
         return failure(UpdateStatus::kInvalidRequest,
                        "variable " + keyToString(v.key) + " has a non-finite time", {v.key});
     }
-    for (const auto& f : request.factors) {
+    for (std::size_t i = 0; i < request.factors.size(); ++i) {
+      const FactorPtr& f = request.factors[i];
       if (!f) return failure(UpdateStatus::kInvalidRequest, "null factor in the request");
+      if (!f->status().ok())
+        return failure(UpdateStatus::kInvalidRequest, invalidFactorMessage(i, *f), f->keys());
       for (Key k : f->keys()) {
         if (state_.values.contains(k) || new_keys.count(k)) continue;
         if (marginalized_.contains(k))
@@ -416,8 +420,9 @@ const char* toString(UpdateStatus status) {
   return "unknown status";
 }
 
-std::unique_ptr<Smoother> makeBatchSmoother(const SmootherOptions& options) {
-  return std::make_unique<BatchSmoother>(options);
+Result<std::unique_ptr<Smoother>> makeBatchSmoother(const SmootherOptions& options) {
+  if (Status valid = options.validate(); !valid.ok()) return valid;
+  return std::unique_ptr<Smoother>(std::make_unique<BatchSmoother>(options));
 }
 
 }  // namespace fixlag

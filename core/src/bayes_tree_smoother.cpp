@@ -271,8 +271,9 @@ const SmootherOptions& BayesTreeSmoother::options() const { return options_; }
 
 namespace fixlag {
 
-std::unique_ptr<Smoother> makeIncrementalSmoother(const SmootherOptions& options) {
-  return std::make_unique<bayes_tree::BayesTreeSmoother>(options);
+Result<std::unique_ptr<Smoother>> makeIncrementalSmoother(const SmootherOptions& options) {
+  if (Status valid = options.validate(); !valid.ok()) return valid;
+  return std::unique_ptr<Smoother>(std::make_unique<bayes_tree::BayesTreeSmoother>(options));
 }
 
 }  // namespace fixlag

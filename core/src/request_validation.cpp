@@ -1,6 +1,6 @@
 // Checks a whole request before the update changes anything: unique new keys,
-// valid types and sizes, finite values, thresholds, factor keys known and
-// not marginalized. Reads the window, never modifies it. A request it passes
+// valid types and sizes, finite values, thresholds, factors non-null and
+// valid (Factor::status()), factor keys known and not marginalized. Reads the window, never modifies it. A request it passes
 // can still be refused later, on its numbers (a non-finite factor, a
 // singular system) or a factor's exception, and is then rolled back.
 #include <algorithm>
@@ -9,6 +9,7 @@
 
 #include "bayes_tree_smoother.hpp"
 #include "fixlag/core/manifold.hpp"
+#include "smoother_checks.hpp"
 
 namespace fixlag::bayes_tree {
 
@@ -61,6 +62,8 @@ std::optional<Failure> BayesTreeSmoother::validate(const UpdateRequest& request)
     if (!f)
       return Failure{UpdateStatus::kInvalidRequest,
                      "factor " + std::to_string(i) + " of the request is null", {}};
+    if (!f->status().ok())
+      return Failure{UpdateStatus::kInvalidRequest, invalidFactorMessage(i, *f), f->keys()};
     const auto& keys = f->keys();
     for (std::size_t a = 0; a < keys.size(); ++a) {
       const Key k = keys[a];

@@ -1,6 +1,6 @@
 #include "fixlag/core/values.hpp"
 
-#include <stdexcept>
+#include <cassert>
 
 namespace fixlag {
 
@@ -20,13 +20,13 @@ Values::Entry* Values::find(Key key) {
 
 const Eigen::VectorXd& Values::at(Key key) const {
   const Entry* e = find(key);
-  if (!e) throw std::out_of_range("Values: no variable " + keyToString(key));
+  assert(e && "Values::at: the key is not present (use find())");
   return e->value;
 }
 
 const VariableType& Values::type(Key key) const {
   const Entry* e = find(key);
-  if (!e) throw std::out_of_range("Values: no variable " + keyToString(key));
+  assert(e && "Values::type: the key is not present (use find())");
   return e->type;
 }
 

@@ -422,6 +422,11 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   problem_options.nlos_aware_initial_fix = opt.nlos_aware_initial_fix;
   problem_options.start_window_s = opt.start_window_s;
   problem_options.skew_adaptation.enabled = opt.skew_adaptation;
+  // Checked once here, so that start() (and every restart) gets a smoother.
+  if (const Status valid = smoother_options.validate(); !valid.ok()) {
+    result.error = "smoother options: " + valid.message();
+    return;
+  }
   std::unique_ptr<Smoother> smoother;
   std::unique_ptr<gnss::Problem> problem;
   std::optional<SmootherRun> smoother_run;
@@ -429,7 +434,9 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   // A fresh smoother and problem: the next epoch starts from its own fix.
   const auto start = [&] {
     smoother_run.reset();
-    smoother = opt.solver == "batch" ? makeBatchSmoother(smoother_options) : makeIncrementalSmoother(smoother_options);
+    smoother = (opt.solver == "batch" ? makeBatchSmoother(smoother_options)
+                                      : makeIncrementalSmoother(smoother_options))
+                   .value();
     problem = gnss::makeProblem(result.problem, problem_options);
     smoother_run.emplace(result, *problem, *smoother, opt.restart_after_failed_epochs);
   };

@@ -19,10 +19,10 @@ struct SmootherFactory {
 inline void PrintTo(const SmootherFactory& f, std::ostream* os) { *os << f.name; }
 
 inline SmootherFactory incrementalFactory() {
-  return {"Incremental", [](const SmootherOptions& o) { return makeIncrementalSmoother(o); }};
+  return {"Incremental", [](const SmootherOptions& o) { return makeIncrementalSmoother(o).value(); }};
 }
 inline SmootherFactory batchFactory() {
-  return {"Batch", [](const SmootherOptions& o) { return makeBatchSmoother(o); }};
+  return {"Batch", [](const SmootherOptions& o) { return makeBatchSmoother(o).value(); }};
 }
 
 }  // namespace fixlag::test

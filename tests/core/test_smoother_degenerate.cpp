@@ -2,6 +2,9 @@
 // the smoother is left exactly as it was so that the next update works.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
+
 #include "fixlag/core/batch_solver.hpp"
 #include "smoother_factory.hpp"
 #include "test_factors.hpp"
@@ -167,8 +170,7 @@ TEST_P(SmootherDegenerate, InvalidRequests) {
   const Values before = s->estimates();
   const std::size_t nf = s->numFactors();
   auto expectInvalid = [&](const UpdateRequest& req, const char* what) {
-    UpdateResult r;
-    EXPECT_NO_THROW(r = s->update(req));
+    const UpdateResult r = s->update(req);
     EXPECT_EQ(r.status, UpdateStatus::kInvalidRequest) << what << ": " << toString(r.status) << " " << r.message;
     EXPECT_FALSE(r.message.empty()) << what;
     expectSameState(*s, before, nf);
@@ -202,6 +204,32 @@ TEST_P(SmootherDegenerate, InvalidRequests) {
   run(*s, 6);
 }
 
+TEST_P(SmootherDegenerate, InvalidFactorIsRefusedWithItsMessage) {
+  auto s = make();
+  ASSERT_TRUE(s) << GetParam().name << " smoother not available";
+  run(*s, 5);
+  const Values before = s->estimates();
+  const std::size_t nf = s->numFactors();
+  // A factor whose noise model failed (σ = -1), and one made with no key.
+  const auto bad_sigma = std::make_shared<test::PositionFactor>(x(5), Eigen::VectorXd::Constant(1, 5.0), -1.0);
+  ASSERT_FALSE(bad_sigma->status().ok());
+  const auto keyless = std::make_shared<test::LinearMeasurement>(
+      std::vector<Key>{}, std::vector<Eigen::MatrixXd>{}, Eigen::VectorXd::Zero(1), NoiseModel::isotropic(1, 1.0));
+  ASSERT_FALSE(keyless->status().ok());
+  for (const FactorPtr& bad : {FactorPtr(bad_sigma), FactorPtr(keyless)}) {
+    UpdateRequest req = epoch(5);
+    req.factors.insert(req.factors.begin() + 1, bad);  // factor 1 of the request
+    const UpdateResult r = s->update(req);
+    EXPECT_EQ(r.status, UpdateStatus::kInvalidRequest) << toString(r.status) << ": " << r.message;
+    EXPECT_EQ(r.message, "factor 1 of the request is invalid: " + bad->status().message());
+    EXPECT_FALSE(s->contains(x(5)));
+    expectSameState(*s, before, nf);
+  }
+  // The same epoch without the bad factor goes through, as if nothing had happened.
+  run(*s, 7);
+  EXPECT_TRUE(s->contains(x(6)));
+}
+
 TEST_P(SmootherDegenerate, NonFiniteFactorIsRefused) {
   auto s = make();
   ASSERT_TRUE(s) << GetParam().name << " smoother not available";
@@ -210,8 +238,7 @@ TEST_P(SmootherDegenerate, NonFiniteFactorIsRefused) {
   const std::size_t nf = s->numFactors();
   UpdateRequest req = epoch(5);
   req.addFactor(std::make_shared<test::NanFactor>(x(5), 2));
-  UpdateResult r;
-  EXPECT_NO_THROW(r = s->update(req));
+  const UpdateResult r = s->update(req);
   EXPECT_EQ(r.status, UpdateStatus::kNonFinite) << toString(r.status) << ": " << r.message;
   EXPECT_FALSE(s->contains(x(5)));
   expectSameState(*s, before, nf);
@@ -226,12 +253,61 @@ TEST_P(SmootherDegenerate, ThrowingFactorNeverEscapes) {
   const std::size_t nf = s->numFactors();
   UpdateRequest req = epoch(5);
   req.addFactor(std::make_shared<test::ThrowingFactor>(x(5)));
-  UpdateResult r;
-  EXPECT_NO_THROW(r = s->update(req));
-  EXPECT_FALSE(r.ok());
-  EXPECT_FALSE(r.message.empty());
+  // update() is noexcept: an escaping exception would end the test program.
+  // What must hold is the report: an internal error naming the exception.
+  const UpdateResult r = s->update(req);
+  EXPECT_EQ(r.status, UpdateStatus::kInternalError) << toString(r.status) << ": " << r.message;
+  EXPECT_NE(r.message.find("ThrowingFactor"), std::string::npos) << r.message;
   expectSameState(*s, before, nf);
   run(*s, 7);
+}
+
+// Each option out of range is refused by both factories, naming the option,
+// what to give and what it got; the defaults and the edge values are taken.
+TEST(SmootherOptions, FactoriesRefuseOptionsOutOfRange) {
+  struct Case {
+    const char* option;
+    void (*set)(SmootherOptions&);
+    const char* got;
+  };
+  const Case cases[] = {
+      {"lag", [](SmootherOptions& o) { o.lag = -1; }, "got -1"},
+      {"lag", [](SmootherOptions& o) { o.lag = 0; }, "got 0"},
+      {"lag", [](SmootherOptions& o) { o.lag = std::nan(""); }, "got nan"},
+      {"iterations", [](SmootherOptions& o) { o.iterations = 0; }, "got 0"},
+      {"relinearize_threshold", [](SmootherOptions& o) { o.relinearize_threshold = -0.1; }, "got -0.1"},
+      {"reweight_threshold", [](SmootherOptions& o) { o.reweight_threshold = INFINITY; }, "got inf"},
+      {"wildfire_threshold", [](SmootherOptions& o) { o.wildfire_threshold = -1e-3; }, "got -0.001"},
+      {"relinearize_horizon", [](SmootherOptions& o) { o.relinearize_horizon = -2; }, "got -2"},
+      {"max_relinearized_variables", [](SmootherOptions& o) { o.max_relinearized_variables = -1; }, "got -1"},
+      {"degeneracy_policy", [](SmootherOptions& o) { o.degeneracy_policy = static_cast<DegeneracyPolicy>(7); }, "got 7"},
+      {"damping", [](SmootherOptions& o) { o.damping = 0; }, "got 0"},
+      {"rank_tolerance", [](SmootherOptions& o) { o.rank_tolerance = 1.0; }, "got 1"},
+  };
+  for (const Case& c : cases) {
+    SmootherOptions o;
+    c.set(o);
+    const Status v = o.validate();
+    EXPECT_EQ(v.code(), StatusCode::kInvalidArgument) << c.option;
+    EXPECT_EQ(v.message().rfind(std::string("SmootherOptions::") + c.option + " must be ", 0), 0u)
+        << v.message();
+    EXPECT_NE(v.message().find(c.got), std::string::npos) << v.message();
+    const Result<std::unique_ptr<Smoother>> incremental = makeIncrementalSmoother(o);
+    const Result<std::unique_ptr<Smoother>> batch = makeBatchSmoother(o);
+    ASSERT_FALSE(incremental.ok()) << c.option;
+    ASSERT_FALSE(batch.ok()) << c.option;
+    EXPECT_EQ(incremental.status().message(), v.message());
+    EXPECT_EQ(batch.status().message(), v.message());
+  }
+  EXPECT_TRUE(SmootherOptions{}.validate().ok());
+  SmootherOptions edges;  // the smallest values each option takes
+  edges.lag = 1e-9;
+  edges.relinearize_threshold = edges.reweight_threshold = edges.wildfire_threshold = 0;
+  edges.relinearize_horizon = 0;
+  edges.rank_tolerance = 0;
+  EXPECT_TRUE(edges.validate().ok()) << edges.validate().message();
+  EXPECT_TRUE(makeIncrementalSmoother(edges).ok());
+  EXPECT_TRUE(makeBatchSmoother(edges).ok());
 }
 
 INSTANTIATE_TEST_SUITE_P(Smoothers, SmootherDegenerate,

@@ -11,7 +11,7 @@ namespace {
 TEST(SmootherMemory, SlotsStayFlatOverAnHourAt10Hz) {
   SmootherOptions options;
   options.lag = 10.0;
-  auto smoother = makeIncrementalSmoother(options);
+  auto smoother = makeIncrementalSmoother(options).value();
   const double dt = 0.1;
   int slots_after_fill = 0;
   const int epochs = 36000;  // one hour at 10 Hz

@@ -102,7 +102,7 @@ TEST_F(ProblemBuilders, StateThresholdsFollowTheCurvature) {
 TEST_F(ProblemBuilders, RejectedEpochIsForgotten) {
   for (const std::string name : {"gnss-cv", "gnss-odo"}) {
     auto problem = makeProblem(name, ProblemOptions{reg_.registry.create("l2").value()});
-    auto smoother = makeIncrementalSmoother({});
+    auto smoother = makeIncrementalSmoother({}).value();
     EpochPlan p0 = problem->plan(epochs_[0]);
     UpdateResult r0 = smoother->update(p0.request);
     ASSERT_TRUE(r0.ok()) << r0.message;

@@ -5,7 +5,8 @@
 //
 // Real-time contract: update() never throws. A bad request or a degenerate
 // system is reported in the returned status and leaves the smoother as it was
-// before the call, so the next update works.
+// before the call, so the next update works. A request holding a factor
+// whose status() is not ok (its construction failed) is refused the same way.
 #pragma once
 
 #include <Eigen/Core>
@@ -21,6 +22,7 @@
 #include "fixlag/core/linear_factor.hpp"
 #include "fixlag/core/manifold.hpp"
 #include "fixlag/core/values.hpp"
+#include "fixlag/common/status.hpp"
 
 namespace fixlag {
 
@@ -69,6 +71,14 @@ struct SmootherOptions {
   double damping = 1e-6;
   /// A Cholesky pivot below rank_tolerance × (largest diagonal) is rank deficient.
   double rank_tolerance = 1e-12;
+
+  /// Ok, or the first option out of range with what to give instead
+  /// ("SmootherOptions::lag must be > 0 and finite (seconds); got -1"): lag
+  /// > 0; iterations >= 1; relinearize_threshold, reweight_threshold,
+  /// wildfire_threshold and relinearize_horizon >= 0; max_relinearized_variables
+  /// >= 0; damping > 0; rank_tolerance in [0, 1); all finite, and a
+  /// degeneracy_policy that is one of the enum's values. The factories check it.
+  Status validate() const;
 };
 
 /// A variable added by an update.
@@ -112,7 +122,7 @@ struct UpdateRequest {
 
 enum class UpdateStatus {
   kOk,
-  kInvalidRequest,    ///< duplicate or unknown key, size mismatch, null factor
+  kInvalidRequest,    ///< duplicate or unknown key, size mismatch, null or invalid factor
   kMarginalizedKey,   ///< a factor names a variable that has left the window
   kNonFinite,         ///< a factor's residual or Jacobian is not finite
   kRankDeficient,     ///< the system is singular at the variables listed
@@ -220,10 +230,12 @@ class Smoother {
   virtual const SmootherOptions& options() const = 0;
 };
 
-/// The incremental Bayes-tree smoother (iSAM2-like).
-std::unique_ptr<Smoother> makeIncrementalSmoother(const SmootherOptions& options = {});
+/// The incremental Bayes-tree smoother (iSAM2-like), or why `options` cannot
+/// make one (SmootherOptions::validate(): kInvalidArgument, what to change).
+Result<std::unique_ptr<Smoother>> makeIncrementalSmoother(const SmootherOptions& options = {});
 /// Re-solves the whole window each update with the batch solver: slow, the
-/// oracle the incremental smoother is tested against.
-std::unique_ptr<Smoother> makeBatchSmoother(const SmootherOptions& options = {});
+/// oracle the incremental smoother is tested against. Fails as
+/// makeIncrementalSmoother() does.
+Result<std::unique_ptr<Smoother>> makeBatchSmoother(const SmootherOptions& options = {});
 
 }  // namespace fixlag

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <optional>
 #include <unordered_map>
 #include <vector>
 
@@ -25,10 +24,12 @@ class Values {
     insert(key, VariableType::vector(static_cast<int>(value.size())), value);
   }
   bool contains(Key key) const { return map_.count(key) != 0; }
-  /// nullptr when absent.
+  /// nullptr when absent: the query for a key that may be missing.
   const Entry* find(Key key) const;
   Entry* find(Key key);
-  /// Throws std::out_of_range when absent (not for the real-time path).
+  /// The value / type of a key that is present. Precondition: contains(key)
+  /// (asserted in debug builds; use find() when the key may be absent).
+  /// Never throws.
   const Eigen::VectorXd& at(Key key) const;
   const VariableType& type(Key key) const;
   std::size_t size() const { return map_.size(); }
