@@ -44,6 +44,17 @@ bool parseArguments(int argc, char** argv, Arguments& a) {
   return !a.data_file.empty();
 }
 
+constexpr int kNotUsed = -2;
+
+// Where a constellation's ISB sits in the state: -1 for the clock reference
+// (no ISB), i for isb_systems[i], kNotUsed for any other constellation.
+int isbIndex(int system, int reference, const std::vector<int>& isb_systems) {
+  if (system == reference) return -1;
+  for (std::size_t i = 0; i < isb_systems.size(); ++i)
+    if (isb_systems[i] == system) return static_cast<int>(i);
+  return kNotUsed;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -132,9 +143,8 @@ int main(int argc, char** argv) {
       request.addVector(key, x, epoch.time);
       request.addFactor(std::make_shared<fixlag::PriorFactor>(key, x, fixlag::NoiseModel::diagonal(sigma)));
     } else {
-      // Later epochs: predict the state with the motion model, which also
-      // links it to the previous state (white-noise acceleration, clock drift,
-      // ISB random walk).
+      // Later epochs: the motion model predicts the state and links it to the
+      // previous one (white-noise acceleration, clock drift, ISB random walk).
       const double dt = epoch.time - previous_time;
       if (!(dt > 0)) continue;  // the reader delivers rising times; be safe anyway
       Eigen::VectorXd x = previous_state;
@@ -144,17 +154,11 @@ int main(int argc, char** argv) {
       request.addFactor(std::make_shared<fixlag::ConstantVelocityFactor>(previous_key, key, layout, dt));
     }
 
-    // One factor per pseudorange with the chosen kernel. addPseudorange adds
-    // whatever the kernel needs: the kernel on the factor, or (switch) a
-    // switch variable with its prior; it never throws.
+    // One factor per pseudorange. addPseudorange adds whatever the kernel
+    // needs (the kernel on the factor, or a switch variable with its prior).
     for (const fixlag::PseudorangeRecord& m : epoch.pseudoranges) {
-      const int system = static_cast<int>(m.system);
-      int isb_index = -1;  // the reference constellation has no ISB
-      if (system != reference) {
-        for (std::size_t i = 0; i < isb_systems.size(); ++i)
-          if (isb_systems[i] == system) isb_index = static_cast<int>(i);
-        if (isb_index < 0) continue;  // a constellation the first fix did not see
-      }
+      const int isb_index = isbIndex(static_cast<int>(m.system), reference, isb_systems);
+      if (isb_index == kNotUsed) continue;  // a constellation the first fix did not see
       const fixlag::gnss::PseudorangeTarget target{key, layout, isb_index, 0, epoch.time};
       const auto added = fixlag::gnss::addPseudorange(request, target, Eigen::Vector3d(m.satellite.data()),
                                                       m.pseudorange, m.variance, *kernel,
@@ -163,8 +167,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%.3f: line %d skipped: %s\n", epoch.time, m.line, added.status().message().c_str());
     }
 
-    // The update never throws. When it fails the smoother is as it was: keep
-    // the previous state (the next epoch links to it) and go on.
+    // Never throws. On failure the smoother is as it was: keep the previous
+    // state (the next epoch links to it) and go on.
     const fixlag::UpdateResult result = smoother->update(request);
     if (!result.ok()) {
       std::fprintf(stderr, "%.3f: update failed (%s): %s\n", epoch.time, fixlag::toString(result.status),
@@ -177,8 +181,8 @@ int main(int argc, char** argv) {
     previous_time = epoch.time;
     ++solved;
 
-    // The newest estimate and its marginal covariance (tangent space = the
-    // state's own coordinates here); 1-sigma 3-D position from its trace.
+    // The newest estimate and its marginal covariance (in the state's own
+    // coordinates here): 1-sigma 3-D position from its trace.
     const Eigen::Vector3d p = result.newest_estimate.segment<3>(layout.position);
     const double sigma = std::sqrt(result.newest_covariance.block<3, 3>(layout.position, layout.position).trace());
     std::printf("%.3f %.3f %.3f %.3f %.2f\n", epoch.time, p.x(), p.y(), p.z(), sigma);
