@@ -35,7 +35,7 @@ class GnssCvProblem final : public GnssProblemBase {
   Eigen::Vector3d position(const Eigen::VectorXd& x) const override { return x.head<3>(); }
   double clock(const Eigen::VectorXd& x) const override { return x[cv_state::kClock]; }
 
-  EpochPlan plan(const Epoch& epoch) override {
+  EpochPlan planEpoch(const Epoch& epoch) noexcept override {
     EpochPlan plan;
     plan.time = epoch.time;
     registerConstellations(epoch);
@@ -46,8 +46,7 @@ class GnssCvProblem final : public GnssProblemBase {
 
     const double dt = epoch.time - last_time_;
     if (!(dt > 0)) {
-      plan.skip_reason = "epoch time not after the previous epoch";
-      return plan;
+      return refuse(plan, Status::invalidArgument("epoch time not after the previous epoch"));
     }
     const Eigen::VectorXd& prev = *last_state_;
     Eigen::VectorXd x = prev;
@@ -79,14 +78,12 @@ class GnssCvProblem final : public GnssProblemBase {
       }
     }
     sampleGuardFix(epoch, plan);
-    addMeasurements(epoch, plan);
+    if (Status added = addMeasurements(epoch, plan); !added.ok()) return refuse(plan, std::move(added));
     return plan;
   }
 
   void accept(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother) override {
-    acceptClock(plan);
-    updateLockIn(plan, result, smoother);
-    updateSkewAdaptation(plan, result, smoother);
+    acceptPolicies(plan, result, smoother);
     if (result.newest == plan.state_key) {
       last_state_ = result.newest_estimate;
     } else {
@@ -109,8 +106,7 @@ class GnssCvProblem final : public GnssProblemBase {
   EpochPlan& first(const Epoch& epoch, EpochPlan& plan, std::uint64_t index) {
     const SingleEpochFix fix = solveFix(epoch);
     if (!fix.ok()) {
-      plan.skip_reason = "no initial single-epoch fix yet (" + toString(fix.status) + ")";
-      return plan;
+      return refuse(plan, Status::numerical("no initial single-epoch fix yet (" + toString(fix.status) + ")"));
     }
     Eigen::VectorXd x = Eigen::VectorXd::Zero(cv_state::dim(0));
     x.head<3>() = fix.position;
@@ -131,7 +127,7 @@ class GnssCvProblem final : public GnssProblemBase {
       addIsbPrior(plan, key, isb);
       pending_isb_keys_[c] = key;
     }
-    addMeasurements(epoch, plan);
+    if (Status added = addMeasurements(epoch, plan); !added.ok()) return refuse(plan, std::move(added));
     return plan;
   }
 
@@ -165,15 +161,19 @@ class GnssCvProblem final : public GnssProblemBase {
       if (slotOf(static_cast<int>(m.system)) == slot) return static_cast<int>(m.system);
     return -1;
   }
-  void addMeasurements(const Epoch& epoch, EpochPlan& plan) {
+  /// Stops at the first pseudorange refused.
+  Status addMeasurements(const Epoch& epoch, EpochPlan& plan) {
     for (const auto& m : epoch.pseudoranges) {
       const int slot = slotOf(static_cast<int>(m.system));
+      Status added;
       if (slot == -1) {
-        addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, 0, kRangeLayout);
+        added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, 0, kRangeLayout);
       } else if (slot >= 0 && pending_isb_keys_[slot] != 0) {
-        addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, pending_isb_keys_[slot], kRangeLayout);
+        added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, pending_isb_keys_[slot], kRangeLayout);
       }
+      if (!added.ok()) return added;
     }
+    return Status::success();
   }
 
   std::optional<Eigen::VectorXd> last_state_;
@@ -186,8 +186,9 @@ class GnssCvProblem final : public GnssProblemBase {
 
 }  // namespace
 
-std::unique_ptr<Problem> makeGnssCvProblem(const ProblemOptions& options) {
-  return std::make_unique<GnssCvProblem>(options);
+Result<std::unique_ptr<Problem>> makeGnssCvProblem(const ProblemOptions& options) {
+  if (Status valid = options.validate(); !valid.ok()) return valid.withContext("gnss-cv options");
+  return std::unique_ptr<Problem>(std::make_unique<GnssCvProblem>(options));
 }
 
 }  // namespace fixlag::gnss

@@ -55,7 +55,7 @@ class GnssOdoProblem final : public GnssProblemBase {
   Eigen::Vector3d position(const Eigen::VectorXd& x) const override { return x.head<3>(); }
   double clock(const Eigen::VectorXd& x) const override { return x[odo_state::kClock]; }
 
-  EpochPlan plan(const Epoch& epoch) override {
+  EpochPlan planEpoch(const Epoch& epoch) noexcept override {
     EpochPlan plan;
     plan.time = epoch.time;
     registerConstellations(epoch);
@@ -65,8 +65,7 @@ class GnssOdoProblem final : public GnssProblemBase {
 
     const double dt = epoch.time - last_time_;
     if (!(dt > 0)) {
-      plan.skip_reason = "epoch time not after the previous epoch";
-      return plan;
+      return refuse(plan, Status::invalidArgument("epoch time not after the previous epoch"));
     }
     std::vector<OdometryRecord> records = pending_odometry_;
     records.insert(records.end(), epoch.odometry.begin(), epoch.odometry.end());
@@ -95,14 +94,12 @@ class GnssOdoProblem final : public GnssProblemBase {
     plan.request.addFactor(std::make_shared<ClockFactor>(a, b, kLayout, dt, clock_noise));
     addNewIsbs(epoch, plan, x.head<3>(), x[odo_state::kClock]);
     sampleGuardFix(epoch, plan);
-    addMeasurements(epoch, plan);
+    if (Status added = addMeasurements(epoch, plan); !added.ok()) return refuse(plan, std::move(added));
     return plan;
   }
 
   void accept(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother) override {
-    acceptClock(plan);
-    updateLockIn(plan, result, smoother);
-    updateSkewAdaptation(plan, result, smoother);
+    acceptPolicies(plan, result, smoother);
     if (result.newest == plan.state_key) last_state_ = result.newest_estimate;
     else if (auto v = smoother.estimate(plan.state_key)) last_state_ = *v;
     last_key_ = plan.state_key;
@@ -133,8 +130,7 @@ class GnssOdoProblem final : public GnssProblemBase {
   EpochPlan& first(const Epoch& epoch, EpochPlan& plan) {
     const SingleEpochFix fix = solveFix(epoch);
     if (!fix.ok()) {
-      plan.skip_reason = "no initial single-epoch fix yet (" + toString(fix.status) + ")";
-      return plan;
+      return refuse(plan, Status::numerical("no initial single-epoch fix yet (" + toString(fix.status) + ")"));
     }
     pending_frame_ = ecefToEnuRotation(fix.position);
     planned_records_ = pending_odometry_;
@@ -147,7 +143,7 @@ class GnssOdoProblem final : public GnssProblemBase {
     plan.request.addFactor(std::make_shared<PriorFactor>(plan.state_key, x, NoiseModel::diagonal(sigma)));
     plan.clock_correction_m = clock_correction_;
     addNewIsbs(epoch, plan, fix.position, fix.clock);
-    addMeasurements(epoch, plan);
+    if (Status added = addMeasurements(epoch, plan); !added.ok()) return refuse(plan, std::move(added));
     return plan;
   }
 
@@ -192,12 +188,16 @@ class GnssOdoProblem final : public GnssProblemBase {
       if (s == slot) return k;
     return 0;
   }
-  void addMeasurements(const Epoch& epoch, EpochPlan& plan) {
+  /// Stops at the first pseudorange refused.
+  Status addMeasurements(const Epoch& epoch, EpochPlan& plan) {
     for (const auto& m : epoch.pseudoranges) {
       const int slot = slotOf(static_cast<int>(m.system));
-      if (slot == -1) addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, 0, kLayout);
-      else if (slot >= 0) addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, isbKey(slot), kLayout);
+      Status added;
+      if (slot == -1) added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, 0, kLayout);
+      else if (slot >= 0) added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, isbKey(slot), kLayout);
+      if (!added.ok()) return added;
     }
+    return Status::success();
   }
 
   std::optional<Eigen::VectorXd> last_state_;
@@ -215,8 +215,9 @@ class GnssOdoProblem final : public GnssProblemBase {
 
 }  // namespace
 
-std::unique_ptr<Problem> makeGnssOdoProblem(const ProblemOptions& options) {
-  return std::make_unique<GnssOdoProblem>(options);
+Result<std::unique_ptr<Problem>> makeGnssOdoProblem(const ProblemOptions& options) {
+  if (Status valid = options.validate(); !valid.ok()) return valid.withContext("gnss-odo options");
+  return std::unique_ptr<Problem>(std::make_unique<GnssOdoProblem>(options));
 }
 
 }  // namespace fixlag::gnss

@@ -3,18 +3,32 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 
 #include "fixlag/factors/pseudorange_model.hpp"
 #include "fixlag/kernels/floored_kernel.hpp"
 #include "fixlag/kernels/m_estimators.hpp"
 #include "fixlag/kernels/skewed_kernel.hpp"
-#include "fixlag/kernels/switchable_factor.hpp"
-#include "fixlag/gnss/backsubstitution.hpp"
-#include "fixlag/gnss/relinearization.hpp"
 #include "fixlag/gnss/robust_pseudorange.hpp"
 
 namespace fixlag::gnss {
+
+EpochPlan GnssProblemBase::plan(const Epoch& epoch) noexcept {
+  EpochPlan plan = planEpoch(epoch);
+  if (!plan.status.ok()) return plan;
+  for (const FactorPtr& f : plan.request.factors)
+    if (f && !f->status().ok()) {
+      refuse(plan, Status::invalidArgument("could not build the epoch: " + f->status().message()));
+      break;
+    }
+  return plan;
+}
+
+EpochPlan& GnssProblemBase::refuse(EpochPlan& plan, Status why) {
+  plan.status = std::move(why);
+  plan.request = UpdateRequest();
+  plan.measurements.clear();
+  return plan;
+}
 
 void GnssProblemBase::registerConstellations(const Epoch& epoch) {
   for (const auto& m : epoch.pseudoranges) {
@@ -44,47 +58,15 @@ RobustKernelPtr initialFixKernel() {
   return kernel;
 }
 
-// The lock-in guard's kernel: convex, so IRLS cannot stay stuck, and skewed
-// (Huber at its default k early, Huber 0.5 late) so that its pull does not drag the
-// estimate onto the NLOS-delayed solution the way a symmetric Huber does.
-RobustKernelPtr recoveryKernel() {
-  static const RobustKernelPtr kernel = std::make_shared<const SkewedKernel>(
-      std::make_shared<const HuberKernel>(kHuberDefaultK), std::make_shared<const HuberKernel>(0.5), "lock-in-recovery");
-  return kernel;
-}
-
 }  // namespace
 
 GnssProblemBase::GnssProblemBase(const ProblemOptions& options, double guard_fix_distance_m)
-    : options_(options), fix_distance_m_(guard_fix_distance_m), early_monitor_(options.skew_adaptation.monitor) {
-  const KernelInstance& k = options_.kernel;
-  const SkewAdaptationOptions& a = options_.skew_adaptation;
-  const bool skew = k.kernel && k.descriptor && k.descriptor->name == "skew";
-  adapts_ = a.enabled && skew;
-  // Decided once: plan() asks for every pseudorange of every epoch.
-  has_start_window_ = options_.nlos_aware_initial_fix && options_.start_window_s > 0 && guarded() && !skew;
-}
-
-RobustKernelPtr GnssProblemBase::cleanKernel() {
-  const KernelParams& p = options_.kernel.params;
-  const SkewAdaptationOptions& a = options_.skew_adaptation;
-  const double late = p.scalar("late");
-  const double spread = early_monitor_.earlySpread();
-  double wanted = std::isfinite(spread) ? std::min(late, a.late_spread_factor * spread) : late;
-  if (wanted < late) wanted = std::max(0.05, 0.05 * std::round(wanted / 0.05));  // a few kernels, not one an epoch
-  if (!clean_kernel_ || wanted != clean_late_) {
-    clean_late_ = wanted;
-    clean_kernel_ = makeSkewKernel(p.scalar("early") * a.early_factor, wanted, p.scalar("floor"));
-  }
-  return clean_kernel_;
-}
+    : options_(options),
+      start_window_(options.start_window, options.kernel, options.nlos_aware_initial_fix),
+      lock_in_(options.lock_in, options.kernel, guard_fix_distance_m),
+      skew_(options.skew_adaptation, options.kernel) {}
 
 SingleEpochFix GnssProblemBase::solveFix(const Epoch& epoch, bool quick) const {
-  std::vector<EpochPseudorange> meas;
-  meas.reserve(epoch.pseudoranges.size());
-  for (const auto& m : epoch.pseudoranges)
-    meas.push_back({Eigen::Vector3d(m.satellite[0], m.satellite[1], m.satellite[2]),
-                    m.pseudorange - clock_correction_, m.variance, static_cast<int>(m.system)});
   SingleEpochFixOptions o = robustSingleEpochFixOptions();
   if (options_.nlos_aware_initial_fix) o.refine_kernel = initialFixKernel();
   o.reference_constellation = reference_;
@@ -97,7 +79,7 @@ SingleEpochFix GnssProblemBase::solveFix(const Epoch& epoch, bool quick) const {
     o.max_reweighting_iterations = 50;
     o.reject_outliers = false;  // the skewed refinement re-admits them anyway
   }
-  return solveSingleEpochFix(meas, o);
+  return solveSingleEpochFix(epoch.pseudoranges, o, clock_correction_);
 }
 
 ClockJumpCheck GnssProblemBase::checkClock(const Epoch& epoch, const Eigen::Vector3d& p_pred,
@@ -147,26 +129,18 @@ double GnssProblemBase::isbGuess(const Epoch& epoch, int system, const Eigen::Ve
   return n % 2 ? r[n / 2] : 0.5 * (r[n / 2 - 1] + r[n / 2]);
 }
 
-void GnssProblemBase::addPseudorange(EpochPlan& plan, const PseudorangeRecord& m, double correction,
-                                     Key state, Key isb_key, const GnssStateLayout& layout) {
+Status GnssProblemBase::addPseudorange(EpochPlan& plan, const PseudorangeRecord& m, double correction,
+                                       Key state, Key isb_key, const GnssStateLayout& layout) {
   const Eigen::Vector3d s(m.satellite[0], m.satellite[1], m.satellite[2]);
   const double rho = m.pseudorange - correction;
-  const bool starting = inStartWindow(plan.time) && !recovering_;
-  const bool switched = options_.kernel.needsSwitchVariable() && !recovering_ && !starting;
-  RobustKernelPtr kernel = switched ? nullptr : options_.kernel.kernel;
-  if (starting) {
-    plan.start_window = true;
-    kernel = startKernel();
+  KernelProposals proposals;
+  proposals.lock_in_recovery = lock_in_.proposal();
+  if (!proposals.lock_in_recovery) {  // only asked when they can win: what they cache stays as it was
+    proposals.clean_regime = skew_.proposal();
+    proposals.start_window = start_window_.proposal(plan.time);
   }
-  if (adapts() && early_monitor_.clean() && early_monitor_.earlySpread() < options_.skew_adaptation.max_early_spread &&
-      !recovering_) {
-    plan.clean_regime = true;
-    kernel = cleanKernel();
-  }
-  if (recovering_) {
-    plan.lock_in_recovery = true;
-    kernel = recoveryKernel();
-  }
+  const KernelDecision decision = chooseKernel(options_.kernel, proposals);
+
   PseudorangeTarget target;
   target.state = state;
   target.layout = layout;
@@ -174,11 +148,18 @@ void GnssProblemBase::addPseudorange(EpochPlan& plan, const PseudorangeRecord& m
   target.isb_key = isb_key;
   target.time = plan.time;
   const Result<AddedPseudorange> added =
-      switched ? gnss::addPseudorange(plan.request, target, s, rho, m.variance, options_.kernel,
-                                      symbol('s', switch_counter_))
-               : gnss::addPseudorange(plan.request, target, s, rho, m.variance, kernel);
-  if (!added.ok()) throw std::invalid_argument(added.status().message());
+      decision.switched() ? gnss::addPseudorange(plan.request, target, s, rho, m.variance, options_.kernel,
+                                                 symbol('s', switch_counter_))
+                          : gnss::addPseudorange(plan.request, target, s, rho, m.variance, decision.kernel);
+  if (!added.ok()) return Status::invalidArgument("could not build the epoch: " + added.status().message());
   if (added->switch_key != 0) ++switch_counter_;  // a refused pseudorange uses no key
+  switch (decision.regime) {
+    case KernelRegime::kStartWindow: plan.start_window = true; break;
+    case KernelRegime::kCleanRegime: plan.clean_regime = true; break;
+    case KernelRegime::kLockInRecovery: plan.lock_in_recovery = true; break;
+    case KernelRegime::kConfigured:
+    case KernelRegime::kSwitch: break;
+  }
   PlannedMeasurement pm;
   pm.satellite_id = m.satellite_id;
   pm.system = static_cast<int>(m.system);
@@ -186,100 +167,33 @@ void GnssProblemBase::addPseudorange(EpochPlan& plan, const PseudorangeRecord& m
   pm.request_index = added->request_index;
   pm.switch_key = added->switch_key;
   plan.measurements.push_back(std::move(pm));
+  return Status::success();
 }
 
-void GnssProblemBase::updateLockIn(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother) {
-  const LockInGuardOptions& guard = options_.lock_in;
-  if (!guard.enabled) return;
-  if (!guarded()) return;
-  std::vector<std::pair<FactorId, Key>> ids;
-  for (const auto& pm : plan.measurements)
-    if (pm.request_index < result.factor_ids.size()) ids.emplace_back(result.factor_ids[pm.request_index], pm.switch_key);
-  guard_epochs_.push_back(std::move(ids));
-  if (plan.guard_fix && result.newest == plan.state_key) {
-    const auto samples = static_cast<std::size_t>(std::max(1, guard.fix_samples));
-    fix_distances_.push_back((position(result.newest_estimate) - *plan.guard_fix).norm());
-    while (fix_distances_.size() > samples) fix_distances_.pop_front();
-    if (fix_distances_.size() == samples) {
-      std::vector<double> d(fix_distances_.begin(), fix_distances_.end());
-      std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
-      const double median = d[d.size() / 2];
-      if (median > fix_distance_m_) distance_alarm_ = true;
-      else if (median < 0.5 * fix_distance_m_) distance_alarm_ = false;
-    }
+void GnssProblemBase::acceptPolicies(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother) {
+  clock_correction_ = plan.clock_correction_m;
+  start_window_.accept(plan.time, !plan.measurements.empty());
+  if (lock_in_.active()) {
+    std::vector<WatchedPseudorange> watched;
+    for (const auto& pm : plan.measurements)
+      if (pm.request_index < result.factor_ids.size())
+        watched.push_back({result.factor_ids[pm.request_index], pm.switch_key});
+    std::optional<double> distance;
+    if (plan.guard_fix && result.newest == plan.state_key)
+      distance = (position(result.newest_estimate) - *plan.guard_fix).norm();
+    lock_in_.accept(std::move(watched), distance, LockInGuard::smootherWeights(smoother));
   }
-  if (static_cast<int>(guard_epochs_.size()) <= std::max(0, guard.delay_epochs)) {
-    setRecovering();
-    return;
+  if (skew_.active()) {
+    std::vector<FactorId> ids;
+    ids.reserve(plan.measurements.size());
+    for (const auto& pm : plan.measurements)
+      if (pm.request_index < result.factor_ids.size()) ids.push_back(result.factor_ids[pm.request_index]);
+    skew_.accept(std::move(ids), smoother);
   }
-  const auto watched = std::move(guard_epochs_.front());
-  guard_epochs_.pop_front();
-  int down = 0, n = 0;
-  for (const auto& [id, switch_key] : watched) {
-    double w = 1;
-    if (switch_key != 0) {
-      const auto s = smoother.estimate(switch_key);
-      if (!s) continue;
-      w = std::clamp((*s)[0], 0.0, 1.0);
-    } else {
-      const auto st = smoother.factorState(id);
-      if (!st) continue;
-      w = st->weight;
-    }
-    ++n;
-    down += w < 0.5;
-  }
-  if (n > 0) {
-    downweighted_share_ += guard.smoothing * (static_cast<double>(down) / n - downweighted_share_);
-    if (downweighted_share_ > guard.enter_share) share_alarm_ = true;
-    else if (downweighted_share_ < guard.leave_share) share_alarm_ = false;
-  }
-  setRecovering();
-}
-
-void GnssProblemBase::updateSkewAdaptation(const EpochPlan& plan, const UpdateResult& result,
-                                           const Smoother& smoother) {
-  if (!adapts()) return;
-  std::vector<FactorId> ids;
-  ids.reserve(plan.measurements.size());
-  for (const auto& pm : plan.measurements)
-    if (pm.request_index < result.factor_ids.size()) ids.push_back(result.factor_ids[pm.request_index]);
-  monitor_epochs_.push_back(std::move(ids));
-  if (static_cast<int>(monitor_epochs_.size()) <= std::max(0, options_.skew_adaptation.delay_epochs)) return;
-  std::vector<double> residuals;
-  residuals.reserve(monitor_epochs_.front().size());
-  for (FactorId id : monitor_epochs_.front())
-    if (const auto st = smoother.factorState(id)) residuals.push_back(st->whitened_value);
-  monitor_epochs_.pop_front();
-  early_monitor_.addEpoch(residuals);
-}
-
-bool GnssProblemBase::inStartWindow(double time) const {
-  if (!has_start_window_) return false;
-  // Until an epoch with pseudoranges is accepted, this one would be the first.
-  return !start_time_ || time - *start_time_ < options_.start_window_s;
-}
-
-RobustKernelPtr GnssProblemBase::startKernel() {
-  if (!start_kernel_) start_kernel_ = makeSkewKernel();
-  return start_kernel_;
-}
-
-// A convex kernel (l2, huber) has a single minimum to converge to: nothing to guard.
-bool GnssProblemBase::guarded() const {
-  const KernelInstance& k = options_.kernel;
-  if (k.needsSwitchVariable()) return true;
-  return k.kernel && !(k.descriptor && k.descriptor->flags.convex);
-}
-
-void GnssProblemBase::setRecovering() {
-  recovering_ = share_alarm_ || distance_alarm_;
 }
 
 void GnssProblemBase::sampleGuardFix(const Epoch& epoch, EpochPlan& plan) {
-  const LockInGuardOptions& guard = options_.lock_in;
-  if (!guard.enabled || !guarded() || guard.fix_interval_epochs <= 0) return;
-  if (guard_epoch_counter_++ % static_cast<std::uint64_t>(guard.fix_interval_epochs) != 0) return;
+  if (!lock_in_.fixDue()) return;
   const SingleEpochFix fix = solveFix(epoch, true);
   if (fix.ok() || fix.status == SingleEpochFixStatus::kNotConverged) plan.guard_fix = fix.position;
 }

@@ -5,10 +5,17 @@
 
 namespace fixlag::gnss {
 
-std::unique_ptr<Problem> makeProblem(const std::string& name, const ProblemOptions& options) {
+Status ProblemOptions::validate() const {
+  if (Status s = lock_in.validate(); !s.ok()) return s.withContext("lock_in");
+  if (Status s = skew_adaptation.validate(); !s.ok()) return s.withContext("skew_adaptation");
+  if (Status s = start_window.validate(); !s.ok()) return s.withContext("start_window");
+  return Status::success();
+}
+
+Result<std::unique_ptr<Problem>> makeProblem(const std::string& name, const ProblemOptions& options) {
   if (name == "gnss-cv") return makeGnssCvProblem(options);
   if (name == "gnss-odo") return makeGnssOdoProblem(options);
-  return nullptr;
+  return Status::notFound("unknown problem '" + name + "'; use gnss-cv or gnss-odo");
 }
 
 }  // namespace fixlag::gnss

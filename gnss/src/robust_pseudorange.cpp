@@ -7,16 +7,12 @@
 #include "fixlag/gnss/backsubstitution.hpp"
 #include "fixlag/gnss/relinearization.hpp"
 #include "fixlag/kernels/switchable_factor.hpp"
+#include "option_checks.hpp"
 
 namespace fixlag::gnss {
 namespace {
 
-std::string number(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::string s = std::to_string(v);
-  return s;
-}
+using detail::number;
 
 // Everything the PseudorangeFactor constructors refuse, checked before one is
 // built, so that nothing is constructed (and nothing thrown) on bad input.

@@ -37,12 +37,20 @@ constexpr int kReference = -1;
 
 using Weighting = SingleEpochFixOptions::Weighting;
 
+// One pseudorange as the solver uses it: ρ already corrected.
+struct Measurement {
+  Eigen::Vector3d satellite;  // ECEF at transmission, m
+  double pseudorange;         // m
+  double variance;            // m²
+  int constellation;          // Constellation code
+};
+
 // The estimation problem of one epoch: measurements, their ISB slots, the
 // active set and the current estimate. Unknowns are [p, b, ISBs of the slots
 // with at least one active measurement]; `column` maps slot → unknown index.
 class EpochSolver {
  public:
-  EpochSolver(std::span<const EpochPseudorange> meas, std::vector<int> slot, int n_slots,
+  EpochSolver(std::span<const Measurement> meas, std::vector<int> slot, int n_slots,
               const SingleEpochFixOptions& options)
       : meas_(meas), slot_(std::move(slot)), n_slots_(n_slots), options_(options),
         active_(meas.size()), isb_(Eigen::VectorXd::Zero(n_slots)) {
@@ -77,7 +85,7 @@ class EpochSolver {
   // pred - ρ of measurement i at the current estimate, and its gradient row.
   double residual(std::size_t i, Eigen::Ref<Eigen::RowVectorXd> row) const {
     Eigen::Vector3d g;
-    const EpochPseudorange& m = meas_[i];
+    const Measurement& m = meas_[i];
     const double r = sagnacRange(m.satellite, position_, &g) + clock_ + isbOf(slot_[i]) - m.pseudorange;
     row.setZero();
     row.head<3>() = g.transpose();
@@ -198,7 +206,7 @@ class EpochSolver {
           out.covariance(full[static_cast<std::size_t>(a)], full[static_cast<std::size_t>(b)]) = cov(a, b);
     }
     for (std::size_t i = 0; i < meas_.size(); ++i) {
-      const EpochPseudorange& m = meas_[i];
+      const Measurement& m = meas_[i];
       const bool modelled = slot_[i] != kUnmodelled &&
                             (slot_[i] < 0 || column_[static_cast<std::size_t>(slot_[i])] >= 0);
       out.residuals[static_cast<Eigen::Index>(i)] =
@@ -216,7 +224,7 @@ class EpochSolver {
   }
 
  private:
-  std::span<const EpochPseudorange> meas_;
+  std::span<const Measurement> meas_;
   std::vector<int> slot_;
   int n_slots_;
   const SingleEpochFixOptions& options_;
@@ -230,8 +238,8 @@ class EpochSolver {
   Eigen::VectorXd isb_;
 };
 
-bool finiteInput(std::span<const EpochPseudorange> meas, const SingleEpochFixOptions& options) {
-  for (const EpochPseudorange& m : meas)
+bool finiteInput(std::span<const Measurement> meas, const SingleEpochFixOptions& options) {
+  for (const Measurement& m : meas)
     if (!m.satellite.allFinite() || !std::isfinite(m.pseudorange) || !std::isfinite(m.variance) ||
         !(m.variance > 0))
       return false;
@@ -241,8 +249,14 @@ bool finiteInput(std::span<const EpochPseudorange> meas, const SingleEpochFixOpt
 
 }  // namespace
 
-SingleEpochFix solveSingleEpochFix(std::span<const EpochPseudorange> measurements,
-                                   const SingleEpochFixOptions& options) {
+SingleEpochFix solveSingleEpochFix(std::span<const PseudorangeRecord> pseudoranges,
+                                   const SingleEpochFixOptions& options, double clock_correction_m) {
+  std::vector<Measurement> corrected;
+  corrected.reserve(pseudoranges.size());
+  for (const PseudorangeRecord& m : pseudoranges)
+    corrected.push_back({Eigen::Vector3d(m.satellite[0], m.satellite[1], m.satellite[2]),
+                         m.pseudorange - clock_correction_m, m.variance, static_cast<int>(m.system)});
+  const std::span<const Measurement> measurements(corrected);
   SingleEpochFix out;
   const std::size_t n = measurements.size();
   out.residuals = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), kNaN);
@@ -268,7 +282,7 @@ SingleEpochFix solveSingleEpochFix(std::span<const EpochPseudorange> measurement
   if (!options.isb_constellations.empty()) {
     for (int c : options.isb_constellations) add_isb(c);
   } else {
-    for (const EpochPseudorange& m : measurements) add_isb(m.constellation);
+    for (const Measurement& m : measurements) add_isb(m.constellation);
   }
   const int n_slots = static_cast<int>(out.isb_constellations.size());
   out.isb = Eigen::VectorXd::Constant(n_slots, kNaN);

@@ -37,14 +37,20 @@ Sky makeSky(std::mt19937& rng, const Eigen::Vector3d& rx) {
   return sky;
 }
 
-std::vector<EpochPseudorange> epochMeasurements(const Sky& sky, const Eigen::Vector3d& p, double b) {
-  std::vector<EpochPseudorange> m;
-  for (std::size_t i = 0; i < sky.sats.size(); ++i)
-    m.push_back({sky.sats[i],
-                 predictPseudorange(sky.sats[i], p, b, sky.isb_index[i] >= 0 ? kIsb : 0.0), 4.0,
-                 sky.isb_index[i] >= 0 ? 8 : 1});
+std::vector<PseudorangeRecord> epochMeasurements(const Sky& sky, const Eigen::Vector3d& p, double b) {
+  std::vector<PseudorangeRecord> m;
+  for (std::size_t i = 0; i < sky.sats.size(); ++i) {
+    PseudorangeRecord r;
+    r.satellite = {sky.sats[i].x(), sky.sats[i].y(), sky.sats[i].z()};
+    r.pseudorange = predictPseudorange(sky.sats[i], p, b, sky.isb_index[i] >= 0 ? kIsb : 0.0);
+    r.variance = 4.0;
+    r.system = sky.isb_index[i] >= 0 ? Constellation::kGalileo : Constellation::kGps;
+    m.push_back(r);
+  }
   return m;
 }
+
+Eigen::Vector3d satelliteOf(const PseudorangeRecord& m) { return {m.satellite[0], m.satellite[1], m.satellite[2]}; }
 
 TEST(GnssGraph, ConstantVelocityProblemRecoversTruth) {
   std::mt19937 rng(3);
@@ -66,8 +72,8 @@ TEST(GnssGraph, ConstantVelocityProblemRecoversTruth) {
     truth.push_back(x);
     const auto meas = epochMeasurements(sky, p, b);
     for (const auto& m : meas)
-      graph.push_back(std::make_shared<PseudorangeFactor>(symbol('x', k), layout, m.satellite, m.pseudorange,
-                                                          m.variance, m.constellation == 8 ? 0 : -1));
+      graph.push_back(std::make_shared<PseudorangeFactor>(symbol('x', k), layout, satelliteOf(m), m.pseudorange,
+                                                          m.variance, m.system == Constellation::kGalileo ? 0 : -1));
     if (k == 0) {
       const SingleEpochFix fix = solveSingleEpochFix(meas);
       ASSERT_TRUE(fix.ok());
@@ -128,11 +134,11 @@ TEST(GnssGraph, OdometryProblemRecoversTruth) {
   for (int k = 0; k < n_epochs; ++k) {
     const double b = b0 + k * kDt * d;
     for (const auto& m : epochMeasurements(sky, pos[k], b)) {
-      if (m.constellation == 8)
-        graph.push_back(std::make_shared<PseudorangeFactor>(symbol('x', k), isb_key, layout, m.satellite,
+      if (m.system == Constellation::kGalileo)
+        graph.push_back(std::make_shared<PseudorangeFactor>(symbol('x', k), isb_key, layout, satelliteOf(m),
                                                             m.pseudorange, m.variance, 0));
       else
-        graph.push_back(std::make_shared<PseudorangeFactor>(symbol('x', k), layout, m.satellite,
+        graph.push_back(std::make_shared<PseudorangeFactor>(symbol('x', k), layout, satelliteOf(m),
                                                             m.pseudorange, m.variance));
     }
     Eigen::VectorXd guess(layout.dim);

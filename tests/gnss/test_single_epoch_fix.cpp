@@ -27,7 +27,7 @@ double pseudorangeByHand(const Eigen::Vector3d& s, const Eigen::Vector3d& p, dou
 
 struct SyntheticEpoch {
   Eigen::Vector3d truth;
-  std::vector<EpochPseudorange> meas;
+  std::vector<PseudorangeRecord> meas;
 };
 
 // n_gps GPS and n_gal Galileo satellites above Berlin, noise-free ranges.
@@ -37,11 +37,12 @@ SyntheticEpoch makeEpoch(unsigned seed, int n_gps, int n_gal) {
   e.truth = test::receiverNearBerlin(rng, 2000.0);
   for (int i = 0; i < n_gps + n_gal; ++i) {
     const bool gps = i < n_gps;
-    EpochPseudorange m;
-    m.satellite = test::satelliteAbove(rng, e.truth, 15.0);
-    m.constellation = gps ? kGps : kGalileo;
+    PseudorangeRecord m;
+    const Eigen::Vector3d sat = test::satelliteAbove(rng, e.truth, 15.0);
+    m.satellite = {sat.x(), sat.y(), sat.z()};
+    m.system = static_cast<Constellation>(gps ? kGps : kGalileo);
     m.variance = 4.0 + i % 3;
-    m.pseudorange = pseudorangeByHand(m.satellite, e.truth, kClock, gps ? 0.0 : kIsb);
+    m.pseudorange = pseudorangeByHand(sat, e.truth, kClock, gps ? 0.0 : kIsb);
     e.meas.push_back(m);
   }
   return e;
@@ -82,8 +83,9 @@ TEST(SingleEpochFix, CovarianceIsInverseWeightedNormalMatrix) {
   const double k = 7.2921151467e-5 / 299792458.0;
   for (const auto& m : e.meas) {
     Eigen::RowVectorXd h = Eigen::RowVectorXd::Zero(5);
-    const Eigen::Vector3d u = (e.truth - m.satellite).normalized();
-    h << u.x() - k * m.satellite.y(), u.y() + k * m.satellite.x(), u.z(), 1.0, m.constellation == kGalileo ? 1.0 : 0.0;
+    const Eigen::Vector3d sat(m.satellite[0], m.satellite[1], m.satellite[2]);
+    const Eigen::Vector3d u = (e.truth - sat).normalized();
+    h << u.x() - k * sat.y(), u.y() + k * sat.x(), u.z(), 1.0, m.system == Constellation::kGalileo ? 1.0 : 0.0;
     N += h.transpose() * h / m.variance;
   }
   const Eigen::MatrixXd expected = N.inverse();
@@ -201,7 +203,7 @@ TEST(SingleEpochFix, TooFewMeasurementsGivesStatus) {
   e = makeEpoch(22, 3, 0);
   fix = solveSingleEpochFix(e.meas);
   EXPECT_EQ(fix.status, SingleEpochFixStatus::kTooFewMeasurements);
-  fix = solveSingleEpochFix(std::span<const EpochPseudorange>{});
+  fix = solveSingleEpochFix(std::span<const PseudorangeRecord>{});
   EXPECT_EQ(fix.status, SingleEpochFixStatus::kTooFewMeasurements);
   // Exactly determined works.
   e = makeEpoch(23, 4, 1);
@@ -249,6 +251,28 @@ TEST(SingleEpochFix, DegenerateGeometryIsSingular) {
   }
   const SingleEpochFix fix = solveSingleEpochFix(e.meas);
   EXPECT_EQ(fix.status, SingleEpochFixStatus::kSingular);
+}
+
+// The correction is subtracted from every pseudorange: ranges lengthened by a
+// receiver clock jump J and solved with correction J give the fix of the
+// unjumped ranges (the clock, not the position, would absorb J otherwise).
+TEST(SingleEpochFix, ClockCorrectionIsSubtractedFromEveryPseudorange) {
+  const SyntheticEpoch e = makeEpoch(9, 6, 3);
+  const double jump = 299792.458;  // c · 1 ms
+  std::vector<PseudorangeRecord> jumped = e.meas;
+  for (auto& m : jumped) m.pseudorange += jump;
+  const SingleEpochFix plain = solveSingleEpochFix(e.meas);
+  const SingleEpochFix corrected = solveSingleEpochFix(jumped, {}, jump);
+  const SingleEpochFix uncorrected = solveSingleEpochFix(jumped);
+  ASSERT_TRUE(plain.ok() && corrected.ok() && uncorrected.ok());
+  EXPECT_LE((corrected.position - e.truth).norm(), 1e-5);
+  EXPECT_NEAR(corrected.clock, kClock, 1e-5);
+  EXPECT_NEAR(uncorrected.clock, kClock + jump, 1e-5);
+  for (Eigen::Index i = 0; i < plain.residuals.size(); ++i)
+    EXPECT_NEAR(corrected.residuals[i], plain.residuals[i], 1e-6);
+  // A non-finite correction is non-finite input.
+  EXPECT_EQ(solveSingleEpochFix(e.meas, {}, std::numeric_limits<double>::quiet_NaN()).status,
+            SingleEpochFixStatus::kNonFiniteInput);
 }
 
 }  // namespace

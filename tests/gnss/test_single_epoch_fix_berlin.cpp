@@ -24,9 +24,9 @@ std::filesystem::path findData(const std::string& name) {
 }
 
 // pseudorange3 lines of the first epoch (the first timestamp in the file).
-std::vector<EpochPseudorange> firstEpoch(const std::filesystem::path& file, double* t0) {
+std::vector<PseudorangeRecord> firstEpoch(const std::filesystem::path& file, double* t0) {
   std::ifstream in(file);
-  std::vector<EpochPseudorange> out;
+  std::vector<PseudorangeRecord> out;
   std::string line;
   bool have_t = false;
   while (std::getline(in, line)) {
@@ -40,7 +40,14 @@ std::vector<EpochPseudorange> firstEpoch(const std::filesystem::path& file, doub
       have_t = true;
     }
     if (t != *t0) break;
-    out.push_back({Eigen::Vector3d(x, y, z), rho, var, static_cast<int>(sys)});
+    PseudorangeRecord r;
+    r.time = t;
+    r.pseudorange = rho;
+    r.variance = var;
+    r.satellite = {x, y, z};
+    r.satellite_id = static_cast<int>(id);
+    r.system = static_cast<Constellation>(static_cast<int>(sys));
+    out.push_back(r);
   }
   return out;
 }

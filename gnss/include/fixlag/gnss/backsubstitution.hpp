@@ -2,14 +2,10 @@
 // (NewVariable::wildfire_threshold): how far an old state's solution may lag
 // before the smoother updates the states below it. The newest state is
 // always exact; these only bound how stale older ones (and the weights and
-// relinearization checks read from them) may be. Pseudoranges have σ of
-// 5-14 m, so old positions and clocks to 0.5 m (a twentieth of σ: weights
-// and the smoothed output move by less than that) are plenty, whereas the
-// heading enters the odometry factor multiplied by the speed (10 m/s × 1e-3
-// rad = 0.3 σ of the lateral velocity). The smoother's generic 1e-2 for
-// every component kept positions and clocks to centimetres along the whole
-// window: each epoch's pseudoranges move the whole smoothed trajectory by
-// more than that, so every update walked it all.
+// relinearization checks read from them) may be: positions and clocks to a
+// small fraction of a pseudorange σ, the heading to what the odometry factor
+// turns into a fraction of the velocity's σ at driving speed. Figures:
+// docs/robustness.md.
 #pragma once
 
 namespace fixlag::gnss::backsubstitution {

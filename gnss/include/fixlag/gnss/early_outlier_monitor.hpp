@@ -1,11 +1,9 @@
 // Tells apart two regimes of pseudorange errors from the sign of the
-// residuals. Real urban errors are one-sided: NLOS reception only ever
-// delays a range, so against a good estimate almost no range comes in early
-// by several sigma (on the Berlin drive none of 20 000 is early by more than
-// 2 sigma). Gross symmetric faults (the paper's Gaussian σ = 50 m ones, a
-// broken correction, a wrong satellite position) are early as often as
-// late. The share of ranges early by more than `early_sigma` is therefore a
-// cheap detector of the second kind: near zero when only NLOS is around.
+// residuals. NLOS reception only ever delays a range, so against a good
+// estimate almost no range comes in early by several sigma; gross symmetric
+// faults are early as often as late. The share of ranges early by more than
+// `early_sigma` is therefore a cheap detector of the second kind: near zero
+// when only NLOS is around. Figures: docs/robustness.md.
 #pragma once
 
 #include <cmath>

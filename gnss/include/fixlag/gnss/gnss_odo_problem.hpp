@@ -20,6 +20,7 @@
 
 namespace fixlag::gnss {
 
-std::unique_ptr<Problem> makeGnssOdoProblem(const ProblemOptions& options);
+/// Fails (invalid argument) for options ProblemOptions::validate() refuses.
+Result<std::unique_ptr<Problem>> makeGnssOdoProblem(const ProblemOptions& options);
 
 }  // namespace fixlag::gnss

@@ -3,14 +3,12 @@
 //
 // A single-frequency GPS L1 C/A user corrects the satellite clock by
 // af0 + af1·dt + af2·dt² − TGD (IS-GPS-200, 20.3.3.3.3.2). Receivers that
-// hand out "corrected" ranges do not all apply the −TGD term; smartLoc's
-// Berlin ranges do not: satellite by satellite they differ from RTKLIB's
-// processing of the same drive by c·TGD plus one constant: within 0.3 m for
-// six of the eight satellites tracked over 800 ranges or more, 0.75 m for
-// all (tests/pipeline/test_group_delay.cpp). Such ranges are c·TGD (up to 6 m) too long per
-// satellite, a per-satellite constant that every estimator turns into a
-// position bias. Applying the correction twice is as wrong as leaving it
-// out: use it only on data that lacks it (not on RTKLIB-processed files).
+// hand out "corrected" ranges do not all apply the −TGD term; such ranges are
+// c·TGD too long per satellite, a per-satellite constant that every
+// estimator turns into a position bias. Applying the correction twice is as
+// wrong as leaving it out: use it only on data that lacks it (not on
+// RTKLIB-processed files). Which data lacks it, and how that was found:
+// docs/group_delays.md.
 #pragma once
 
 #include <map>

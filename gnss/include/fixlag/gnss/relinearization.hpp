@@ -1,10 +1,9 @@
 // Per-component relinearization thresholds (NewVariable::relinearize_threshold)
 // from how non-linear each quantity's factors are. A pseudorange is linear in
-// position to δ²/(2·2e7 m), so a 50 m move changes its linearization by 6e-5 m
-// (far below σ of metres; on the Berlin drive the smoothed positions move by
-// more than 10 m under NLOS, so a 10 m threshold relinearized every few epochs);
-// velocity, clock, drift and ISBs enter only linear factors; the heading enters
-// the odometry factor through sin/cos; a switch through ψ(s)·e.
+// position to δ²/(2·2e7 m), so a 50 m move changes its linearization by 6e-5 m,
+// far below a pseudorange σ of metres; velocity, clock, drift and ISBs enter
+// only linear factors; the heading enters the odometry factor through sin/cos;
+// a switch through ψ(s)·e. Why not smaller: docs/robustness.md.
 #pragma once
 
 namespace fixlag::gnss::relinearization {

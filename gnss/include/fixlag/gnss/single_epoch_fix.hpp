@@ -20,18 +20,11 @@
 #include <string>
 #include <vector>
 
+#include "fixlag/common/records.hpp"
 #include "fixlag/core/robust_kernel.hpp"
 #include "fixlag/kernels/m_estimators.hpp"
 
 namespace fixlag::gnss {
-
-/// One pseudorange of the epoch.
-struct EpochPseudorange {
-  Eigen::Vector3d satellite = Eigen::Vector3d::Zero();  ///< ECEF at transmission, m
-  double pseudorange = 0;                               ///< m
-  double variance = 1;                                  ///< m²
-  int constellation = 1;                                ///< system code (1 GPS, 4 GLONASS, ...)
-};
 
 enum class SingleEpochFixStatus {
   kOk,
@@ -46,7 +39,7 @@ enum class SingleEpochFixStatus {
 std::string toString(SingleEpochFixStatus status);
 
 struct SingleEpochFixOptions {
-  /// Clock reference constellation; -1: the constellation of the first measurement.
+  /// Clock reference constellation (a Constellation code); -1: the constellation of the first measurement.
   int reference_constellation = -1;
   /// Constellations that get an ISB, in this order (the reference is skipped);
   /// empty: every other constellation present, in order of first appearance.
@@ -103,7 +96,12 @@ struct SingleEpochFix {
 /// standardized residuals above 4.
 SingleEpochFixOptions robustSingleEpochFixOptions();
 
-SingleEpochFix solveSingleEpochFix(std::span<const EpochPseudorange> measurements,
-                                   const SingleEpochFixOptions& options = {});
+/// The fix from one epoch's pseudorange records (satellite, pseudorange,
+/// variance and system of each are used; the residuals, used and rejected
+/// flags of the result follow their order). `clock_correction_m` (m) is
+/// subtracted from every pseudorange first: the receiver clock jumps a
+/// caller has already found (clock_jump.hpp), 0 for raw ranges.
+SingleEpochFix solveSingleEpochFix(std::span<const PseudorangeRecord> pseudoranges,
+                                   const SingleEpochFixOptions& options = {}, double clock_correction_m = 0);
 
 }  // namespace fixlag::gnss
