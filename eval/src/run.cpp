@@ -76,15 +76,10 @@ class SmootherRun {
     const std::size_t epoch_index = result_.epochs.size();
 
     const auto start = Clock::now();
-    gnss::EpochPlan plan;
-    try {
-      plan = problem_.plan(epoch);
-    } catch (const std::exception& e) {
-      plan.skip_reason = std::string("could not build the epoch: ") + e.what();
-    }
-    if (!plan.skip_reason.empty()) {
+    const gnss::EpochPlan plan = problem_.plan(epoch);
+    if (!plan.status.ok()) {
       problem_.reject(plan, epoch);
-      fail(out, plan.skip_reason);
+      fail(out, plan.status.message());
       return;
     }
     const UpdateResult update = smoother_.update(plan.request);
@@ -247,16 +242,11 @@ class SppRun {
     out.time = epoch.time;
     out.n_pseudoranges = static_cast<int>(epoch.pseudoranges.size());
     const auto start = Clock::now();
-    std::vector<gnss::EpochPseudorange> meas;
-    for (const auto& m : epoch.pseudoranges) {
-      if (reference_ < 0) reference_ = static_cast<int>(m.system);
-      meas.push_back({Eigen::Vector3d(m.satellite[0], m.satellite[1], m.satellite[2]), m.pseudorange,
-                      m.variance, static_cast<int>(m.system)});
-    }
+    if (reference_ < 0 && !epoch.pseudoranges.empty()) reference_ = static_cast<int>(epoch.pseudoranges.front().system);
     gnss::SingleEpochFixOptions o = gnss::robustSingleEpochFixOptions();
     o.reference_constellation = reference_;
     if (last_) o.initial_position = *last_;
-    const gnss::SingleEpochFix fix = gnss::solveSingleEpochFix(meas, o);
+    const gnss::SingleEpochFix fix = gnss::solveSingleEpochFix(epoch.pseudoranges, o);
     out.latency_us = microseconds(Clock::now() - start);
     if (!fix.ok() || !plausiblePosition(fix.position)) {
       out.failure = fix.ok() ? "single-epoch fix: implausible position (not on or near the earth)"
@@ -271,6 +261,7 @@ class SppRun {
     out.solved = true;
     out.filtered = out.smoothed = fix.position;
     out.clock_filtered_m = out.clock_smoothed_m = fix.clock;
+    const std::vector<PseudorangeRecord>& meas = epoch.pseudoranges;
     for (std::size_t i = 0; i < meas.size(); ++i) {
       if (!fix.used[i] && !fix.rejected[i]) continue;
       ++out.n_used;
@@ -278,7 +269,7 @@ class SppRun {
       // Cauchy IRLS weight of the fix (0 when rejected as an outlier).
       const double k = o.cauchy_k;
       const double w = fix.rejected[i] ? 0.0 : 1.0 / (1.0 + e * e / (k * k));
-      result_.measurements.push_back({epoch.time, epoch.pseudoranges[i].satellite_id, static_cast<int>(meas[i].constellation),
+      result_.measurements.push_back({epoch.time, epoch.pseudoranges[i].satellite_id, static_cast<int>(meas[i].system),
                                       e, w, w < 0.5});
       if (w < 0.5) ++out.n_downweighted;
     }
@@ -420,7 +411,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   if (opt.guard_fix_distance_m)
     problem_options.lock_in.fix_distance_m = problem_options.lock_in.cv_fix_distance_m = *opt.guard_fix_distance_m;
   problem_options.nlos_aware_initial_fix = opt.nlos_aware_initial_fix;
-  problem_options.start_window_s = opt.start_window_s;
+  problem_options.start_window.duration_s = opt.start_window_s;
   problem_options.skew_adaptation.enabled = opt.skew_adaptation;
   // Checked once here, so that start() (and every restart) gets a smoother.
   if (const Status valid = smoother_options.validate(); !valid.ok()) {
@@ -437,9 +428,14 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     smoother = (opt.solver == "batch" ? makeBatchSmoother(smoother_options)
                                       : makeIncrementalSmoother(smoother_options))
                    .value();
-    problem = gnss::makeProblem(result.problem, problem_options);
+    problem = gnss::makeProblem(result.problem, problem_options).value();  // checked below, before the first start()
     smoother_run.emplace(result, *problem, *smoother, opt.restart_after_failed_epochs);
   };
+  if (result.problem != "spp")
+    if (const auto made = gnss::makeProblem(result.problem, problem_options); !made.ok()) {
+      result.error = "problem options: " + made.status().message();
+      return;
+    }
   if (result.problem == "spp") spp_run.emplace(result);
   else start();
 
