@@ -8,13 +8,13 @@
 
 #include "fixlag/gnss/single_epoch_fix.hpp"
 #include "fixlag/io/data_reader.hpp"
-#include "fixlag/common/geodesy.hpp"
 #include "fixlag/io/truth.hpp"
 #include "fixlag/kernels/switchable_factor.hpp"
 #include "fixlag/eval/fault_injection.hpp"
 #include "fixlag/gnss/group_delay.hpp"
 #include "fixlag/gnss/problem.hpp"
 #include "fixlag/eval/run_output.hpp"
+#include "fixlag/eval/scoring.hpp"
 
 namespace fixlag::eval {
 namespace {
@@ -287,10 +287,9 @@ ErrorSummary errorsOf(const std::vector<EpochOutcome>& epochs, bool smoothed) {
   std::vector<double> e2, e3;
   for (const auto& e : epochs) {
     if (!e.solved || !e.truth) continue;
-    const Eigen::Vector3d p = smoothed ? e.smoothed : e.filtered;
-    const Eigen::Vector3d enu = ecefToEnu(p, *e.truth);
-    e2.push_back(enu.head<2>().norm());
-    e3.push_back((p - *e.truth).norm());
+    const TruthError error = truthError(smoothed ? e.smoothed : e.filtered, *e.truth);
+    e2.push_back(error.horizontal_m);
+    e3.push_back(error.spatial_m);
   }
   return {io::computeErrorStats(e2), io::computeErrorStats(e3)};
 }
@@ -358,6 +357,16 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     result.error = "the lock-in guard's fix distance must be a finite number of metres > 0";
     return;
   }
+  // A directory opens as a stream on Linux and fails only at the first read,
+  // which the readers would report as an internal error (after zero epochs).
+  const auto isDirectory = [](const std::string& path) {
+    std::error_code ec;
+    return std::filesystem::is_directory(path, ec);
+  };
+  if (isDirectory(opt.data_path)) {
+    result.error = opt.data_path + ": is a directory, not a data file";
+    return;
+  }
   io::ReaderOptions reader_options;
   reader_options.strict = opt.strict_reader;
   io::DataReader reader(opt.data_path, reader_options);
@@ -368,7 +377,9 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
 
   io::Truth truth;
   const std::optional<std::string> truth_path = opt.truth_path ? opt.truth_path : defaultTruthPath(opt.data_path);
-  if (truth_path) {
+  if (truth_path && isDirectory(*truth_path)) {
+    result.warnings.push_back("ground truth not used: " + *truth_path + ": is a directory, not a truth file");
+  } else if (truth_path) {
     Result<io::LoadedTruth> t = io::loadTruth(*truth_path);
     if (t.ok()) {
       truth = std::move(t->truth);
@@ -379,7 +390,9 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   }
   std::vector<InjectedFault> faults;
   bool faults_ok = false;
-  if (opt.faults_path) {
+  if (opt.faults_path && isDirectory(*opt.faults_path)) {
+    result.warnings.push_back("faults file not used: " + *opt.faults_path + ": is a directory, not a faults list");
+  } else if (opt.faults_path) {
     FaultListResult f = readFaultList(*opt.faults_path);
     faults_ok = f.ok;
     if (f.ok) faults = std::move(f.faults);

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "fixlag/common/geodesy.hpp"
+#include "fixlag/eval/scoring.hpp"
 #include "fixlag/io/trajectory_writer.hpp"
 
 namespace fixlag::eval {
@@ -145,13 +145,20 @@ std::string trajectoryCsvRow(const EpochOutcome& e) {
     row += "," + fixed(e.latency_us, 2) + ",0,0,0,0";  // clock_jump .. start_window
     return row;
   }
-  const io::TrajectoryRow filtered = io::makeTrajectoryRow(e.time, e.filtered, e.truth, e.clock_filtered_m, e.n_used,
-                                                           e.n_downweighted);
+  // The error columns are scored here (scoring.hpp), not by the io row.
+  io::TrajectoryRow filtered = io::makeTrajectoryRow(e.time, e.filtered, std::nullopt, e.clock_filtered_m, e.n_used,
+                                                     e.n_downweighted);
+  if (e.truth) {
+    const TruthError error = truthError(e.filtered, *e.truth);
+    filtered.enu_error = error.enu;
+    filtered.err_2d = error.horizontal_m;
+    filtered.err_3d = error.spatial_m;
+  }
   std::string row = io::formatTrajectoryRow(filtered);
   row += ",1," + fixed(e.smoothed.x(), 4) + "," + fixed(e.smoothed.y(), 4) + "," + fixed(e.smoothed.z(), 4) + ",";
   if (e.truth) {
-    const Eigen::Vector3d enu = ecefToEnu(e.smoothed, *e.truth);
-    row += fixed(enu.head<2>().norm(), 4) + "," + fixed((e.smoothed - *e.truth).norm(), 4);
+    const TruthError error = truthError(e.smoothed, *e.truth);
+    row += fixed(error.horizontal_m, 4) + "," + fixed(error.spatial_m, 4);
   } else {
     row += ",";
   }
