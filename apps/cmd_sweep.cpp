@@ -22,6 +22,8 @@ struct SweepCliOptions {
   std::vector<std::uint64_t> seeds = {7};
   double track_level = -1;  // < 0: the highest level
   bool json = false;
+  std::string truth, nav;   // empty: none given
+  long max_epochs = 0;      // 0: the whole file
 };
 
 // `--kernels` is split at every comma, also inside a list-valued parameter
@@ -44,6 +46,9 @@ void runSweepCommand(SweepCliOptions& opt) {
   o.seeds = opt.seeds;
   o.plugins = pluginPaths();
   if (opt.track_level >= 0) o.track_level = opt.track_level;
+  if (!opt.truth.empty()) o.run.truth_path = opt.truth;
+  if (!opt.nav.empty()) o.run.nav_path = opt.nav;
+  if (opt.max_epochs > 0) o.run.max_epochs = opt.max_epochs;
 
   const std::size_t runs = o.kernels.size() * o.fault_levels.size() * o.seeds.size();
   std::cerr << "fixlag sweep: " << o.kernels.size() << " kernels x " << o.fault_levels.size() << " fault levels x "
@@ -78,7 +83,7 @@ void runSweepCommand(SweepCliOptions& opt) {
     std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
     return;
   }
-  std::cout << "problem " << result.problem << ", lag " << o.lag_s << " s, " << result.runs.size() << " runs in "
+  std::cout << "problem " << result.problem << ", lag " << o.run.lag << " s, " << result.runs.size() << " runs in "
             << result.wall_s << " s\n\n"
             << eval::formatSweepText(result) << '\n';
   for (const auto& t : eval::checkSweepTargets(result)) {
@@ -98,8 +103,9 @@ void addSweepCommand(CLI::App& app) {
       "sweep", "Run robust kernels on faulted copies of a data file (Watson & Gross experiment); tables and plots");
   auto opt = std::make_shared<SweepCliOptions>();
   auto& s = opt->sweep;
-  cmd->add_option("--data", s.data_path, "Measurement file")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--truth", s.truth_path, "Ground truth (default: the _GT.txt beside an _Input.txt)")
+  auto& r = s.run;  // the settings every run gets
+  cmd->add_option("--data", r.data_path, "Measurement file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--truth", opt->truth, "Ground truth (default: the _GT.txt beside an _Input.txt)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--kernels", s.kernels, "Kernel specs, comma separated")->delimiter(',')->capture_default_str();
   cmd->add_option("--faults", s.fault_levels, "Fault fractions f, comma separated")
@@ -111,29 +117,29 @@ void addSweepCommand(CLI::App& app) {
   cmd->add_option("--faulted-dir", s.faulted_dir,
                   "Take faulted copies from DIR (<stem>_f0.10_s7_Input.txt and _faults.txt) instead of making them")
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--problem", s.problem, "auto | gnss-cv | gnss-odo")
+  cmd->add_option("--problem", r.problem, "auto | gnss-cv | gnss-odo")
       ->check(CLI::IsMember({"auto", "gnss-cv", "gnss-odo"}))
       ->capture_default_str();
-  cmd->add_option("--lag", s.lag_s, "Window length, s")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--solver", s.solver, "incremental | batch")
+  cmd->add_option("--lag", r.lag, "Window length, s")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--solver", r.solver, "incremental | batch")
       ->check(CLI::IsMember({"incremental", "batch"}))
       ->capture_default_str();
-  addTwoWordOption(cmd, "--lock-in-guard", s.lock_in_guard, "on", "off",
+  addTwoWordOption(cmd, "--lock-in-guard", r.lock_in_guard, "on", "off",
                    "on | off: as fixlag run --lock-in-guard");
-  addTwoWordOption(cmd, "--initial-fix", s.nlos_aware_initial_fix, "nlos", "cauchy",
+  addTwoWordOption(cmd, "--initial-fix", r.nlos_aware_initial_fix, "nlos", "cauchy",
                    "nlos | cauchy: as fixlag run --initial-fix");
-  cmd->add_option("--start-window", s.start_window_s, "Seconds: as fixlag run --start-window")
+  cmd->add_option("--start-window", r.start_window_s, "Seconds: as fixlag run --start-window")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  addTwoWordOption(cmd, "--skew-adaptation", s.skew_adaptation, "on", "off",
+  addTwoWordOption(cmd, "--skew-adaptation", r.skew_adaptation, "on", "off",
                    "on | off: as fixlag run --skew-adaptation");
-  cmd->add_option("--nav", s.nav_path, "RINEX navigation file: as fixlag run --nav")->check(CLI::ExistingFile);
-  cmd->add_option("--relinearize-horizon", s.relinearize_horizon, "Seconds: as fixlag run --relinearize-horizon")
+  cmd->add_option("--nav", opt->nav, "RINEX navigation file: as fixlag run --nav")->check(CLI::ExistingFile);
+  cmd->add_option("--relinearize-horizon", r.relinearize_horizon, "Seconds: as fixlag run --relinearize-horizon")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--jobs", s.jobs, "Runs in parallel (worker threads)")->check(CLI::Range(1, 64))->capture_default_str();
   cmd->add_option("--out", s.out_dir, "Output directory")->capture_default_str();
-  cmd->add_option("--max-epochs", s.max_epochs, "Only the first N epochs of each run (0: all)")
+  cmd->add_option("--max-epochs", opt->max_epochs, "Only the first N epochs of each run (0: all)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--track-level", opt->track_level, "Fault level of the track plot (default: the highest)")
       ->check(CLI::Range(0.0, 1.0));

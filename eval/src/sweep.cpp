@@ -34,8 +34,10 @@ std::string safeName(const std::string& spec) {
 std::string seedText(std::uint64_t seed) { return std::to_string(seed); }
 
 void validate(const SweepOptions& o) {
-  if (o.data_path.empty()) throw std::invalid_argument("no data file given");
-  if (!fs::exists(o.data_path)) throw std::invalid_argument("data file '" + o.data_path + "' does not exist");
+  const std::string& data = o.run.data_path;
+  if (data.empty()) throw std::invalid_argument("no data file given");
+  if (!fs::exists(data)) throw std::invalid_argument("data file '" + data + "' does not exist");
+  if (fs::is_directory(data)) throw std::invalid_argument("data file '" + data + "' is a directory");
   if (o.kernels.empty()) throw std::invalid_argument("no kernels given");
   if (o.fault_levels.empty()) throw std::invalid_argument("no fault levels given");
   if (o.seeds.empty()) throw std::invalid_argument("no seeds given");
@@ -43,7 +45,10 @@ void validate(const SweepOptions& o) {
     if (!(f >= 0.0 && f <= 1.0)) throw std::invalid_argument("fault level " + std::to_string(f) + " is not in [0, 1]");
   if (!(o.sigma_m > 0.0) || !std::isfinite(o.sigma_m)) throw std::invalid_argument("--sigma must be > 0");
   if (o.jobs < 1) throw std::invalid_argument("--jobs must be at least 1");
-  if (!(o.lag_s > 0.0)) throw std::invalid_argument("--lag must be > 0");
+  if (!(o.run.lag > 0.0)) throw std::invalid_argument("--lag must be > 0");
+  if (o.run.problem == "spp") throw std::invalid_argument("the sweep runs smoothers: --problem auto, gnss-cv or gnss-odo");
+  if (o.run.max_epochs && *o.run.max_epochs < 1)
+    throw std::invalid_argument("max_epochs must be at least 1 (unset: the whole file)");
   // Levels must be distinct in their printed form, or two cells would share a name.
   std::vector<std::string> names;
   for (double f : o.fault_levels) names.push_back(levelText(f));
@@ -57,17 +62,12 @@ void validate(const SweepOptions& o) {
 }
 
 std::string resolveTruth(const SweepOptions& o) {
-  if (!o.truth_path.empty()) {
-    if (!fs::exists(o.truth_path)) throw std::invalid_argument("truth file '" + o.truth_path + "' does not exist");
-    return o.truth_path;
+  if (const auto& truth = o.run.truth_path) {
+    if (!fs::exists(*truth)) throw std::invalid_argument("truth file '" + *truth + "' does not exist");
+    return *truth;
   }
-  const std::string suffix = "_Input.txt";
-  const std::string& d = o.data_path;
-  if (d.size() > suffix.size() && d.compare(d.size() - suffix.size(), suffix.size(), suffix) == 0) {
-    const std::string gt = d.substr(0, d.size() - suffix.size()) + "_GT.txt";
-    if (fs::exists(gt)) return gt;
-  }
-  throw std::invalid_argument("no ground truth: give --truth (no _GT.txt beside '" + d + "')");
+  if (const auto beside = defaultTruthPath(o.run.data_path)) return *beside;
+  throw std::invalid_argument("no ground truth: give --truth (no _GT.txt beside '" + o.run.data_path + "')");
 }
 
 // Runs fn(job_index, worker_index) for every job on `workers` threads.
@@ -159,7 +159,7 @@ const SweepCell* SweepResult::cell(const std::string& kernel, double level) cons
 }
 
 std::vector<SweepJob> planSweepJobs(const SweepOptions& o) {
-  const std::string stem = dataStem(o.data_path);
+  const std::string stem = dataStem(o.run.data_path);
   const fs::path data_dir = o.faulted_dir.empty() ? fs::path(o.out_dir) / "data" : fs::path(o.faulted_dir);
   std::vector<SweepJob> jobs;
   for (const auto& kernel : o.kernels)
@@ -170,7 +170,7 @@ std::vector<SweepJob> planSweepJobs(const SweepOptions& o) {
         job.level = level;
         job.seed = seed;
         if (level == 0.0) {
-          job.data_path = o.data_path;
+          job.data_path = o.run.data_path;
         } else {
           job.data_path = (data_dir / faultedInputName(stem, level, seed)).string();
           job.faults_path = (data_dir / faultListName(stem, level, seed)).string();
@@ -188,7 +188,7 @@ SweepResult runSweep(const SweepOptions& options, const SweepProgress& progress,
   validate(options);
   SweepResult result;
   result.options = options;
-  result.options.truth_path = resolveTruth(options);
+  result.options.run.truth_path = resolveTruth(options);
   const SweepOptions& o = result.options;
 
   // One registry per worker, made here on one thread; every kernel is
@@ -198,7 +198,11 @@ SweepResult runSweep(const SweepOptions& options, const SweepProgress& progress,
   std::vector<KernelRegistry> registries;
   for (int w = 0; w < workers; ++w) {
     DefaultKernelRegistry loaded = makeDefaultKernelRegistry(o.plugins);
-    if (w == 0)
+    if (w == 0) {
+      // An explicit plug-in that does not load is an error (a missing default one is not).
+      for (const auto& p : o.plugins)
+        for (const auto& e : loaded.errors)
+          if (e.find("'" + p + "'") != std::string::npos) throw std::invalid_argument(e);
       for (const auto& kernel : o.kernels) {
         const Result<KernelInstance> k = loaded.registry.create(kernel);
         if (!k.ok()) {
@@ -207,12 +211,14 @@ SweepResult runSweep(const SweepOptions& options, const SweepProgress& progress,
           throw std::invalid_argument(why);
         }
       }
+    }
     registries.push_back(std::move(loaded.registry));
   }
 
-  if (!o.nav_path.empty()) {  // also checked once up front
+  if (o.run.nav_path) {  // also checked once up front
     std::string why;
-    if (!gnss::GroupDelayCorrection::fromNavFile(o.nav_path, why)) throw std::invalid_argument("group delays (--nav): " + why);
+    if (!gnss::GroupDelayCorrection::fromNavFile(*o.run.nav_path, why))
+      throw std::invalid_argument("group delays (--nav): " + why);
   }
 
   std::vector<SweepJob> jobs = planSweepJobs(o);
@@ -233,7 +239,7 @@ SweepResult runSweep(const SweepOptions& options, const SweepProgress& progress,
           if (j.level == level && j.seed == seed) j.faults_path = it->faults_path;
         continue;
       }
-      const auto made = writeFaultedFile(o.data_path, it->data_path, it->faults_path, {level, o.sigma_m, seed});
+      const auto made = writeFaultedFile(o.run.data_path, it->data_path, it->faults_path, {level, o.sigma_m, seed});
       if (!made.ok) throw std::runtime_error("cannot make the faulted copy: " + made.error);
     }
 
@@ -269,7 +275,7 @@ SweepResult runSweep(const SweepOptions& options, const SweepProgress& progress,
       result.problem = r.summary.problem;
       break;
     }
-  if (result.problem.empty()) result.problem = o.problem;
+  if (result.problem.empty()) result.problem = o.run.problem;
 
   for (const auto& kernel : o.kernels)
     for (double level : o.fault_levels) {

@@ -134,7 +134,7 @@ void plotErrorVsFaults(const SweepResult& r, const fs::path& dir, bool draw, Swe
 
   std::ostringstream body;
   body << "set multiplot layout 1,2 title " << gpQuote("3D error against fault fraction: " +
-                                                       fs::path(o.data_path).filename().string() + ", " + r.problem)
+                                                       fs::path(o.run.data_path).filename().string() + ", " + r.problem)
        << "\nset logscale y\nset grid\nset key top left\nset xlabel 'fault fraction f'\n";
   const char* what[] = {"median", "mean"};
   for (int col = 0; col < 2; ++col) {
@@ -156,9 +156,10 @@ void plotTracks(const SweepResult& r, const fs::path& dir, bool draw, SweepPlots
   if (o.track_level) level = *o.track_level;
   const std::string base = "tracks_f" + levelText(level);
 
-  const Result<io::LoadedTruth> truth = io::loadTruth(o.truth_path);
+  const std::string truth_path = o.run.truth_path.value_or("");
+  const Result<io::LoadedTruth> truth = io::loadTruth(truth_path);
   if (!truth.ok() || truth->truth.empty()) {
-    plots.warnings.push_back("tracks: cannot read the truth " + o.truth_path);
+    plots.warnings.push_back("tracks: cannot read the truth " + truth_path);
     return;
   }
   // The time span of the runs (max_epochs may cut the file short).
@@ -242,7 +243,7 @@ void plotTracks(const SweepResult& r, const fs::path& dir, bool draw, SweepPlots
   std::ostringstream body;
   body << "set title " << gpQuote("East-North track at f = " + levelText(level) + " (seed " +
                                   std::to_string(o.seeds.front()) + "): " +
-                                  fs::path(o.data_path).filename().string() + ", " + r.problem)
+                                  fs::path(o.run.data_path).filename().string() + ", " + r.problem)
        << "\nset size ratio -1\nset grid\nset key outside right\nset xlabel 'East (m)'\nset ylabel 'North (m)'\n"
        << "plot '" << base << ".dat' index 0 using 1:2 with lines lw 3 lc rgb 'black' title 'truth'";
   for (std::size_t k = 0; k < names.size(); ++k)

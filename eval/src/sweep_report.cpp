@@ -137,18 +137,19 @@ std::vector<SweepTarget> checkSweepTargets(const SweepResult& r) {
 
 std::string formatSweepMarkdown(const SweepResult& r) {
   const auto& o = r.options;
+  const RunOptions& ro = o.run;
   std::ostringstream out;
-  out << "# Fault sweep: " << fs::path(o.data_path).filename().string() << "\n\n";
-  out << "- data: `" << o.data_path << "`, truth: `" << o.truth_path << "`\n";
-  out << "- problem: " << r.problem << ", lag " << fmt(o.lag_s, "%g") << " s, solver " << o.solver
-      << ", lock-in guard " << (o.lock_in_guard ? "on" : "off") << ", initial fix "
-      << (o.nlos_aware_initial_fix ? "nlos" : "cauchy");
-  if (o.nlos_aware_initial_fix) out << ", start window " << fmt(o.start_window_s, "%g") << " s";
-  out << ", skew adaptation " << (o.skew_adaptation ? "on" : "off");
-  if (o.relinearize_horizon > 0 && o.relinearize_horizon < o.lag_s)
-    out << ", relinearize horizon " << fmt(o.relinearize_horizon, "%g") << " s";
-  if (o.max_epochs > 0) out << ", first " << o.max_epochs << " epochs";
-  if (!o.nav_path.empty()) out << ", GPS group delays (TGD) from `" << o.nav_path << "`";
+  out << "# Fault sweep: " << fs::path(ro.data_path).filename().string() << "\n\n";
+  out << "- data: `" << ro.data_path << "`, truth: `" << ro.truth_path.value_or("") << "`\n";
+  out << "- problem: " << r.problem << ", lag " << fmt(ro.lag, "%g") << " s, solver " << ro.solver
+      << ", lock-in guard " << (ro.lock_in_guard ? "on" : "off") << ", initial fix "
+      << (ro.nlos_aware_initial_fix ? "nlos" : "cauchy");
+  if (ro.nlos_aware_initial_fix) out << ", start window " << fmt(ro.start_window_s, "%g") << " s";
+  out << ", skew adaptation " << (ro.skew_adaptation ? "on" : "off");
+  if (ro.relinearize_horizon > 0 && ro.relinearize_horizon < ro.lag)
+    out << ", relinearize horizon " << fmt(ro.relinearize_horizon, "%g") << " s";
+  if (ro.max_epochs) out << ", first " << *ro.max_epochs << " epochs";
+  if (ro.nav_path) out << ", GPS group delays (TGD) from `" << *ro.nav_path << "`";
   out << "\n";
   if (o.faulted_dir.empty())
     out << "- faults: each pseudorange with probability f gets N(0, " << fmt(o.sigma_m, "%g") << "² m²) added; f = ";
@@ -230,16 +231,18 @@ std::string formatSweepCsv(const SweepResult& r) {
 
 nlohmann::json sweepToJson(const SweepResult& r) {
   const auto& o = r.options;
+  const RunOptions& ro = o.run;
   nlohmann::json j;
-  j["options"] = {{"data", o.data_path},     {"truth", o.truth_path},   {"kernels", o.kernels},
+  // The keys of docs/outputs.md: truth as resolved, nav null and max_epochs 0 when unset.
+  j["options"] = {{"data", ro.data_path},     {"truth", ro.truth_path.value_or("")},   {"kernels", o.kernels},
                   {"fault_levels", o.fault_levels}, {"sigma_m", o.sigma_m}, {"seeds", o.seeds},
-                  {"faulted_dir", o.faulted_dir}, {"problem", o.problem}, {"lag_s", o.lag_s},
-                  {"solver", o.solver}, {"lock_in_guard", o.lock_in_guard},
-                  {"nlos_aware_initial_fix", o.nlos_aware_initial_fix}, {"start_window_s", o.start_window_s},
-                  {"skew_adaptation", o.skew_adaptation}, {"relinearize_horizon_s", o.relinearize_horizon},
-                  {"nav", o.nav_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.nav_path)},
+                  {"faulted_dir", o.faulted_dir}, {"problem", ro.problem}, {"lag_s", ro.lag},
+                  {"solver", ro.solver}, {"lock_in_guard", ro.lock_in_guard},
+                  {"nlos_aware_initial_fix", ro.nlos_aware_initial_fix}, {"start_window_s", ro.start_window_s},
+                  {"skew_adaptation", ro.skew_adaptation}, {"relinearize_horizon_s", ro.relinearize_horizon},
+                  {"nav", ro.nav_path ? nlohmann::json(*ro.nav_path) : nlohmann::json(nullptr)},
                   {"jobs", o.jobs}, {"out_dir", o.out_dir},
-                  {"max_epochs", o.max_epochs}};
+                  {"max_epochs", ro.max_epochs.value_or(0)}};
   j["problem"] = r.problem;
   j["wall_s"] = r.wall_s;
   auto optJson = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };

@@ -100,13 +100,13 @@ std::vector<std::string> markdownTable(const std::string& md, const std::string&
 TEST(Sweep, TinyBerlinSweepWritesEveryFile) {
   const fs::path out = scratchDir("berlin");
   SweepOptions o;
-  o.data_path = kBerlin;
+  o.run.data_path = kBerlin;
   o.kernels = {"l2", "huber"};
   o.fault_levels = {0.0, 0.3};
-  o.max_epochs = 150;
+  o.run.max_epochs = 150;
   o.out_dir = out.string();
   o.jobs = 2;
-  o.relinearize_horizon = 4.0;  // reaches every run
+  o.run.relinearize_horizon = 4.0;  // reaches every run
   std::size_t last_done = 0, calls = 0;
   const SweepResult r = runSweep(o, [&](std::size_t done, std::size_t total) {
     EXPECT_EQ(total, 4u);
@@ -244,7 +244,7 @@ struct ScriptedRunner {
 TEST(Sweep, AggregatesSeedsAndReportsFailures) {
   const fs::path out = scratchDir("scripted");
   SweepOptions o;
-  o.data_path = kBerlin;
+  o.run.data_path = kBerlin;
   o.kernels = {"l2", "huber", "cauchy"};
   o.fault_levels = {0.0, 0.3};
   o.seeds = {1, 2};
@@ -297,7 +297,7 @@ TEST(Sweep, AggregatesSeedsAndReportsFailures) {
 
 TEST(Sweep, RefusesBadOptions) {
   SweepOptions o;
-  o.data_path = kBerlin;
+  o.run.data_path = kBerlin;
   o.out_dir = scratchDir("bad").string();
   auto noRun = [](const SweepJob&, const SweepOptions&, KernelRegistry&) -> RunSummary {
     ADD_FAILURE() << "no run expected";
@@ -314,11 +314,28 @@ TEST(Sweep, RefusesBadOptions) {
   b.fault_levels = {0.1, 0.101};  // same name f0.10
   expectInvalid(b);
   b = o;
-  b.data_path = "/nonexistent/x_Input.txt";
+  b.run.data_path = "/nonexistent/x_Input.txt";
   expectInvalid(b);
   b = o;
-  b.truth_path = "/nonexistent/gt.txt";
+  b.run.truth_path = "/nonexistent/gt.txt";
   expectInvalid(b);
+  b = o;
+  b.run.data_path = fs::path(kBerlin).parent_path().string();  // a directory
+  expectInvalid(b);
+  b = o;
+  b.run.problem = "spp";  // no smoother to sweep
+  expectInvalid(b);
+  b = o;
+  b.run.max_epochs = 0;  // unset is the whole file; zero epochs is no run
+  expectInvalid(b);
+  b = o;
+  b.plugins = {"/nonexistent/plugin.so"};  // an explicit plug-in that does not load
+  try {
+    runSweep(b, {}, noRun);
+    ADD_FAILURE() << "a plug-in that does not load was ignored";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/plugin.so"), std::string::npos) << e.what();
+  }
   b = o;
   b.faulted_dir = o.out_dir + "/empty";
   fs::create_directories(b.faulted_dir);
@@ -328,19 +345,73 @@ TEST(Sweep, RefusesBadOptions) {
 
 TEST(Sweep, JobsAreNamedAfterKernelLevelAndSeed) {
   SweepOptions o;
-  o.data_path = "/d/Berlin_Potsdamer_Platz_Input.txt";
+  o.run.data_path = "/d/Berlin_Potsdamer_Platz_Input.txt";
   o.kernels = {"huber:k=2"};
   o.fault_levels = {0.0, 0.49};
   o.seeds = {7, 9};
   o.out_dir = "out";
   const auto jobs = planSweepJobs(o);
   ASSERT_EQ(jobs.size(), 4u);
-  EXPECT_EQ(jobs[0].data_path, o.data_path);
+  EXPECT_EQ(jobs[0].data_path, o.run.data_path);
   EXPECT_TRUE(jobs[0].faults_path.empty());
   EXPECT_EQ(jobs[3].data_path, "out/data/Berlin_Potsdamer_Platz_f0.49_s9_Input.txt");
   EXPECT_EQ(jobs[3].faults_path, "out/data/Berlin_Potsdamer_Platz_f0.49_s9_faults.txt");
   EXPECT_EQ(jobs[3].run_dir, "out/runs/huber_k_2_f0.49_s9");
   o.faulted_dir = "/shared/faults";
-  EXPECT_EQ(planSweepJobs(o)[1].data_path, o.data_path);  // level 0 is always the clean file
+  EXPECT_EQ(planSweepJobs(o)[1].data_path, o.run.data_path);  // level 0 is always the clean file
   EXPECT_EQ(planSweepJobs(o)[2].data_path, "/shared/faults/Berlin_Potsdamer_Platz_f0.49_s7_Input.txt");
+}
+
+// Every run gets the sweep's RunOptions whole, whatever field it is, with the
+// job's own data file, kernel, faults list and output directory.
+TEST(Sweep, EachJobRunsTheSweepsRunOptionsWithItsOwnFiles) {
+  SweepOptions o;
+  o.run.data_path = "/d/Berlin_Potsdamer_Platz_Input.txt";
+  o.run.truth_path = "/d/truth.txt";
+  o.run.kernel = "not-used";
+  o.run.faults_path = "/d/not-used_faults.txt";
+  o.run.output_dir = "/d/not-used";
+  o.run.lag = 7.5;
+  o.run.problem = "gnss-cv";
+  o.run.solver = "batch";
+  o.run.nav_path = "/d/brdc.16n";
+  o.run.max_epochs = 33;
+  o.run.strict_reader = true;
+  o.run.iterations = 4;
+  o.run.relinearize_horizon = 2.5;
+  o.run.lock_in_guard = false;
+  o.run.guard_fix_distance_m = 75.0;
+  o.run.nlos_aware_initial_fix = false;
+  o.run.start_window_s = 3.0;
+  o.run.skew_adaptation = false;
+  o.run.restart_after_failed_epochs = 0;
+  o.kernels = {"huber:k=2"};
+  o.fault_levels = {0.0, 0.3};
+  o.out_dir = "out";
+  const auto jobs = planSweepJobs(o);
+  ASSERT_EQ(jobs.size(), 2u);
+  for (const SweepJob& job : jobs) {
+    SCOPED_TRACE(job.run_dir);
+    const RunOptions r = jobRunOptions(job, o);
+    EXPECT_EQ(r.data_path, job.data_path);
+    EXPECT_EQ(r.kernel, "huber:k=2");
+    EXPECT_EQ(r.output_dir, job.run_dir);
+    EXPECT_EQ(r.faults_path, job.level == 0.0 ? std::nullopt : std::optional<std::string>(job.faults_path));
+    EXPECT_EQ(r.truth_path, o.run.truth_path);
+    EXPECT_EQ(r.lag, 7.5);
+    EXPECT_EQ(r.problem, "gnss-cv");
+    EXPECT_EQ(r.solver, "batch");
+    EXPECT_EQ(r.nav_path, o.run.nav_path);
+    EXPECT_EQ(r.max_epochs, 33);
+    EXPECT_TRUE(r.strict_reader);
+    EXPECT_EQ(r.iterations, 4);
+    EXPECT_EQ(r.relinearize_horizon, 2.5);
+    EXPECT_FALSE(r.lock_in_guard);
+    EXPECT_EQ(r.guard_fix_distance_m, 75.0);
+    EXPECT_FALSE(r.nlos_aware_initial_fix);
+    EXPECT_EQ(r.start_window_s, 3.0);
+    EXPECT_FALSE(r.skew_adaptation);
+    EXPECT_EQ(r.restart_after_failed_epochs, 0);
+  }
+  EXPECT_EQ(jobs[1].data_path, "out/data/Berlin_Potsdamer_Platz_f0.30_s7_Input.txt");
 }

@@ -1,11 +1,13 @@
-// The paper's experiment (Watson and Gross; PROBLEM.md "Fault injection"):
-// for one data file with ground truth, every chosen robust kernel is run on
-// faulted copies at every fault level and seed, and the errors, fault
-// detection and latencies are collected into one table per kernel × level.
+// The fault experiment of Watson and Gross (fault_injection.hpp;
+// docs/sweep.md): for one data file with ground truth, every chosen robust
+// kernel is run on faulted copies at every fault level and seed, and the
+// errors (filtered, scoring.hpp), fault detection and latencies are
+// collected into one table per kernel × level.
 //
 // Runs are independent, so they go to a small pool of worker threads. Each
-// worker has its own KernelRegistry (the runner takes a mutable one) and
-// each run its own smoother and output directory `<out>/runs/<kernel>_f<level>_s<seed>/`.
+// worker has its own KernelRegistry, so that no kernel factory (a plug-in's
+// included) is ever called from two threads at once, and each run its own
+// smoother and output directory `<out>/runs/<kernel>_f<level>_s<seed>/`.
 #pragma once
 
 #include <cstdint>
@@ -14,39 +16,36 @@
 #include <string>
 #include <vector>
 
+#include "fixlag/eval/run.hpp"
 #include "fixlag/io/summary_writer.hpp"
 #include "fixlag/kernels/kernel_registry.hpp"
 
 namespace fixlag::eval {
 
 struct SweepOptions {
-  std::string data_path;
-  /// Ground truth; empty: the `_GT.txt` beside an `_Input.txt` data file.
-  std::string truth_path;
+  /// The settings every run starts from. data_path is the clean data file
+  /// (each job runs its faulted copy of it); truth_path unset: the `_GT.txt`
+  /// beside an `_Input.txt` data file (runSweep() resolves it once, and a
+  /// sweep needs one); max_epochs unset: the whole file. The sweep sets each
+  /// job's own kernel, faults_path and output_dir, so those three are not read.
+  /// problem may not be spp, and the lag must be > 0.
+  RunOptions run;
   std::vector<std::string> kernels = {"l2", "huber", "cauchy", "dcs", "switch", "maxmix", "skew"};
   std::vector<double> fault_levels = {0.0, 0.1, 0.2, 0.3, 0.4, 0.49};
-  double sigma_m = 50.0;
+  double sigma_m = 50.0;  ///< of the injected faults (FaultOptions::sigma_m)
   std::vector<std::uint64_t> seeds = {7};
   /// Take the faulted copies from here (named as faultedInputName() /
   /// faultListName()) instead of making them. Level 0 is the clean file.
   std::string faulted_dir;
-  std::string problem = "auto";  ///< auto, gnss-cv, gnss-odo (passed to the runner)
-  double lag_s = 10.0;
-  std::string solver = "incremental";
-  bool lock_in_guard = true;          ///< RunOptions::lock_in_guard of every run
-  bool nlos_aware_initial_fix = true; ///< RunOptions::nlos_aware_initial_fix of every run
-  double start_window_s = 10.0;       ///< RunOptions::start_window_s of every run
-  std::string nav_path;  ///< RunOptions::nav_path of every run (empty: none)
-  double relinearize_horizon = 10.0;  ///< RunOptions::relinearize_horizon of every run, s
-  bool skew_adaptation = true;        ///< RunOptions::skew_adaptation of every run
   int jobs = 2;                  ///< worker threads
   std::string out_dir = "results/sweep";
-  long max_epochs = 0;           ///< 0: the whole file
   /// Level whose tracks are plotted; default the highest.
   std::optional<double> track_level;
-  /// Extra kernel plug-ins every worker's registry loads (--plugin).
+  /// Extra kernel plug-ins every worker's registry loads (--plugin); one
+  /// that fails to load is an error, as for `fixlag run`.
   std::vector<std::string> plugins;
 };
+
 
 /// One run: a kernel on one faulted copy.
 struct SweepJob {
@@ -58,12 +57,16 @@ struct SweepJob {
   std::string run_dir;      ///< `<out>/runs/<kernel>_f<level>_s<seed>`
 };
 
+/// The options of one job's run: `options.run` with the job's data file,
+/// kernel, faults list (none at level 0) and output directory.
+RunOptions jobRunOptions(const SweepJob& job, const SweepOptions& options);
+
 /// What the sweep keeps of one run.
 struct RunSummary {
   bool ok = false;
   std::string error;                 ///< why the run did not complete
   std::string problem;               ///< the problem the runner solved
-  std::vector<double> err_3d, err_2d;  ///< filtered error per epoch with truth, m
+  std::vector<double> err_3d, err_2d;  ///< filtered error per epoch with truth (truthError()), m
   long epochs_read = 0;
   long epochs_solved = 0;
   long epochs_failed = 0;
