@@ -65,6 +65,12 @@ std::string fmt(const char* f, double v) {
 }
 
 void runInspect(const InspectOptions& opt) {
+  // A directory opens as a stream and fails only at the first read, which the
+  // readers would report as an internal error.
+  std::error_code ec;
+  if (std::filesystem::is_directory(opt.file, ec)) fail(opt.file + ": is a directory, not a data file");
+  if (!opt.truth.empty() && std::filesystem::is_directory(opt.truth, ec))
+    fail(opt.truth + ": is a directory, not a truth file");
   io::DataReader reader(opt.file, {.strict = opt.strict});
   if (!reader.ok()) fail(reader.error()->toString());
 

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -15,10 +16,11 @@ struct CliRun {
   std::string err;
 };
 
-// Runs `fixlag <args>` through the shell; stderr is captured via a temp file.
-CliRun fixlag(const std::string& args) {
+// Runs `fixlag <args>` through the shell, with `env` (`NAME=value ...`) set
+// for it; stderr is captured via a temp file.
+CliRun fixlag(const std::string& args, const std::string& env = "") {
   const std::string err_file = testing::TempDir() + "fixlag_cli_stderr.txt";
-  const std::string cmd = std::string("'") + FIXLAG_CLI + "' " + args + " 2>'" + err_file + "' </dev/null";
+  const std::string cmd = env + " '" + FIXLAG_CLI + "' " + args + " 2>'" + err_file + "' </dev/null";
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -155,13 +157,74 @@ TEST(Cli, RunJsonSurvivesABadLineThatIsNotUtf8) {
   EXPECT_NE(r.err.find("fixlag_cli_not_utf8.txt:2: field 'pseudorange'"), std::string::npos) << r.err;
 }
 
-TEST(Cli, ExplicitTruthAndPluginOptionParse) {
-  const CliRun r = fixlag("--plugin a.so --plugin b.so inspect --json --truth '" + kData +
-                       "/Berlin_Potsdamer_Platz_RTK_GT.txt' '" + kBerlin + "'");
+TEST(Cli, InspectUsesTheTruthGiven) {
+  // The RTK truth has 1375 points (wc -l), three more than the _GT.txt found by default.
+  const CliRun r = fixlag("inspect --json --truth '" + kData + "/Berlin_Potsdamer_Platz_RTK_GT.txt' '" + kBerlin + "'");
   ASSERT_EQ(r.status, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_NE(j.at("ground_truth").at("file").get<std::string>().find("RTK_GT"), std::string::npos);
+  EXPECT_EQ(j.at("ground_truth").at("points"), 1375);
+  EXPECT_EQ(j.at("ground_truth").at("epochs_covered"), 1372);
   EXPECT_EQ(fixlag("inspect --truth /nonexistent_GT.txt '" + kBerlin + "'").status, 1);
+}
+
+// --plugin is global (before or after the subcommand) and every command that
+// makes kernels loads it: one that does not load is an error naming it.
+TEST(Cli, PluginOptionReachesEveryCommandThatMakesKernels) {
+  const std::string missing = "/nonexistent/fixlag_cli_missing_plugin.so";
+  for (const std::string& args :
+       {"--plugin " + missing + " kernels", "kernels --plugin " + missing,
+        "--plugin " + missing + " run --max-epochs 3 --data '" + kBerlin + "'",
+        "--plugin " + missing + " sweep --faults 0 --kernels l2 --max-epochs 3 --jobs 1 --data '" + kBerlin +
+            "' --out '" + testing::TempDir() + "fixlag_cli_sweep_plugin'"}) {
+    SCOPED_TRACE(args);
+    const CliRun r = fixlag(args);
+    EXPECT_EQ(r.status, 1) << r.err;
+    EXPECT_NE(r.err.find(missing), std::string::npos) << r.err;
+  }
+  // Without it the same commands go through.
+  EXPECT_EQ(fixlag("run --max-epochs 3 --data '" + kBerlin + "'").status, 0);
+}
+
+// A directory where a file is expected: a clear error naming it, not an
+// internal error, and no run that reads nothing and exits 0.
+TEST(Cli, ADirectoryAsTheDataFileIsAnErrorNamingIt) {
+  const std::string dir = testing::TempDir() + "fixlag_cli_a_directory";
+  std::filesystem::create_directories(dir);
+  for (const std::string& args : {"run --data '" + dir + "'", "inspect '" + dir + "'",
+                                  "inspect --truth '" + dir + "' '" + kBerlin + "'"}) {
+    SCOPED_TRACE(args);
+    const CliRun r = fixlag(args);
+    EXPECT_EQ(r.status, 1);
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_NE(r.err.find("fixlag: " + dir + ": is a directory"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  }
+  // sweep checks its paths on the command line (usage, status 2), naming the path.
+  const CliRun sweep = fixlag("sweep --data '" + dir + "'");
+  EXPECT_EQ(sweep.status, 2);
+  EXPECT_NE(sweep.err.find(dir), std::string::npos) << sweep.err;
+  // An unreadable --truth of run is a warning (the run goes on): it says why.
+  const CliRun truth = fixlag("run --max-epochs 3 --data '" + kBerlin + "' --truth '" + dir + "'");
+  EXPECT_EQ(truth.status, 0) << truth.err;
+  EXPECT_NE(truth.err.find("ground truth not used: " + dir + ": is a directory"), std::string::npos) << truth.err;
+}
+
+// gnuplot is optional: without it the sweep writes its tables and the plot
+// scripts, warns, and succeeds.
+TEST(Cli, SweepWithoutGnuplotWarnsAndSucceeds) {
+  const std::filesystem::path out = testing::TempDir() + "fixlag_cli_sweep_no_gnuplot";
+  std::filesystem::remove_all(out);
+  const CliRun r = fixlag("sweep --faults 0 --kernels l2 --max-epochs 20 --jobs 1 --data '" + kBerlin + "' --out '" +
+                              out.string() + "'",
+                          "PATH=/nonexistent");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: gnuplot is not on PATH"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("Plots: gnuplot not found on PATH"), std::string::npos) << r.out;
+  for (const char* f : {"sweep.csv", "sweep.json", "sweep.md", "error_vs_faults.gp", "tracks_f0.00.gp"})
+    EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+  EXPECT_FALSE(std::filesystem::exists(out / "error_vs_faults.png"));
+  std::filesystem::remove_all(out);
 }
 
 TEST(Cli, RunNavAppliesGroupDelaysAndABadNavFileExitsWithOne) {
