@@ -1,6 +1,6 @@
-// Artificial pseudorange faults, the experiment of Watson and Gross
-// (PROBLEM.md, "Fault injection"): each pseudorange, independently with
-// probability f, gets a draw from N(0, σ²) added. Faulted copies of a data
+// Artificial pseudorange faults, as in the experiment of Watson and Gross
+// (docs/sweep.md): each pseudorange, independently with probability f, gets a
+// draw from N(0, σ²) added. Faulted copies of a data
 // file (or of epochs in memory), the `_faults.txt` list of what was faulted,
 // and a reader for such lists.
 //
@@ -95,7 +95,8 @@ struct FaultListResult {
 /// with fewer than four numbers, or trailing garbage, is an error. Never throws.
 FaultListResult readFaultList(const std::string& path);
 
-/// The naming of /work/shared/data/faults/: `<stem>_f0.10_s7_Input.txt` and
+/// The names of faulted copies, made by the sweep or read from a directory of
+/// them (SweepOptions::faulted_dir): `<stem>_f0.10_s7_Input.txt` and
 /// `<stem>_f0.10_s7_faults.txt`, with f to two decimals.
 std::string faultedInputName(const std::string& stem, double fraction, std::uint64_t seed);
 std::string faultListName(const std::string& stem, double fraction, std::uint64_t seed);

@@ -2,7 +2,7 @@
 // a fixed-lag smoother exactly as a real-time user would (or, for `spp`,
 // solves each epoch alone), times every update and collects the filtered and
 // smoothed trajectory, the final state of every pseudorange, errors against
-// ground truth and fault-detection scores. Never throws; never stops on bad
+// ground truth (scoring.hpp) and fault-detection scores. Never throws; never stops on bad
 // data: reader issues are reported, epochs that cannot be solved are counted
 // with their reason and the run goes on.
 #pragma once
@@ -36,20 +36,19 @@ struct RunOptions {
   std::optional<long> max_epochs;          ///< stop after this many epochs (tests)
   bool strict_reader = false;              ///< stop at the first bad line instead of skipping it
   int iterations = 1;                      ///< SmootherOptions::iterations (Gauss-Newton/IRLS per update)
-  /// SmootherOptions::relinearize_horizon, s (0: the whole window). The
-  /// default changes nothing up to a 10 s lag and keeps a longer window's
-  /// cost near the 10 s one's: on Berlin at lag 60 s the filtered 3D median
-  /// moves by less than 4 % for l2 and skew, drops for dcs and switch under
-  /// gnss-odo and rises 9 % for dcs under gnss-cv, while switch costs 4-6x
-  /// fewer instructions per epoch (README). Only the incremental solver reads it.
+  /// SmootherOptions::relinearize_horizon, s (0: the whole window); only the
+  /// incremental solver reads it. The default equals the default lag, so it
+  /// changes nothing up to a 10 s lag and bounds the work per epoch of a
+  /// longer window near the 10 s one's (what that costs in accuracy:
+  /// docs/benchmarks.md, "The relinearization horizon").
   double relinearize_horizon = 10.0;
-  bool lock_in_guard = true;               ///< see gnss::LockInGuardOptions (problem.hpp)
+  bool lock_in_guard = true;               ///< see gnss::LockInGuardOptions (lock_in_guard.hpp)
   /// The guard's fix distance, m, on every problem and kernel (unset: the
   /// defaults of gnss::LockInGuardOptions, which depend on the problem and kernel).
   std::optional<double> guard_fix_distance_m;
   bool nlos_aware_initial_fix = true;      ///< see gnss::ProblemOptions (problem.hpp)
-  double start_window_s = 10.0;            ///< gnss::ProblemOptions::start_window_s, s
-  bool skew_adaptation = true;             ///< see gnss::SkewAdaptationOptions (problem.hpp)
+  double start_window_s = 10.0;            ///< gnss::StartWindowOptions::duration_s (start_window.hpp), s
+  bool skew_adaptation = true;             ///< see gnss::SkewAdaptationOptions (skew_adaptation.hpp)
   /// After this many failed epochs in a row, or one estimate that is not a
   /// position near the earth, the smoother and problem start afresh from the
   /// next epoch's own fix (a warning and `epochs.restarts` say so); 0: never.
@@ -88,9 +87,10 @@ struct MeasurementOutcome {
   bool excluded = false;  ///< weight < 0.5
 };
 
+/// Over the solved epochs with truth (scoring.hpp); unset without any.
 struct ErrorSummary {
-  std::optional<io::ErrorStats> horizontal;  ///< 2D, East-North at the truth point
-  std::optional<io::ErrorStats> spatial;     ///< 3D
+  std::optional<io::ErrorStats> horizontal;  ///< TruthError::horizontal_m
+  std::optional<io::ErrorStats> spatial;     ///< TruthError::spatial_m, the 3D error
 };
 
 struct FaultDetection {

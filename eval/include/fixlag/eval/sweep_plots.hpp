@@ -2,6 +2,9 @@
 // East-North tracks of every kernel at one fault level. The data and the
 // gnuplot scripts are written as files into the output directory (so a plot
 // can be restyled and redrawn by hand), then gnuplot is run on each script.
+// gnuplot is optional: without it the scripts are still written and a
+// warning says so. This is the one place of fixlag that starts another
+// program (tests/layering checks that).
 #pragma once
 
 #include <string>
