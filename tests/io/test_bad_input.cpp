@@ -120,6 +120,7 @@ TEST(BadInput, StreamingStrictReturnsErrorAndStaysStopped) {
     EXPECT_FALSE(reader.ok());
     ASSERT_TRUE(reader.error().has_value());
     expectIssue(*reader.error(), x);
+    expectFailure(reader.status(), x);
     EXPECT_EQ(reader.nextEpoch(e), ReadStatus::kError);  // no resurrection
     Record rec;
     EXPECT_EQ(reader.next(rec), ReadStatus::kError);

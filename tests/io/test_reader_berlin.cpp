@@ -115,6 +115,8 @@ TEST(DataReader, MissingFileIsAnErrorNotAThrow) {
   EXPECT_EQ(reader.nextEpoch(e), ReadStatus::kError);
   ASSERT_TRUE(reader.error().has_value());
   EXPECT_EQ(reader.error()->toString(), "/nonexistent/dir/file.txt: cannot open the file for reading");
+  EXPECT_EQ(reader.status().code(), StatusCode::kIoError);
+  EXPECT_EQ(reader.status().message(), reader.error()->toString());
   const Result<LoadedData> r = loadFile("/nonexistent/dir/file.txt");
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kIoError);

@@ -78,6 +78,8 @@ class DataReader {
   bool ok() const { return !error_.has_value(); }
   /// The problem that stopped the reader.
   const std::optional<Issue>& error() const { return error_; }
+  /// The same as a Status: success while ok(), else error()->toStatus().
+  Status status() const { return error_ ? error_->toStatus() : Status::success(); }
   /// Problems found so far (lenient mode: the skipped lines), at most
   /// ReaderOptions::max_stored_issues of them.
   const std::vector<Issue>& issues() const { return issues_; }
