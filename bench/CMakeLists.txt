@@ -1,4 +1,4 @@
-# Benchmarks are programs that print figures (see README "Benchmarks").
+# Benchmarks are programs that print figures (docs/benchmarks.md).
 foreach(sub core eval)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})

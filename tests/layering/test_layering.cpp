@@ -44,6 +44,15 @@ std::string listViolations(const Report& r) {
   return out;
 }
 
+// The one violation of `r`, which must be at file:line (else an empty one).
+Violation onlyViolation(const Report& r, const std::string& file, int line) {
+  EXPECT_EQ(r.violations.size(), 1u) << listViolations(r);
+  if (r.violations.size() != 1) return {};
+  EXPECT_EQ(r.violations[0].file, file);
+  EXPECT_EQ(r.violations[0].line, line);
+  return r.violations[0];
+}
+
 // The public headers the fake trees include.
 void writeHeaders(const FakeTree& t) {
   t.write("common/include/fixlag/common/status.hpp", "#pragma once\n");
@@ -69,10 +78,7 @@ TEST(LayeringChecker, NamesTheFileAndLineOfAnIncludeThatPointsUp) {
           "#include \"fixlag/gnss/problem.hpp\"\n"
           "#include \"ordering.hpp\"\n");
   const Report r = t.check();
-  ASSERT_EQ(r.violations.size(), 1u) << listViolations(r);
-  const Violation& v = r.violations.front();
-  EXPECT_EQ(v.file, "core/src/x.cpp");
-  EXPECT_EQ(v.line, 3);
+  const Violation v = onlyViolation(r, "core/src/x.cpp", 3);
   EXPECT_EQ(v.include, "fixlag/gnss/problem.hpp");
   EXPECT_EQ(v.from, "core");
   EXPECT_EQ(v.to, "gnss");
@@ -110,10 +116,7 @@ TEST(LayeringChecker, CoreTakesOnlyTheStatusFromCommon) {
   const FakeTree t("core_common");
   writeHeaders(t);
   t.write("core/src/geo.cpp", "#include \"fixlag/common/status.hpp\"\n#include \"fixlag/common/geodesy.hpp\"\n");
-  const Report r = t.check();
-  ASSERT_EQ(r.violations.size(), 1u) << listViolations(r);
-  EXPECT_EQ(r.violations[0].file, "core/src/geo.cpp");
-  EXPECT_EQ(r.violations[0].line, 2);
+  onlyViolation(t.check(), "core/src/geo.cpp", 2);
 }
 
 TEST(LayeringChecker, PrivateHeadersStayInTheirModuleAndItsTests) {
@@ -139,9 +142,7 @@ TEST(LayeringChecker, ReportsACycleFromTheIncludesAsTheyAre) {
   writeHeaders(t);
   t.write("io/src/reader.cpp", "#include \"fixlag/io/load.hpp\"\n\n#include \"fixlag/gnss/problem.hpp\"\n");
   const Report r = t.check();
-  ASSERT_EQ(r.violations.size(), 1u) << listViolations(r);
-  EXPECT_EQ(r.violations[0].file, "io/src/reader.cpp");
-  EXPECT_EQ(r.violations[0].line, 3);
+  onlyViolation(r, "io/src/reader.cpp", 3);
   ASSERT_EQ(r.cycles.size(), 1u) << listViolations(r);
   EXPECT_EQ(r.cycles[0].rfind("gnss -> io -> gnss (", 0), 0u) << r.cycles[0];
   EXPECT_NE(r.cycles[0].find("io/src/reader.cpp:3 includes fixlag/gnss/problem.hpp"), std::string::npos) << r.cycles[0];
@@ -174,9 +175,7 @@ TEST(LayeringChecker, TheUmbrellaHeaderIsForWhatIsAboveTheLibrary) {
   t.write("include/fixlag/fixlag.hpp", "#pragma once\n#include \"fixlag/gnss/problem.hpp\"\n");
   t.write("gnss/src/all.cpp", "#include \"fixlag/fixlag.hpp\"\n");
   const Report r = t.check();
-  ASSERT_EQ(r.violations.size(), 1u) << listViolations(r);
-  EXPECT_EQ(r.violations[0].file, "gnss/src/all.cpp");
-  EXPECT_EQ(r.violations[0].to, "include");
+  EXPECT_EQ(onlyViolation(r, "gnss/src/all.cpp", 1).to, "include");
   EXPECT_EQ(r.cycles.size(), 1u) << listViolations(r);
 }
 
@@ -184,10 +183,8 @@ TEST(LayeringChecker, AnIncludeOfNoModuleIsReported) {
   const FakeTree t("unknown");
   writeHeaders(t);
   t.write("gnss/src/old.cpp", "#include \"fixlag/pipeline/run.hpp\"\n");
-  const Report r = t.check();
-  ASSERT_EQ(r.violations.size(), 1u) << listViolations(r);
-  EXPECT_EQ(r.violations[0].file, "gnss/src/old.cpp");
-  EXPECT_NE(r.violations[0].why.find("no module 'pipeline'"), std::string::npos) << r.violations[0].why;
+  const Violation v = onlyViolation(t.check(), "gnss/src/old.cpp", 1);
+  EXPECT_NE(v.why.find("no module 'pipeline'"), std::string::npos) << v.why;
 }
 
 // The real tree.
