@@ -10,8 +10,8 @@
 #    EPOCHS epochs of DATA_FILE with kernels of each kind (a kernel on the
 #    factor, a switch variable, a plug-in found in PREFIX), checking its
 #    output with check_realtime_output against the input's epoch times and
-#    the ground truth; a bad kernel name and a missing file must fail with
-#    exit status 1 and a message.
+#    the ground truth; a bad kernel name, a missing file and a refused lag
+#    must fail with exit status 1 and a message.
 set(EPOCHS 60)          # 12 s of the Berlin drive
 set(MAX_ERROR_M 30)     # 3-D, every epoch; the kernels below stay under 20 m there
 
@@ -115,15 +115,20 @@ foreach(kernel skew switch maxmix)
   message(STATUS "--kernel ${kernel}: ${last_output}")
 endforeach()
 
-# Refusals: exit status 1 and a message that names the problem.
-foreach(case "cauhcy;${DATA_FILE};unknown kernel" "cauchy;${EXAMPLE_BUILD}/no-such-file.txt;no-such-file")
-  list(GET case 0 kernel)
-  list(GET case 1 data)
-  list(GET case 2 expected)
-  execute_process(COMMAND "${example}" "${data}" --kernel ${kernel} --max-epochs 1
+# Refusals: exit status 1 and a message that names the problem (a kernel
+# the registry does not know, a file that does not exist, smoother options
+# the factory refuses).
+foreach(case "${DATA_FILE}|--kernel|cauhcy|=unknown kernel 'cauhcy'"
+             "${EXAMPLE_BUILD}/no-such-file.txt|=no-such-file.txt"
+             "${DATA_FILE}|--lag|-1|=lag must be > 0")
+  string(REPLACE "|=" ";" case "${case}")
+  list(GET case 0 arguments)
+  list(GET case 1 expected)
+  string(REPLACE "|" ";" arguments "${arguments}")
+  execute_process(COMMAND "${example}" ${arguments} --max-epochs 1
                   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT rc EQUAL 1 OR NOT err MATCHES "${expected}")
-    message(FATAL_ERROR "realtime_loop ${data} --kernel ${kernel}: expected exit status 1 and "
+    message(FATAL_ERROR "realtime_loop ${arguments}: expected exit status 1 and "
                         "'${expected}', got ${rc}:\n${out}\n${err}")
   endif()
 endforeach()
