@@ -249,6 +249,9 @@ class BatchSmoother final : public Smoother {
       }
       case F::kNonFinite:
         return failure(UpdateStatus::kNonFinite, d.summary.message + "; state unchanged", d.involved);
+      case F::kInvalidFactor:  // refused above already; kept for completeness
+        return failure(UpdateStatus::kInvalidRequest, d.summary.message + "; state unchanged",
+                       d.involved);
       case F::kMissingKey:
       case F::kInternal:
         return failure(UpdateStatus::kInternalError, d.summary.message + "; state unchanged",

@@ -144,8 +144,15 @@ BatchDetail solveImpl(const FactorGraph& graph, Values& values, const BatchSolve
                       double pivot_tolerance, double damping) {
   BatchDetail out;
   using F = BatchDetail::Failure;
-  for (const auto& f : graph)
+  for (std::size_t i = 0; i < graph.size(); ++i) {
+    const FactorPtr& f = graph[i];
     if (!f) return fail(out, F::kInternal, "the graph holds a null factor");
+    if (!f->status().ok()) {
+      out.involved = f->keys();
+      return fail(out, F::kInvalidFactor,
+                  "factor " + std::to_string(i) + " of the graph is invalid: " + f->status().message());
+    }
+  }
   VariableIndex index;
   Key bad = 0;
   if (!buildIndex(graph, values, index, &bad)) {

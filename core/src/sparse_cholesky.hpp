@@ -89,7 +89,7 @@ LinearizeStatus linearize(const FactorGraph& graph, const Values& values,
                           const VariableIndex& index, NormalEquations& out, Key* bad_key);
 
 struct BatchDetail {
-  enum class Failure { kNone, kMissingKey, kNonFinite, kRankDeficient, kNotConverged, kInternal };
+  enum class Failure { kNone, kMissingKey, kInvalidFactor, kNonFinite, kRankDeficient, kNotConverged, kInternal };
   BatchSolverSummary summary;
   Failure failure = Failure::kNone;
   std::vector<Key> involved;  ///< the variable(s) the failure is about

@@ -301,6 +301,17 @@ TEST(BatchSolver, ReportsFailuresWithoutThrowing) {
   EXPECT_TRUE(v.at(lone).isApprox(before.at(lone)));
   EXPECT_EQ(batchMarginalCovariance(g, v, lone).size(), 0);
 
+  // An invalid factor (σ = 0): refused with its message, values untouched.
+  Values u = p.initial;
+  FactorGraph gi = p.graph;
+  const auto invalid = std::make_shared<RangeFactor>(p.keys[0], Eigen::Vector2d(0, 0), 7.0, 0.0);
+  ASSERT_FALSE(invalid->status().ok());
+  gi.push_back(invalid);
+  s = solveBatch(gi, u);
+  EXPECT_FALSE(s.success);
+  EXPECT_NE(s.message.find(invalid->status().message()), std::string::npos) << s.message;
+  for (Key k : p.keys) EXPECT_EQ(u.at(k), p.initial.at(k)) << keyToString(k);
+
   // A non-finite factor.
   Values w = p.initial;
   FactorGraph gn = p.graph;

@@ -31,8 +31,8 @@ struct BatchSolverSummary {
 };
 
 /// Solves in place: `values` holds the initial guess on entry, the solution on
-/// return. Never throws; failures (missing keys, singular system) are in the
-/// summary.
+/// return. Never throws; failures (missing keys, an invalid factor, singular
+/// system) are in the summary, and leave `values` as they were.
 BatchSolverSummary solveBatch(const FactorGraph& graph, Values& values,
                               const BatchSolverOptions& options = {});
 
