@@ -277,7 +277,8 @@ class BatchSmoother final : public Smoother {
     for (const auto& [k, info] : cand.vars)
       if (!info.is_static && info.time < cand.newest_time - options_.lag) old.push_back(k);
     std::sort(old.begin(), old.end());
-    if (!old.empty()) marginalize(cand, old, res);
+    if (!old.empty() && !marginalize(cand, old, res))
+      return failure(UpdateStatus::kInternalError, kMarginalizationFailed, old);
     res.stats.marginalize_us = usSince(t_marg);
     res.stats.variables_marginalized = static_cast<int>(old.size());
 
@@ -298,8 +299,9 @@ class BatchSmoother final : public Smoother {
 
   // Replaces the variables `m` (and every factor touching them) by one linear
   // factor on the remaining variables those factors touch: the Schur
-  // complement of the dense Hessian at the current estimate.
-  static void marginalize(State& s, const std::vector<Key>& m, UpdateResult& res) {
+  // complement of the dense Hessian at the current estimate. False (with `s`
+  // and `res` unchanged) when one of those factors cannot be linearized.
+  static bool marginalize(State& s, const std::vector<Key>& m, UpdateResult& res) {
     const std::unordered_set<Key> mset(m.begin(), m.end());
     auto touches = [&](const Factor& f) {
       return std::any_of(f.keys().begin(), f.keys().end(), [&](Key k) { return mset.count(k); });
@@ -344,7 +346,7 @@ class BatchSmoother final : public Smoother {
     if (ds > 0 && !local.empty()) {
       detail::NormalEquations ne;
       if (detail::linearize(local, s.values, index, ne, nullptr) != detail::LinearizeStatus::kOk)
-        throw std::runtime_error("marginalization: a factor cannot be linearized");
+        return false;
       const Eigen::SparseMatrix<double> Hfull = ne.H.selfadjointView<Eigen::Upper>();
       const Eigen::MatrixXd H = Eigen::MatrixXd(Hfull);
       const Eigen::MatrixXd Hmm = H.topLeftCorner(dm, dm);
@@ -386,7 +388,11 @@ class BatchSmoother final : public Smoother {
       s.values.erase(k);
       s.vars.erase(k);
     }
+    return true;
   }
+
+  static constexpr const char* kMarginalizationFailed =
+      "internal error, state unchanged: marginalization: a factor cannot be linearized";
 
   // DegeneracyPolicy::kReset: keep only the newest variables (and the
   // statics) with the marginal of the current window on them as a prior.
@@ -397,7 +403,10 @@ class BatchSmoother final : public Smoother {
       if (!info.is_static && info.time < s.newest_time) drop.push_back(k);
     std::sort(drop.begin(), drop.end());
     if (drop.empty()) return;
-    marginalize(s, drop, r);
+    if (!marginalize(s, drop, r)) {
+      r = failure(UpdateStatus::kInternalError, kMarginalizationFailed, drop);
+      return;
+    }
     state_ = std::move(s);
     for (Key k : drop) marginalized_.insert(k);
     r.message += "; the window was reset to its newest variables";
