@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "fixlag/eval/run.hpp"
 #include "fixlag/io/data_reader.hpp"
 #include "fixlag/io/line_parser.hpp"
 #include "fixlag/io/truth.hpp"
@@ -42,16 +43,6 @@ struct Summary {
   long imu = 0;
   std::vector<double> epoch_times;  // for the truth coverage
 };
-
-// "<dir>/X_Input.txt" -> "<dir>/X_GT.txt" when that file exists.
-std::string matchingTruth(const std::string& file) {
-  const std::string suffix = "_Input.txt";
-  if (file.size() <= suffix.size() || file.compare(file.size() - suffix.size(), suffix.size(), suffix) != 0)
-    return {};
-  const std::string gt = file.substr(0, file.size() - suffix.size()) + "_GT.txt";
-  std::error_code ec;
-  return std::filesystem::is_regular_file(gt, ec) ? gt : std::string();
-}
 
 nlohmann::json issueJson(const io::Issue& i) {
   return {{"file", i.file}, {"line", i.line}, {"field", i.field}, {"column", i.column},
@@ -98,7 +89,7 @@ void runInspect(const InspectOptions& opt) {
   const io::ReaderStats& st = reader.stats();
 
   // Ground truth: given, or the _GT.txt beside an _Input.txt.
-  std::string truth_file = opt.truth.empty() ? matchingTruth(opt.file) : opt.truth;
+  std::string truth_file = opt.truth.empty() ? eval::defaultTruthPath(opt.file).value_or("") : opt.truth;
   std::optional<io::LoadedTruth> truth;
   long covered = 0;
   if (!truth_file.empty()) {

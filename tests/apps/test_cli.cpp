@@ -1,6 +1,7 @@
 // Runs the built `fixlag` binary and checks its output and exit statuses.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -17,9 +18,10 @@ struct CliRun {
 };
 
 // Runs `fixlag <args>` through the shell, with `env` (`NAME=value ...`) set
-// for it; stderr is captured via a temp file.
+// for it; stderr is captured via a temp file of this process (ctest -j runs
+// the tests as processes side by side).
 CliRun fixlag(const std::string& args, const std::string& env = "") {
-  const std::string err_file = testing::TempDir() + "fixlag_cli_stderr.txt";
+  const std::string err_file = testing::TempDir() + "fixlag_cli_stderr_" + std::to_string(getpid()) + ".txt";
   const std::string cmd = env + " '" + FIXLAG_CLI + "' " + args + " 2>'" + err_file + "' </dev/null";
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
