@@ -18,7 +18,6 @@
 //    problem's distance, lowered when it is below half of it.
 #pragma once
 
-#include <Eigen/Core>
 #include <cstdint>
 #include <deque>
 #include <functional>

@@ -6,11 +6,11 @@
 // window. Rationale and figures: docs/robustness.md.
 #pragma once
 
+#include <optional>
+
 #include "fixlag/common/status.hpp"
 #include "fixlag/core/robust_kernel.hpp"
 #include "fixlag/kernels/kernel_registry.hpp"
-
-#include <optional>
 
 namespace fixlag::gnss {
 
