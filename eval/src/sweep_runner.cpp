@@ -53,7 +53,7 @@ RunOptions jobRunOptions(const SweepJob& job, const SweepOptions& options) {
   return ro;
 }
 
-JobRunner pipelineJobRunner() {
+JobRunner defaultJobRunner() {
   return [](const SweepJob& job, const SweepOptions& o, KernelRegistry& registry) {
     const RunResult r = run(jobRunOptions(job, o), registry);
     RunSummary s = summarizeRun(r);

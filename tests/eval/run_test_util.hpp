@@ -1,4 +1,4 @@
-// Shared by the pipeline run tests: the Berlin data, the default kernel
+// Shared by the runner tests (tests/eval): the Berlin data, the default kernel
 // registry and a way to write modified copies of a data file.
 #pragma once
 

@@ -78,10 +78,10 @@ struct RunSummary {
   double wall_s = 0;
 };
 
-/// Runs one job with the worker's registry. The default goes through
+/// Runs one job with the worker's registry. defaultJobRunner() goes through
 /// eval::run(); tests may give another.
 using JobRunner = std::function<RunSummary(const SweepJob&, const SweepOptions&, KernelRegistry&)>;
-JobRunner pipelineJobRunner();
+JobRunner defaultJobRunner();
 
 /// One row of the result: a kernel at a fault level, over all seeds. Errors
 /// are pooled over the seeds' epochs; fault detection is pooled from the
@@ -120,7 +120,7 @@ using SweepProgress = std::function<void(std::size_t done, std::size_t total)>;
 /// std::invalid_argument on bad options, std::runtime_error when a faulted
 /// copy cannot be made or found. Failed runs are reported in their cell.
 SweepResult runSweep(const SweepOptions& options, const SweepProgress& progress = {},
-                     const JobRunner& runner = pipelineJobRunner());
+                     const JobRunner& runner = defaultJobRunner());
 
 /// The jobs runSweep() would run (faulted copies not yet made).
 std::vector<SweepJob> planSweepJobs(const SweepOptions& options);
