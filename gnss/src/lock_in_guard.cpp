@@ -14,8 +14,7 @@ using detail::finitePositive;
 using detail::number;
 
 Status LockInGuardOptions::validate() const {
-  if (delay_epochs < 0)
-    return Status::invalidArgument("lock-in guard delay_epochs must be >= 0; got " + std::to_string(delay_epochs));
+  if (Status s = detail::atLeast("lock-in guard delay_epochs", delay_epochs, 0); !s.ok()) return s;
   if (!(leave_share >= 0 && leave_share <= enter_share && enter_share <= 1))
     return Status::invalidArgument("lock-in guard shares must satisfy 0 <= leave_share <= enter_share <= 1; got "
                                    "leave_share " + number(leave_share) + ", enter_share " + number(enter_share));
@@ -24,8 +23,7 @@ Status LockInGuardOptions::validate() const {
   if (fix_interval_epochs < 0)
     return Status::invalidArgument("lock-in guard fix_interval_epochs must be >= 0 (0: no single-epoch check); got " +
                                    std::to_string(fix_interval_epochs));
-  if (fix_samples < 1)
-    return Status::invalidArgument("lock-in guard fix_samples must be >= 1; got " + std::to_string(fix_samples));
+  if (Status s = detail::atLeast("lock-in guard fix_samples", fix_samples, 1); !s.ok()) return s;
   if (!finitePositive(fix_distance_m))
     return Status::invalidArgument("lock-in guard fix_distance_m must be positive and finite (m); got " +
                                    number(fix_distance_m));

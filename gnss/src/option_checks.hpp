@@ -1,11 +1,13 @@
-// Helpers the gnss option checks share: a number as a message shows it, and
-// the "positive and finite" test. Private to the gnss library.
+// Helpers the gnss option checks share: a number as a message shows it, the
+// "positive and finite" test and the integer lower bound. Private to the gnss library.
 #pragma once
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+
+#include "fixlag/common/status.hpp"
 
 namespace fixlag::gnss::detail {
 
@@ -24,5 +26,11 @@ inline std::string number(double v) {
 }
 
 inline bool finitePositive(double v) { return std::isfinite(v) && v > 0; }
+
+/// Ok when `v` >= `min`, else "<what> must be >= <min>; got <v>".
+inline Status atLeast(const std::string& what, int v, int min) {
+  if (v >= min) return Status::success();
+  return Status::invalidArgument(what + " must be >= " + std::to_string(min) + "; got " + std::to_string(v));
+}
 
 }  // namespace fixlag::gnss::detail

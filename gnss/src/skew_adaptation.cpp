@@ -13,8 +13,7 @@ using detail::finitePositive;
 using detail::number;
 
 Status SkewAdaptationOptions::validate() const {
-  if (delay_epochs < 0)
-    return Status::invalidArgument("skew adaptation delay_epochs must be >= 0; got " + std::to_string(delay_epochs));
+  if (Status s = detail::atLeast("skew adaptation delay_epochs", delay_epochs, 0); !s.ok()) return s;
   if (!finitePositive(early_factor))
     return Status::invalidArgument("skew adaptation early_factor must be positive and finite; got " + number(early_factor));
   if (!finitePositive(late_spread_factor))
