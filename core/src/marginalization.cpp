@@ -63,6 +63,10 @@ void BayesTreeSmoother::marginalize(UpdateResult& result) {
       }
       s.A = q.cache_H;
       s.b = q.cache_g;
+      // Sized like addFactor's, so that factorState() on the prior evaluates
+      // into a buffer of its own dimension (a recycled slot keeps another's).
+      s.residual.resize(prior->residualDim());
+      s.residual_at_estimate.resize(prior->residualDim());
       s.dirty = false;
       s.clique = q.parent;
       factor_by_id_[s.id] = fi;
