@@ -1,11 +1,11 @@
 #include "include_graph.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <functional>
 #include <map>
 #include <optional>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -194,6 +194,27 @@ std::vector<std::string> splitLines(const std::string& text) {
   return lines;
 }
 
+// `#include "x"` or `#include <x>` (spaces allowed around `#` and before the
+// name): the name and whether it is quoted. Hand-written rather than
+// std::regex, which GCC 12 warns about under -O1 with sanitizers.
+bool parseIncludeDirective(const std::string& line, std::string& path, bool& quoted) {
+  std::size_t i = 0;
+  auto skipBlanks = [&] { while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i; };
+  skipBlanks();
+  if (i >= line.size() || line[i] != '#') return false;
+  ++i;
+  skipBlanks();
+  if (line.compare(i, 7, "include") != 0) return false;
+  i += 7;
+  skipBlanks();
+  if (i >= line.size() || (line[i] != '"' && line[i] != '<')) return false;
+  quoted = line[i] == '"';
+  const std::size_t end = line.find(quoted ? '"' : '>', i + 1);
+  if (end == std::string::npos || end == i + 1) return false;
+  path = line.substr(i + 1, end - i - 1);
+  return true;
+}
+
 SourceFile readSource(const fs::path& root, const fs::path& file) {
   SourceFile f;
   f.rel = generic(fs::relative(file, root));
@@ -202,13 +223,12 @@ SourceFile readSource(const fs::path& root, const fs::path& file) {
   ss << in.rdbuf();
   const std::string text = ss.str();
   f.lexed = lex(text);
-  static const std::regex directive(R"(^\s*#\s*include\s*([<"])([^">]+)[">])");
   const auto lines = splitLines(text);
   for (std::size_t i = 0; i < lines.size(); ++i) {
     if (i < f.lexed.line_starts_in_code.size() && !f.lexed.line_starts_in_code[i]) continue;
-    std::smatch m;
-    if (std::regex_search(lines[i], m, directive))
-      f.includes.push_back({static_cast<int>(i) + 1, m[2].str(), m[1].str() == "\""});
+    std::string path;
+    bool quoted = false;
+    if (parseIncludeDirective(lines[i], path, quoted)) f.includes.push_back({static_cast<int>(i) + 1, path, quoted});
   }
   return f;
 }
@@ -366,15 +386,28 @@ std::vector<std::string> findCycles(const std::map<std::string, std::map<std::st
 }
 
 std::vector<ProcessCall> findProcessCalls(const SourceFile& f) {
-  static const std::regex call(
-      R"((^|[^A-Za-z0-9_.>])((?:::|std::)?(system|popen|fork|vfork|execl|execlp|execle|execv|execve|execvp|execvpe|fexecve|posix_spawn|posix_spawnp))\s*\()");
+  // A call of one of these: the name not preceded by an identifier
+  // character, `.` or `>` (a member), then `(` after optional blanks.
+  static const char* const kNames[] = {"system", "popen",  "fork",    "vfork",   "execl",       "execlp",
+                                       "execle", "execv",  "execve",  "execvp",  "execvpe",     "fexecve",
+                                       "posix_spawn", "posix_spawnp"};
+  auto isWordChar = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
   std::vector<ProcessCall> calls;
   const auto lines = splitLines(f.lexed.bare);
   for (std::size_t i = 0; i < lines.size(); ++i) {
     const std::string& l = lines[i];
     if (l.find_first_not_of(" \t") != std::string::npos && l[l.find_first_not_of(" \t")] == '#') continue;
-    for (std::sregex_iterator it(l.begin(), l.end(), call), end; it != end; ++it)
-      calls.push_back({f.rel, static_cast<int>(i) + 1, (*it)[3].str()});
+    for (std::size_t p = 0; p < l.size(); ++p) {
+      if (!isWordChar(l[p]) || (p > 0 && (isWordChar(l[p - 1]) || l[p - 1] == '.' || l[p - 1] == '>'))) continue;
+      std::size_t q = p;
+      while (q < l.size() && isWordChar(l[q])) ++q;
+      const std::string word = l.substr(p, q - p);
+      while (q < l.size() && (l[q] == ' ' || l[q] == '\t')) ++q;
+      if (q < l.size() && l[q] == '(')
+        for (const char* name : kNames)
+          if (word == name) calls.push_back({f.rel, static_cast<int>(i) + 1, word});
+      p = q > p ? q - 1 : p;
+    }
   }
   return calls;
 }
