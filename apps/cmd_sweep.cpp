@@ -57,20 +57,17 @@ void runSweepCommand(SweepCliOptions& opt) {
   eval::SweepResult result;
   {
     ProgressBar bar(std::cerr, ProgressBar::stderrIsTerminal(), "sweep", runs);
-    try {
-      result = eval::runSweep(o, [&](std::size_t done, std::size_t) { bar.update(done); });
-    } catch (const std::exception& e) {
+    Result<eval::SweepResult> swept = eval::runSweep(o, [&](std::size_t done, std::size_t) { bar.update(done); });
+    if (!swept) {
       bar.finish();
-      fail(e.what());
+      fail(swept.status().message());
     }
+    result = std::move(swept).value();
   }
 
-  std::vector<std::string> files;
-  try {
-    files = eval::writeSweepReports(result, o.out_dir);
-  } catch (const std::exception& e) {
-    fail(e.what());
-  }
+  Result<std::vector<std::string>> reports = eval::writeSweepReports(result, o.out_dir);
+  if (!reports) fail(reports.status().message());
+  std::vector<std::string> files = std::move(reports).value();
   const eval::SweepPlots plots = eval::writeSweepPlots(result, o.out_dir);
   for (const auto& w : plots.warnings) std::cerr << "fixlag: warning: " << w << '\n';
   files.insert(files.end(), plots.images.begin(), plots.images.end());

@@ -1,12 +1,12 @@
 #include "fixlag/eval/fault_injection.hpp"
 
 #include <charconv>
+#include <cassert>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <numbers>
 #include <sstream>
-#include <stdexcept>
 #include <string_view>
 #include <variant>
 
@@ -14,13 +14,6 @@
 
 namespace fixlag::eval {
 namespace {
-
-void checkOptions(const FaultOptions& o) {
-  if (!(o.fraction >= 0.0 && o.fraction <= 1.0))
-    throw std::invalid_argument("fault fraction must be in [0, 1], got " + std::to_string(o.fraction));
-  if (!(o.sigma_m >= 0.0) || !std::isfinite(o.sigma_m))
-    throw std::invalid_argument("fault sigma must be finite and >= 0, got " + std::to_string(o.sigma_m));
-}
 
 // Shortest text that reads back as exactly the same double.
 std::string shortest(double v) {
@@ -55,8 +48,16 @@ std::string formatFault(double fault_m) {
 
 }  // namespace
 
+Status checkFaultOptions(const FaultOptions& o) {
+  if (!(o.fraction >= 0.0 && o.fraction <= 1.0))
+    return Status::invalidArgument("fault fraction must be in [0, 1], got " + std::to_string(o.fraction));
+  if (!(o.sigma_m >= 0.0) || !std::isfinite(o.sigma_m))
+    return Status::invalidArgument("fault sigma must be finite and >= 0, got " + std::to_string(o.sigma_m));
+  return Status::success();
+}
+
 FaultGenerator::FaultGenerator(const FaultOptions& options) : options_(options), engine_(options.seed) {
-  checkOptions(options);
+  assert(checkFaultOptions(options).ok() && "FaultGenerator needs options that pass checkFaultOptions()");
 }
 
 double FaultGenerator::toUniform(std::uint64_t bits) {
@@ -74,7 +75,8 @@ std::optional<double> FaultGenerator::next() {
   return std::round(options_.sigma_m * z * 1e4) / 1e4;
 }
 
-std::vector<InjectedFault> injectFaults(std::vector<Epoch>& epochs, const FaultOptions& options) {
+Result<std::vector<InjectedFault>> injectFaults(std::vector<Epoch>& epochs, const FaultOptions& options) {
+  if (Status valid = checkFaultOptions(options); !valid) return valid;
   FaultGenerator gen(options);
   std::vector<InjectedFault> faults;
   for (auto& epoch : epochs) {
@@ -88,92 +90,67 @@ std::vector<InjectedFault> injectFaults(std::vector<Epoch>& epochs, const FaultO
   return faults;
 }
 
-FaultFileResult writeFaultedFile(const std::string& input, const std::string& output,
-                                 const std::string& faults_output, const FaultOptions& options) {
-  FaultFileResult result;
-  try {
-    FaultGenerator gen(options);
-    std::ifstream in(input);
-    if (!in) {
-      result.error = "cannot open '" + input + "'";
-      return result;
+Result<FaultedFile> writeFaultedFile(const std::string& input, const std::string& output,
+                                     const std::string& faults_output, const FaultOptions& options) {
+  if (Status valid = checkFaultOptions(options); !valid) return valid;
+  FaultGenerator gen(options);
+  std::ifstream in(input);
+  if (!in) return Status::ioError("cannot open '" + input + "'");
+  std::ofstream out(output);
+  if (!out) return Status::ioError("cannot write '" + output + "'");
+  FaultedFile result;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    line = stripTrailingBlanks(line);
+    const io::ParsedLine parsed = io::parseLine(line, input, number);
+    const auto* pr = parsed.kind == io::ParsedLine::Kind::kRecord
+                         ? std::get_if<PseudorangeRecord>(&parsed.record)
+                         : nullptr;
+    if (pr == nullptr) {
+      out << line << '\n';
+      continue;
     }
-    std::ofstream out(output);
-    if (!out) {
-      result.error = "cannot write '" + output + "'";
-      return result;
+    ++result.pseudoranges;
+    const auto fault = gen.next();
+    if (!fault) {
+      out << line << '\n';
+      continue;
     }
-    std::string line;
-    int number = 0;
-    while (std::getline(in, line)) {
-      ++number;
-      line = stripTrailingBlanks(line);
-      const io::ParsedLine parsed = io::parseLine(line, input, number);
-      const auto* pr = parsed.kind == io::ParsedLine::Kind::kRecord
-                           ? std::get_if<PseudorangeRecord>(&parsed.record)
-                           : nullptr;
-      if (pr == nullptr) {
-        out << line << '\n';
-        continue;
-      }
-      ++result.pseudoranges;
-      const auto fault = gen.next();
-      if (!fault) {
-        out << line << '\n';
-        continue;
-      }
-      // Replace word 3 (the pseudorange), keep every other word as written.
-      const auto words = splitWords(line);
-      std::string rewritten;
-      for (std::size_t i = 0; i < words.size(); ++i) {
-        if (i) rewritten += ' ';
-        rewritten += i == 2 ? shortest(pr->pseudorange + *fault) : std::string(words[i]);
-      }
-      out << rewritten << '\n';
-      result.faults.push_back({pr->time, pr->satellite_id, static_cast<int>(pr->system), *fault});
+    // Replace word 3 (the pseudorange), keep every other word as written.
+    const auto words = splitWords(line);
+    std::string rewritten;
+    for (std::size_t i = 0; i < words.size(); ++i) {
+      if (i) rewritten += ' ';
+      rewritten += i == 2 ? shortest(pr->pseudorange + *fault) : std::string(words[i]);
     }
-    if (in.bad()) {
-      result.error = "error reading '" + input + "'";
-      return result;
-    }
-    out.flush();
-    if (!out) {
-      result.error = "error writing '" + output + "'";
-      return result;
-    }
-    if (!faults_output.empty() && !writeFaultList(faults_output, result.faults, &result.error))
-      return result;
-    result.ok = true;
-  } catch (const std::exception& e) {
-    result.error = e.what();
+    out << rewritten << '\n';
+    result.faults.push_back({pr->time, pr->satellite_id, static_cast<int>(pr->system), *fault});
   }
+  if (in.bad()) return Status::ioError("error reading '" + input + "'");
+  out.flush();
+  if (!out) return Status::ioError("error writing '" + output + "'");
+  if (!faults_output.empty())
+    if (Status written = writeFaultList(faults_output, result.faults); !written) return written;
   return result;
 }
 
-bool writeFaultList(const std::string& path, const std::vector<InjectedFault>& faults, std::string* why) {
+Status writeFaultList(const std::string& path, const std::vector<InjectedFault>& faults) {
   std::ofstream out(path);
-  if (!out) {
-    if (why) *why = "cannot write '" + path + "'";
-    return false;
-  }
+  if (!out) return Status::ioError("cannot write '" + path + "'");
   out << "# t satid sys fault_m\n";
   for (const auto& f : faults)
     out << shortest(f.time) << ' ' << f.satellite_id << ' ' << f.system << ' ' << formatFault(f.fault_m) << '\n';
   out.flush();
-  if (!out) {
-    if (why) *why = "error writing '" + path + "'";
-    return false;
-  }
-  return true;
+  if (!out) return Status::ioError("error writing '" + path + "'");
+  return Status::success();
 }
 
-FaultListResult readFaultList(const std::string& path) {
-  FaultListResult result;
+Result<std::vector<InjectedFault>> readFaultList(const std::string& path) {
+  std::vector<InjectedFault> faults;
   std::ifstream in(path);
-  if (!in) {
-    result.error = "cannot open '" + path + "'";
-    return result;
-  }
+  if (!in) return Status::ioError("cannot open '" + path + "'");
   std::string line;
   int number = 0;
   while (std::getline(in, line)) {
@@ -181,9 +158,7 @@ FaultListResult readFaultList(const std::string& path) {
     const auto words = splitWords(line);
     if (words.empty() || words[0].front() == '#') continue;
     auto bad = [&](const std::string& what) {
-      result.error = path + ":" + std::to_string(number) + ": " + what;
-      result.faults.clear();
-      return result;
+      return Status::parseError(path + ":" + std::to_string(number) + ": " + what);
     };
     if (words.size() != 4) return bad("expected 4 fields (t satid sys fault_m), got " + std::to_string(words.size()));
     InjectedFault f;
@@ -200,14 +175,10 @@ FaultListResult readFaultList(const std::string& path) {
     if (!parseInt(words[2], f.system) || !io::isValidConstellationCode(f.system))
       return bad("bad system '" + std::string(words[2]) + "'");
     if (!parseDouble(words[3], f.fault_m)) return bad("bad fault '" + std::string(words[3]) + "'");
-    result.faults.push_back(f);
+    faults.push_back(f);
   }
-  if (in.bad()) {
-    result.error = "error reading '" + path + "'";
-    return result;
-  }
-  result.ok = true;
-  return result;
+  if (in.bad()) return Status::ioError("error reading '" + path + "'");
+  return faults;
 }
 
 namespace {

@@ -393,10 +393,10 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   if (opt.faults_path && isDirectory(*opt.faults_path)) {
     result.warnings.push_back("faults file not used: " + *opt.faults_path + ": is a directory, not a faults list");
   } else if (opt.faults_path) {
-    FaultListResult f = readFaultList(*opt.faults_path);
-    faults_ok = f.ok;
-    if (f.ok) faults = std::move(f.faults);
-    else result.warnings.push_back("faults file not used: " + f.error);
+    Result<std::vector<InjectedFault>> f = readFaultList(*opt.faults_path);
+    faults_ok = f.ok();
+    if (f.ok()) faults = std::move(f).value();
+    else result.warnings.push_back("faults file not used: " + f.status().message());
   }
 
   std::optional<gnss::GroupDelayCorrection> group_delay;

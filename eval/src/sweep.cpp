@@ -12,7 +12,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <mutex>
-#include <stdexcept>
 #include <thread>
 
 #include "fixlag/eval/fault_injection.hpp"
@@ -33,41 +32,21 @@ std::string safeName(const std::string& spec) {
 
 std::string seedText(std::uint64_t seed) { return std::to_string(seed); }
 
-void validate(const SweepOptions& o) {
-  const std::string& data = o.run.data_path;
-  if (data.empty()) throw std::invalid_argument("no data file given");
-  if (!fs::exists(data)) throw std::invalid_argument("data file '" + data + "' does not exist");
-  if (fs::is_directory(data)) throw std::invalid_argument("data file '" + data + "' is a directory");
-  if (o.kernels.empty()) throw std::invalid_argument("no kernels given");
-  if (o.fault_levels.empty()) throw std::invalid_argument("no fault levels given");
-  if (o.seeds.empty()) throw std::invalid_argument("no seeds given");
-  for (double f : o.fault_levels)
-    if (!(f >= 0.0 && f <= 1.0)) throw std::invalid_argument("fault level " + std::to_string(f) + " is not in [0, 1]");
-  if (!(o.sigma_m > 0.0) || !std::isfinite(o.sigma_m)) throw std::invalid_argument("--sigma must be > 0");
-  if (o.jobs < 1) throw std::invalid_argument("--jobs must be at least 1");
-  if (!(o.run.lag > 0.0)) throw std::invalid_argument("--lag must be > 0");
-  if (o.run.problem == "spp") throw std::invalid_argument("the sweep runs smoothers: --problem auto, gnss-cv or gnss-odo");
-  if (o.run.max_epochs && *o.run.max_epochs < 1)
-    throw std::invalid_argument("max_epochs must be at least 1 (unset: the whole file)");
-  // Levels must be distinct in their printed form, or two cells would share a name.
-  std::vector<std::string> names;
-  for (double f : o.fault_levels) names.push_back(levelText(f));
-  std::sort(names.begin(), names.end());
-  if (std::adjacent_find(names.begin(), names.end()) != names.end())
-    throw std::invalid_argument("fault levels must differ in their first two decimals");
-  auto kernels = o.kernels;
-  std::sort(kernels.begin(), kernels.end());
-  if (std::adjacent_find(kernels.begin(), kernels.end()) != kernels.end())
-    throw std::invalid_argument("a kernel is listed twice");
-}
-
-std::string resolveTruth(const SweepOptions& o) {
+Result<std::string> resolveTruth(const SweepOptions& o) {
   if (const auto& truth = o.run.truth_path) {
-    if (!fs::exists(*truth)) throw std::invalid_argument("truth file '" + *truth + "' does not exist");
+    if (!fs::exists(*truth)) return Status::notFound("truth file '" + *truth + "' does not exist");
     return *truth;
   }
   if (const auto beside = defaultTruthPath(o.run.data_path)) return *beside;
-  throw std::invalid_argument("no ground truth: give --truth (no _GT.txt beside '" + o.run.data_path + "')");
+  return Status::notFound("no ground truth: give --truth (no _GT.txt beside '" + o.run.data_path + "')");
+}
+
+// create_directories without its filesystem_error.
+Status makeDirectories(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return Status::ioError("cannot create directory '" + dir.string() + "': " + ec.message());
+  return Status::success();
 }
 
 // Runs fn(job_index, worker_index) for every job on `workers` threads.
@@ -146,6 +125,34 @@ SweepCell aggregate(const std::string& kernel, double level, const std::vector<c
 
 }  // namespace
 
+Status validateSweepOptions(const SweepOptions& o) {
+  auto bad = [](std::string why) { return Status::invalidArgument(std::move(why)); };
+  const std::string& data = o.run.data_path;
+  if (data.empty()) return bad("no data file given");
+  if (!fs::exists(data)) return Status::notFound("data file '" + data + "' does not exist");
+  if (fs::is_directory(data)) return bad("data file '" + data + "' is a directory");
+  if (o.kernels.empty()) return bad("no kernels given");
+  if (o.fault_levels.empty()) return bad("no fault levels given");
+  if (o.seeds.empty()) return bad("no seeds given");
+  for (double f : o.fault_levels)
+    if (!(f >= 0.0 && f <= 1.0)) return bad("fault level " + std::to_string(f) + " is not in [0, 1]");
+  if (!(o.sigma_m > 0.0) || !std::isfinite(o.sigma_m)) return bad("--sigma must be > 0");
+  if (o.jobs < 1) return bad("--jobs must be at least 1");
+  if (!(o.run.lag > 0.0)) return bad("--lag must be > 0");
+  if (o.run.problem == "spp") return bad("the sweep runs smoothers: --problem auto, gnss-cv or gnss-odo");
+  if (o.run.max_epochs && *o.run.max_epochs < 1) return bad("max_epochs must be at least 1 (unset: the whole file)");
+  // Levels must be distinct in their printed form, or two cells would share a name.
+  std::vector<std::string> names;
+  for (double f : o.fault_levels) names.push_back(levelText(f));
+  std::sort(names.begin(), names.end());
+  if (std::adjacent_find(names.begin(), names.end()) != names.end())
+    return bad("fault levels must differ in their first two decimals");
+  auto kernels = o.kernels;
+  std::sort(kernels.begin(), kernels.end());
+  if (std::adjacent_find(kernels.begin(), kernels.end()) != kernels.end()) return bad("a kernel is listed twice");
+  return Status::success();
+}
+
 std::string levelText(double level) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.2f", level);
@@ -183,12 +190,14 @@ std::vector<SweepJob> planSweepJobs(const SweepOptions& o) {
   return jobs;
 }
 
-SweepResult runSweep(const SweepOptions& options, const SweepProgress& progress, const JobRunner& runner) {
+Result<SweepResult> runSweep(const SweepOptions& options, const SweepProgress& progress, const JobRunner& runner) {
   const auto start = std::chrono::steady_clock::now();
-  validate(options);
+  if (Status valid = validateSweepOptions(options); !valid) return valid;
+  Result<std::string> truth = resolveTruth(options);
+  if (!truth) return truth.status();
   SweepResult result;
   result.options = options;
-  result.options.run.truth_path = resolveTruth(options);
+  result.options.run.truth_path = std::move(truth).value();
   const SweepOptions& o = result.options;
 
   // One registry per worker, made here on one thread; every kernel is
@@ -202,13 +211,13 @@ SweepResult runSweep(const SweepOptions& options, const SweepProgress& progress,
       // An explicit plug-in that does not load is an error (a missing default one is not).
       for (const auto& p : o.plugins)
         for (const auto& e : loaded.errors)
-          if (e.find("'" + p + "'") != std::string::npos) throw std::invalid_argument(e);
+          if (e.find("'" + p + "'") != std::string::npos) return Status::invalidArgument(e);
       for (const auto& kernel : o.kernels) {
         const Result<KernelInstance> k = loaded.registry.create(kernel);
         if (!k.ok()) {
           std::string why = "kernel '" + kernel + "': " + k.status().message();
           for (const auto& e : loaded.errors) why += "\n  (" + e + ")";
-          throw std::invalid_argument(why);
+          return Status::invalidArgument(why);
         }
       }
     }
@@ -218,14 +227,15 @@ SweepResult runSweep(const SweepOptions& options, const SweepProgress& progress,
   if (o.run.nav_path) {  // also checked once up front
     std::string why;
     if (!gnss::GroupDelayCorrection::fromNavFile(*o.run.nav_path, why))
-      throw std::invalid_argument("group delays (--nav): " + why);
+      return Status::invalidArgument("group delays (--nav): " + why);
   }
 
   std::vector<SweepJob> jobs = planSweepJobs(o);
-  fs::create_directories(fs::path(o.out_dir) / "runs");
+  if (Status made = makeDirectories(fs::path(o.out_dir) / "runs"); !made) return made;
 
   // Faulted copies: made once per level and seed, or checked to exist.
-  if (o.faulted_dir.empty()) fs::create_directories(fs::path(o.out_dir) / "data");
+  if (o.faulted_dir.empty())
+    if (Status made = makeDirectories(fs::path(o.out_dir) / "data"); !made) return made;
   for (double level : o.fault_levels)
     for (std::uint64_t seed : o.seeds) {
       if (level == 0.0) continue;
@@ -233,14 +243,14 @@ SweepResult runSweep(const SweepOptions& options, const SweepProgress& progress,
         return j.level == level && j.seed == seed;
       });
       if (!o.faulted_dir.empty()) {
-        if (!fs::exists(it->data_path)) throw std::runtime_error("no faulted copy '" + it->data_path + "'");
+        if (!fs::exists(it->data_path)) return Status::notFound("no faulted copy '" + it->data_path + "'");
         if (!fs::exists(it->faults_path)) it->faults_path.clear();  // still runs, without fault detection scores
         for (auto& j : jobs)
           if (j.level == level && j.seed == seed) j.faults_path = it->faults_path;
         continue;
       }
       const auto made = writeFaultedFile(o.run.data_path, it->data_path, it->faults_path, {level, o.sigma_m, seed});
-      if (!made.ok) throw std::runtime_error("cannot make the faulted copy: " + made.error);
+      if (!made) return made.status().withContext("cannot make the faulted copy");
     }
 
   std::vector<std::size_t> order(jobs.size());
@@ -257,12 +267,20 @@ SweepResult runSweep(const SweepOptions& options, const SweepProgress& progress,
     SweepRunRecord& record = result.runs[order[i]];
     record.job = job;
     const auto t0 = std::chrono::steady_clock::now();
-    try {
-      fs::create_directories(job.run_dir);
-      record.summary = runner(job, o, registries[static_cast<std::size_t>(w)]);
-    } catch (const std::exception& e) {
+    if (Status made = makeDirectories(job.run_dir); !made) {
       record.summary = RunSummary{};
-      record.summary.error = e.what();
+      record.summary.error = made.message();
+    } else {
+      // Last-resort guard, not an error path: a runner reports failure in its
+      // RunSummary, but an exception escaping it (a plug-in kernel's, a
+      // caller's runner, bad_alloc) must not end the other workers' runs or
+      // the process; it becomes this run's failure.
+      try {
+        record.summary = runner(job, o, registries[static_cast<std::size_t>(w)]);
+      } catch (const std::exception& e) {
+        record.summary = RunSummary{};
+        record.summary.error = e.what();
+      }
     }
     record.summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::lock_guard<std::mutex> lock(progress_mutex);

@@ -6,7 +6,6 @@
 #include <functional>
 #include <optional>
 #include <sstream>
-#include <stdexcept>
 
 namespace fs = std::filesystem;
 
@@ -285,20 +284,25 @@ nlohmann::json sweepToJson(const SweepResult& r) {
   return j;
 }
 
-std::vector<std::string> writeSweepReports(const SweepResult& r, const std::string& dir) {
-  fs::create_directories(dir);
+Result<std::vector<std::string>> writeSweepReports(const SweepResult& r, const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return Status::ioError("cannot create directory '" + dir + "': " + ec.message());
   std::vector<std::string> written;
   auto write = [&](const std::string& name, const std::string& text) {
     const std::string path = (fs::path(dir) / name).string();
     std::ofstream out(path);
     out << text;
     out.flush();
-    if (!out) throw std::runtime_error("cannot write '" + path + "'");
+    if (!out) return Status::ioError("cannot write '" + path + "'");
     written.push_back(path);
+    return Status::success();
   };
-  write("sweep.md", formatSweepMarkdown(r));
-  write("sweep.csv", formatSweepCsv(r));
-  write("sweep.json", sweepToJson(r).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  if (Status s = write("sweep.md", formatSweepMarkdown(r)); !s) return s;
+  if (Status s = write("sweep.csv", formatSweepCsv(r)); !s) return s;
+  if (Status s = write("sweep.json", sweepToJson(r).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+      !s)
+    return s;
   return written;
 }
 

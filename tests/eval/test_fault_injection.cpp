@@ -60,6 +60,13 @@ std::map<Key, double> byMeasurement(const std::vector<InjectedFault>& faults) {
   return m;
 }
 
+// injectFaults() with options that must be accepted.
+std::vector<InjectedFault> inject(std::vector<Epoch>& epochs, const FaultOptions& options) {
+  Result<std::vector<InjectedFault>> r = eval::injectFaults(epochs, options);
+  EXPECT_TRUE(r.ok()) << r.status().message();
+  return r.ok() ? std::move(r).value() : std::vector<InjectedFault>{};
+}
+
 }  // namespace
 
 TEST(FaultInjection, HitsTheRequestedFractionOnBerlin) {
@@ -68,23 +75,23 @@ TEST(FaultInjection, HitsTheRequestedFractionOnBerlin) {
   ASSERT_EQ(n, 20038);  // the bundled file's pseudorange3 lines
   for (double f : {0.1, 0.2, 0.3, 0.4, 0.49}) {
     auto epochs = clean;
-    const auto faults = eval::injectFaults(epochs, {f, 50.0, 7});
+    const auto faults = inject(epochs, {f, 50.0, 7});
     const double got = double(faults.size()) / double(n);
     EXPECT_NEAR(got, f, 0.02) << "f = " << f;
     // Binomial: 5 standard deviations is far beyond chance.
     EXPECT_NEAR(got, f, 5.0 * std::sqrt(f * (1 - f) / double(n))) << "f = " << f;
   }
   auto epochs = clean;
-  EXPECT_TRUE(eval::injectFaults(epochs, {0.0, 50.0, 7}).empty());
+  EXPECT_TRUE(inject(epochs, {0.0, 50.0, 7}).empty());
   epochs = clean;
-  EXPECT_EQ(long(eval::injectFaults(epochs, {1.0, 50.0, 7}).size()), n);
+  EXPECT_EQ(long(inject(epochs, {1.0, 50.0, 7}).size()), n);
 }
 
 TEST(FaultInjection, MagnitudesAreNormalWithTheRequestedSigma) {
   const auto clean = loadBerlin();
   for (double sigma : {50.0, 10.0}) {
     auto epochs = clean;
-    const auto faults = eval::injectFaults(epochs, {0.49, sigma, 11});
+    const auto faults = inject(epochs, {0.49, sigma, 11});
     ASSERT_GT(faults.size(), 9000u);
     double sum = 0, sum2 = 0;
     long within1 = 0, within2 = 0;
@@ -108,9 +115,9 @@ TEST(FaultInjection, MagnitudesAreNormalWithTheRequestedSigma) {
 TEST(FaultInjection, ReproducibleForTheSeedAndNestedAcrossLevels) {
   const auto clean = loadBerlin();
   auto a = clean, b = clean, c = clean, low = clean;
-  const auto fa = eval::injectFaults(a, {0.3, 50.0, 7});
-  const auto fb = eval::injectFaults(b, {0.3, 50.0, 7});
-  const auto fc = eval::injectFaults(c, {0.3, 50.0, 8});
+  const auto fa = inject(a, {0.3, 50.0, 7});
+  const auto fb = inject(b, {0.3, 50.0, 7});
+  const auto fc = inject(c, {0.3, 50.0, 8});
   EXPECT_TRUE(sameFaults(fa, fb));
   EXPECT_FALSE(sameFaults(fa, fc));
   // Another seed picks mostly other measurements.
@@ -120,7 +127,7 @@ TEST(FaultInjection, ReproducibleForTheSeedAndNestedAcrossLevels) {
   EXPECT_LT(double(common) / double(fc.size()), 0.4);  // 0.3 expected by chance
 
   // The faults of f = 0.1 are among those of f = 0.3, same magnitudes.
-  const auto fl = eval::injectFaults(low, {0.1, 50.0, 7});
+  const auto fl = inject(low, {0.1, 50.0, 7});
   ASSERT_LT(fl.size(), fa.size());
   for (const auto& f : fl) {
     const auto it = ma.find({f.time, f.satellite_id, f.system});
@@ -135,18 +142,18 @@ TEST(FaultInjection, FaultedFileMatchesTheListAndTheInMemoryVersion) {
   const auto list = (dir / "faulted_faults.txt").string();
   const FaultOptions options{0.2, 50.0, 3};
   const auto r = eval::writeFaultedFile(kBerlin, data, list, options);
-  ASSERT_TRUE(r.ok) << r.error;
-  EXPECT_EQ(r.pseudoranges, 20038);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->pseudoranges, 20038);
 
   auto memory = loadBerlin();
   const auto clean = memory;
-  EXPECT_TRUE(sameFaults(eval::injectFaults(memory, options), r.faults));
+  EXPECT_TRUE(sameFaults(inject(memory, options), r->faults));
 
   const auto faulted = io::loadFile(data);
   ASSERT_TRUE(faulted.ok()) << faulted.status().message();
   ASSERT_TRUE(faulted->issues.empty());
   ASSERT_EQ(faulted->epochs.size(), clean.size());
-  const auto expected = byMeasurement(r.faults);
+  const auto expected = byMeasurement(r->faults);
   long changed = 0;
   for (std::size_t k = 0; k < clean.size(); ++k) {
     const auto& ce = clean[k];
@@ -167,11 +174,11 @@ TEST(FaultInjection, FaultedFileMatchesTheListAndTheInMemoryVersion) {
       EXPECT_NEAR(f.pseudorange - c.pseudorange, fault, 1e-6);
     }
   }
-  EXPECT_EQ(changed, long(r.faults.size()));
+  EXPECT_EQ(changed, long(r->faults.size()));
 
   const auto back = eval::readFaultList(list);
-  ASSERT_TRUE(back.ok) << back.error;
-  EXPECT_TRUE(sameFaults(back.faults, r.faults));  // exact: 0.1 mm values, shortest times
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_TRUE(sameFaults(*back, r->faults));  // exact: 0.1 mm values, shortest times
   fs::remove_all(dir);
 }
 
@@ -181,8 +188,8 @@ TEST(FaultInjection, ReadsTheSharedFaultLists) {
   const auto input = shared / "Berlin_Potsdamer_Platz_f0.10_s7_Input.txt";
   if (!fs::exists(list) || !fs::exists(input)) GTEST_SKIP() << "no shared data at " << shared;
   const auto r = eval::readFaultList(list.string());
-  ASSERT_TRUE(r.ok) << r.error;
-  EXPECT_EQ(r.faults.size(), 1965u);  // 1966 lines, one header
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->size(), 1965u);  // 1966 lines, one header
   // The list describes the shared faulted file: its pseudoranges minus the clean ones.
   const auto clean = loadBerlin();
   const auto faulted = io::loadFile(input.string());
@@ -194,8 +201,8 @@ TEST(FaultInjection, ReadsTheSharedFaultLists) {
       const double d = faulted->epochs[k].pseudoranges[j].pseudorange - c.pseudorange;
       if (d != 0.0) diff[{c.time, c.satellite_id, static_cast<int>(c.system)}] = d;
     }
-  EXPECT_EQ(diff.size(), r.faults.size());
-  for (const auto& f : r.faults) {
+  EXPECT_EQ(diff.size(), r->size());
+  for (const auto& f : *r) {
     const auto it = diff.find({f.time, f.satellite_id, f.system});
     ASSERT_NE(it, diff.end()) << f.time << " " << f.satellite_id;
     EXPECT_NEAR(it->second, f.fault_m, 1e-3);
@@ -209,23 +216,54 @@ TEST(FaultInjection, RejectsBadListsAndOptions) {
     std::ofstream(p) << text;
     return p;
   };
-  EXPECT_TRUE(eval::readFaultList(write("# t satid sys fault_m\n\n1.5 12 1 -3.25\n")).ok);
-  EXPECT_FALSE(eval::readFaultList(write("1.5 12 1\n")).ok);
-  EXPECT_FALSE(eval::readFaultList(write("1.5 12 1 3.0 9\n")).ok);
-  EXPECT_FALSE(eval::readFaultList(write("1.5 12x 1 3.0\n")).ok);
-  EXPECT_FALSE(eval::readFaultList(write("1.5 12 3 3.0\n")).ok);  // 3 is no constellation
-  const auto bad = eval::readFaultList(write("0 1 1 2\nnan 1 1 2\n"));
-  EXPECT_FALSE(bad.ok);
-  EXPECT_NE(bad.error.find(":2:"), std::string::npos) << bad.error;
-  EXPECT_FALSE(eval::readFaultList((dir / "missing.txt").string()).ok);
+  EXPECT_TRUE(eval::readFaultList(write("# t satid sys fault_m\n\n1.5 12 1 -3.25\n")).ok());
+  // A malformed line is a parse error at its file and line, saying what is wrong.
+  auto expectParseError = [&](const std::string& text, const std::string& says) {
+    const auto r = eval::readFaultList(write(text));
+    ASSERT_FALSE(r.ok()) << text;
+    EXPECT_EQ(r.status().code(), StatusCode::kParseError);
+    EXPECT_NE(r.status().message().find(says), std::string::npos) << r.status().message();
+  };
+  const std::string list = (dir / "list.txt").string();
+  expectParseError("1.5 12 1\n", list + ":1: expected 4 fields (t satid sys fault_m), got 3");
+  expectParseError("1.5 12 1 3.0 9\n", list + ":1: expected 4 fields (t satid sys fault_m), got 5");
+  expectParseError("1.5 12x 1 3.0\n", list + ":1: bad satellite id '12x'");
+  expectParseError("1.5 12 3 3.0\n", list + ":1: bad system '3'");  // 3 is no constellation
+  expectParseError("0 1 1 2\nnan 1 1 2\n", list + ":2: bad time 'nan'");
+  const auto missing = eval::readFaultList((dir / "missing.txt").string());
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.status().code(), StatusCode::kIoError);
+  EXPECT_EQ(missing.status().message(), "cannot open '" + (dir / "missing.txt").string() + "'");
 
-  std::vector<Epoch> none;
-  EXPECT_THROW(eval::injectFaults(none, {1.5, 50.0, 7}), std::invalid_argument);
-  EXPECT_THROW(eval::injectFaults(none, {0.1, -1.0, 7}), std::invalid_argument);
-  const auto r = eval::writeFaultedFile((dir / "missing.txt").string(), (dir / "o.txt").string(), "",
-                                            {0.1, 50.0, 7});
-  EXPECT_FALSE(r.ok);
-  EXPECT_FALSE(r.error.empty());
+  // Options out of range: a failed Result naming the option, the epochs untouched.
+  auto epochs = loadBerlin();
+  const auto clean = epochs;
+  const auto fraction = eval::injectFaults(epochs, {1.5, 50.0, 7});
+  ASSERT_FALSE(fraction.ok());
+  EXPECT_EQ(fraction.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(fraction.status().message().find("fault fraction must be in [0, 1]"), std::string::npos)
+      << fraction.status().message();
+  const auto sigma = eval::injectFaults(epochs, {0.1, -1.0, 7});
+  ASSERT_FALSE(sigma.ok());
+  EXPECT_EQ(sigma.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(sigma.status().message().find("fault sigma must be finite and >= 0"), std::string::npos)
+      << sigma.status().message();
+  EXPECT_EQ(eval::checkFaultOptions({1.5, 50.0, 7}).message(), fraction.status().message());
+  EXPECT_TRUE(eval::checkFaultOptions({1.0, 0.0, 7}).ok());  // both ends of the ranges are allowed
+  ASSERT_EQ(epochs.size(), clean.size());
+  for (std::size_t k = 0; k < epochs.size(); ++k)
+    for (std::size_t j = 0; j < epochs[k].pseudoranges.size(); ++j)
+      ASSERT_EQ(epochs[k].pseudoranges[j].pseudorange, clean[k].pseudoranges[j].pseudorange);
+
+  const auto out = (dir / "o.txt").string();
+  const auto r = eval::writeFaultedFile((dir / "missing.txt").string(), out, "", {0.1, 50.0, 7});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kIoError);
+  EXPECT_EQ(r.status().message(), "cannot open '" + (dir / "missing.txt").string() + "'");
+  const auto bad_options = eval::writeFaultedFile(kBerlin, out, "", {0.1, -1.0, 7});
+  ASSERT_FALSE(bad_options.ok());
+  EXPECT_EQ(bad_options.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_FALSE(fs::exists(out));  // refused before anything was written
   fs::remove_all(dir);
 }
 

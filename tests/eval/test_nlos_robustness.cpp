@@ -25,8 +25,8 @@ std::string faultedBerlin(double f, std::uint64_t seed, const std::string& tag) 
   FaultOptions o;
   o.fraction = f;
   o.seed = seed;
-  const FaultFileResult r = writeFaultedFile(test::berlinInput(), path, "", o);
-  EXPECT_TRUE(r.ok) << r.error;
+  const Result<FaultedFile> r = writeFaultedFile(test::berlinInput(), path, "", o);
+  EXPECT_TRUE(r.ok()) << r.status().message();
   return path;
 }
 

@@ -108,12 +108,14 @@ TEST(Sweep, TinyBerlinSweepWritesEveryFile) {
   o.jobs = 2;
   o.run.relinearize_horizon = 4.0;  // reaches every run
   std::size_t last_done = 0, calls = 0;
-  const SweepResult r = runSweep(o, [&](std::size_t done, std::size_t total) {
+  const Result<SweepResult> swept = runSweep(o, [&](std::size_t done, std::size_t total) {
     EXPECT_EQ(total, 4u);
     EXPECT_GE(done, last_done);
     last_done = done;
     ++calls;
   });
+  ASSERT_TRUE(swept.ok()) << swept.status().message();
+  const SweepResult& r = *swept;
   EXPECT_EQ(last_done, 4u);
   EXPECT_GE(calls, 5u);
   ASSERT_EQ(r.runs.size(), 4u);
@@ -121,7 +123,8 @@ TEST(Sweep, TinyBerlinSweepWritesEveryFile) {
   EXPECT_EQ(r.problem, "gnss-odo");  // auto: Berlin has odometry
 
   const auto reports = writeSweepReports(r, o.out_dir);
-  EXPECT_EQ(reports.size(), 3u);
+  ASSERT_TRUE(reports.ok()) << reports.status().message();
+  EXPECT_EQ(reports->size(), 3u);
   const SweepPlots plots = writeSweepPlots(r, o.out_dir);
   for (const char* f : {"sweep.md", "sweep.csv", "sweep.json", "error_vs_faults.gp", "error_vs_faults.dat",
                         "tracks_f0.30.gp", "tracks_f0.30.dat", "data/Berlin_Potsdamer_Platz_f0.30_s7_Input.txt",
@@ -141,8 +144,8 @@ TEST(Sweep, TinyBerlinSweepWritesEveryFile) {
 
   // The faulted copy is faulted at about the requested rate.
   const auto faults = readFaultList((out / "data/Berlin_Potsdamer_Platz_f0.30_s7_faults.txt").string());
-  ASSERT_TRUE(faults.ok) << faults.error;
-  EXPECT_NEAR(double(faults.faults.size()) / 20038.0, 0.3, 0.02);
+  ASSERT_TRUE(faults.ok()) << faults.status().message();
+  EXPECT_NEAR(double(faults->size()) / 20038.0, 0.3, 0.02);
 
   // CSV: one row per kernel × level, every value where it must be.
   const Csv csv = readCsv(out / "sweep.csv");
@@ -251,9 +254,10 @@ TEST(Sweep, AggregatesSeedsAndReportsFailures) {
   o.out_dir = out.string();
   o.jobs = 2;
   ScriptedRunner script;
-  const SweepResult r = runSweep(o, {}, [&](const SweepJob& j, const SweepOptions& so, KernelRegistry& reg) {
-    return script(j, so, reg);
-  });
+  const Result<SweepResult> swept =
+      runSweep(o, {}, [&](const SweepJob& j, const SweepOptions& so, KernelRegistry& reg) { return script(j, so, reg); });
+  ASSERT_TRUE(swept.ok()) << swept.status().message();
+  const SweepResult& r = *swept;
   EXPECT_FALSE(script.shared_registry);  // no two concurrent runs shared a registry
   EXPECT_EQ(script.threads.size(), 2u);
   ASSERT_EQ(r.cells.size(), 6u);
@@ -303,44 +307,100 @@ TEST(Sweep, RefusesBadOptions) {
     ADD_FAILURE() << "no run expected";
     return {};
   };
-  auto expectInvalid = [&](SweepOptions bad) { EXPECT_THROW(runSweep(bad, {}, noRun), std::invalid_argument); };
+  // Fails with `code`, before any run, and the message names what is wrong.
+  auto expectFailure = [&](const SweepOptions& bad, StatusCode code, const std::string& says) {
+    const Result<SweepResult> r = runSweep(bad, {}, noRun);
+    ASSERT_FALSE(r.ok()) << "accepted: " << says;
+    EXPECT_EQ(r.status().code(), code) << r.status().message();
+    EXPECT_NE(r.status().message().find(says), std::string::npos) << r.status().message();
+    // What validateSweepOptions() refuses, runSweep() refuses with the same status.
+    const Status valid = validateSweepOptions(bad);
+    if (!valid.ok()) {
+      EXPECT_EQ(valid.code(), r.status().code());
+      EXPECT_EQ(valid.message(), r.status().message());
+    }
+  };
+  ASSERT_TRUE(validateSweepOptions(o).ok()) << validateSweepOptions(o).message();
   SweepOptions b = o;
   b.kernels = {"l2", "no-such-kernel"};
-  expectInvalid(b);
+  expectFailure(b, StatusCode::kInvalidArgument, "kernel 'no-such-kernel'");
+  b = o;
+  b.kernels = {"l2", "l2"};
+  expectFailure(b, StatusCode::kInvalidArgument, "a kernel is listed twice");
   b = o;
   b.fault_levels = {0.1, 1.2};
-  expectInvalid(b);
+  expectFailure(b, StatusCode::kInvalidArgument, "fault level 1.200000 is not in [0, 1]");
   b = o;
   b.fault_levels = {0.1, 0.101};  // same name f0.10
-  expectInvalid(b);
+  expectFailure(b, StatusCode::kInvalidArgument, "fault levels must differ in their first two decimals");
+  b = o;
+  b.sigma_m = 0.0;
+  expectFailure(b, StatusCode::kInvalidArgument, "--sigma must be > 0");
+  b = o;
+  b.jobs = 0;
+  expectFailure(b, StatusCode::kInvalidArgument, "--jobs must be at least 1");
+  b = o;
+  b.run.lag = -1.0;
+  expectFailure(b, StatusCode::kInvalidArgument, "--lag must be > 0");
   b = o;
   b.run.data_path = "/nonexistent/x_Input.txt";
-  expectInvalid(b);
+  expectFailure(b, StatusCode::kNotFound, "data file '/nonexistent/x_Input.txt' does not exist");
   b = o;
   b.run.truth_path = "/nonexistent/gt.txt";
-  expectInvalid(b);
+  expectFailure(b, StatusCode::kNotFound, "truth file '/nonexistent/gt.txt' does not exist");
   b = o;
   b.run.data_path = fs::path(kBerlin).parent_path().string();  // a directory
-  expectInvalid(b);
+  expectFailure(b, StatusCode::kInvalidArgument, "is a directory");
   b = o;
   b.run.problem = "spp";  // no smoother to sweep
-  expectInvalid(b);
+  expectFailure(b, StatusCode::kInvalidArgument, "the sweep runs smoothers");
   b = o;
   b.run.max_epochs = 0;  // unset is the whole file; zero epochs is no run
-  expectInvalid(b);
+  expectFailure(b, StatusCode::kInvalidArgument, "max_epochs must be at least 1");
   b = o;
   b.plugins = {"/nonexistent/plugin.so"};  // an explicit plug-in that does not load
-  try {
-    runSweep(b, {}, noRun);
-    ADD_FAILURE() << "a plug-in that does not load was ignored";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/plugin.so"), std::string::npos) << e.what();
-  }
+  expectFailure(b, StatusCode::kInvalidArgument, "/nonexistent/plugin.so");
   b = o;
   b.faulted_dir = o.out_dir + "/empty";
   fs::create_directories(b.faulted_dir);
-  EXPECT_THROW(runSweep(b, {}, noRun), std::runtime_error);  // no faulted copies there
+  // No faulted copies there: the first one the sweep looks for is named.
+  const std::string first_copy =
+      (fs::path(b.faulted_dir) / faultedInputName(dataStem(kBerlin), b.fault_levels.at(1), b.seeds.at(0))).string();
+  expectFailure(b, StatusCode::kNotFound, "no faulted copy '" + first_copy + "'");
   fs::remove_all(o.out_dir);
+}
+
+TEST(Sweep, AFaultedCopyThatCannotBeWrittenFailsTheSweep) {
+  SweepOptions o;
+  o.run.data_path = kBerlin;
+  o.kernels = {"l2"};
+  o.fault_levels = {0.0, 0.2};
+  o.out_dir = scratchDir("unwritable_copy").string();
+  // A directory where the faulted copy must go: the copy cannot be opened for writing.
+  const fs::path copy = fs::path(o.out_dir) / "data" / faultedInputName(dataStem(kBerlin), 0.2, o.seeds.at(0));
+  fs::create_directories(copy);
+  auto noRun = [](const SweepJob&, const SweepOptions&, KernelRegistry&) -> RunSummary {
+    ADD_FAILURE() << "no run expected";
+    return {};
+  };
+  const Result<SweepResult> r = runSweep(o, {}, noRun);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kIoError);
+  EXPECT_EQ(r.status().message(), "cannot make the faulted copy: cannot write '" + copy.string() + "'");
+  fs::remove_all(o.out_dir);
+}
+
+TEST(Sweep, ReportsThatCannotBeWrittenAreAFailedResult) {
+  const fs::path out = scratchDir("unwritable_reports");
+  fs::create_directories(out / "sweep.csv");  // a directory where sweep.csv must go
+  SweepResult r;
+  r.options.kernels = {"l2"};
+  r.options.fault_levels = {0.0};
+  const auto written = writeSweepReports(r, out.string());
+  ASSERT_FALSE(written.ok());
+  EXPECT_EQ(written.status().code(), StatusCode::kIoError);
+  EXPECT_EQ(written.status().message(), "cannot write '" + (out / "sweep.csv").string() + "'");
+  fs::remove_all(out);
 }
 
 TEST(Sweep, JobsAreNamedAfterKernelLevelAndSeed) {

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "fixlag/common/records.hpp"
+#include "fixlag/common/status.hpp"
 
 namespace fixlag::eval {
 
@@ -42,9 +43,15 @@ struct InjectedFault {
   double fault_m = 0;      ///< added to the pseudorange, m (rounded to 0.1 mm)
 };
 
+/// Success, or an invalid argument naming the option out of range: f outside
+/// [0, 1], σ negative or not finite.
+Status checkFaultOptions(const FaultOptions& options);
+
 /// The random stream described at the top of this file.
 class FaultGenerator {
  public:
+  /// `options` must pass checkFaultOptions() (asserted): every function here
+  /// that takes FaultOptions checks them first and fails instead.
   explicit FaultGenerator(const FaultOptions& options);
   /// The fault for the next pseudorange, or nullopt if it stays clean.
   /// Always consumes three 64-bit draws.
@@ -60,13 +67,11 @@ class FaultGenerator {
 
 /// Faults `epochs` in place (pseudoranges in epoch order, then order within
 /// the epoch — file order for epochs from io::loadFile) and returns the list.
-/// Throws std::invalid_argument for f outside [0, 1] or σ < 0.
-std::vector<InjectedFault> injectFaults(std::vector<Epoch>& epochs, const FaultOptions& options);
+/// Fails (checkFaultOptions(), epochs untouched) for f outside [0, 1] or σ < 0.
+Result<std::vector<InjectedFault>> injectFaults(std::vector<Epoch>& epochs, const FaultOptions& options);
 
-/// Result of faulting a file.
-struct FaultFileResult {
-  bool ok = false;
-  std::string error;                   ///< why not, when !ok
+/// What faulting a file did.
+struct FaultedFile {
   std::vector<InjectedFault> faults;
   long pseudoranges = 0;               ///< valid pseudorange3 lines seen
 };
@@ -76,24 +81,19 @@ struct FaultFileResult {
 /// every other line is copied unchanged (trailing blanks dropped). Lines the
 /// io parser rejects are copied and draw nothing, so the faults equal those of
 /// injectFaults() on io::loadFile(input). If `faults_output` is not empty the
-/// list is written there too. Never throws.
-FaultFileResult writeFaultedFile(const std::string& input, const std::string& output,
+/// list is written there too. Fails with invalid options (checkFaultOptions())
+/// or when a file cannot be opened, read or written (message names the file).
+Result<FaultedFile> writeFaultedFile(const std::string& input, const std::string& output,
                                  const std::string& faults_output, const FaultOptions& options);
 
 /// Writes a `_faults.txt` list: a `# t satid sys fault_m` header, then one
-/// line per fault. Returns false (and sets `why`) if it cannot be written.
-bool writeFaultList(const std::string& path, const std::vector<InjectedFault>& faults,
-                    std::string* why = nullptr);
-
-struct FaultListResult {
-  bool ok = false;
-  std::string error;  ///< "file:line: ..." when !ok
-  std::vector<InjectedFault> faults;
-};
+/// line per fault. Fails (an I/O error naming the file) if it cannot be written.
+Status writeFaultList(const std::string& path, const std::vector<InjectedFault>& faults);
 
 /// Reads a `_faults.txt` list (comments `#` and blank lines skipped). A line
-/// with fewer than four numbers, or trailing garbage, is an error. Never throws.
-FaultListResult readFaultList(const std::string& path);
+/// with fewer than four numbers, or trailing garbage, is a parse error
+/// ("file:line: ..."); a file that cannot be opened or read an I/O error.
+Result<std::vector<InjectedFault>> readFaultList(const std::string& path);
 
 /// The names of faulted copies, made by the sweep or read from a directory of
 /// them (SweepOptions::faulted_dir): `<stem>_f0.10_s7_Input.txt` and

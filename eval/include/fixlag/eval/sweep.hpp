@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "fixlag/common/status.hpp"
 #include "fixlag/eval/run.hpp"
 #include "fixlag/io/summary_writer.hpp"
 #include "fixlag/kernels/kernel_registry.hpp"
@@ -116,10 +117,20 @@ struct SweepResult {
 /// Progress: runs done of total.
 using SweepProgress = std::function<void(std::size_t done, std::size_t total)>;
 
-/// Makes (or finds) the faulted copies, runs every job, aggregates. Throws
-/// std::invalid_argument on bad options, std::runtime_error when a faulted
-/// copy cannot be made or found. Failed runs are reported in their cell.
-SweepResult runSweep(const SweepOptions& options, const SweepProgress& progress = {},
+/// Success, or why `options` cannot be swept: an invalid argument naming the
+/// option (no kernels, a level outside [0, 1], `--lag must be > 0`, ...), not
+/// found for a data file that does not exist.
+Status validateSweepOptions(const SweepOptions& options);
+
+/// Makes (or finds) the faulted copies, runs every job, aggregates. Fails,
+/// before any run, with validateSweepOptions()'s status; not found for a truth
+/// file that does not exist (or none beside the data) and for a faulted copy
+/// missing from `faulted_dir`; invalid argument for a plug-in that does not
+/// load, an unknown kernel or a nav file without group delays; the writer's
+/// status ("cannot make the faulted copy: ...") when a copy cannot be made; an
+/// I/O error when an output directory cannot be created. Failed runs are no
+/// failure of the sweep: they are reported in their cell.
+Result<SweepResult> runSweep(const SweepOptions& options, const SweepProgress& progress = {},
                      const JobRunner& runner = defaultJobRunner());
 
 /// The jobs runSweep() would run (faulted copies not yet made).

@@ -36,7 +36,8 @@ struct SweepTarget {
 std::vector<SweepTarget> checkSweepTargets(const SweepResult& result);
 
 /// Writes sweep.md, sweep.csv and sweep.json into `dir` (created if missing).
-/// Returns the paths written; throws std::runtime_error if one cannot be.
-std::vector<std::string> writeSweepReports(const SweepResult& result, const std::string& dir);
+/// Returns the paths written, or an I/O error naming the first file (or the
+/// directory) that cannot be written.
+Result<std::vector<std::string>> writeSweepReports(const SweepResult& result, const std::string& dir);
 
 }  // namespace fixlag::eval
