@@ -66,8 +66,11 @@ TEST_P(SmootherFactorState, EveryWindowFactorIncludingMarginalPriors) {
   EXPECT_LT(in_window, handed_out.size()) << "some factors should have left the window";
 
   // Every other id: nothing, or a finite state (a marginal prior's).
-  for (FactorId id = 0; id < 500; ++id)
-    if (const auto s = smoother->factorState(id)) EXPECT_TRUE(std::isfinite(s->whitened_norm)) << "factor " << id;
+  for (FactorId id = 0; id < 500; ++id) {
+    if (const auto s = smoother->factorState(id)) {
+      EXPECT_TRUE(std::isfinite(s->whitened_norm)) << "factor " << id;
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Smoothers, SmootherFactorState,
