@@ -202,13 +202,16 @@ TEST(Layering, EveryIncludePointsDownTheLayers) {
 }
 
 // The library proper does not shell out: gnuplot belongs to the sweep's plots
-// (eval), which treat a missing gnuplot as a warning. Tests may run programs.
+// (eval), which treat a missing gnuplot as a warning. Tests may run programs,
+// and so may the latency bench, in its one process file (the simulator, its
+// own child runs for a per-configuration peak memory, gnuplot).
 TEST(Layering, OnlyTheSweepPlotsStartAProcess) {
   const Report r = checkTree(FIXLAG_SOURCE_DIR);
   bool plots_found = false;
   for (const auto& c : r.process_calls) {
     if (c.file == "eval/src/sweep_plots.cpp") plots_found = true;
-    else if (c.file.rfind("tests/", 0) != 0) ADD_FAILURE() << c.toString() << " starts a process";
+    else if (c.file.rfind("tests/", 0) != 0 && c.file != "bench/latency/process.cpp")
+      ADD_FAILURE() << c.toString() << " starts a process";
   }
   EXPECT_TRUE(plots_found) << "the gnuplot call in eval/src/sweep_plots.cpp was not seen";
 }
