@@ -17,10 +17,12 @@
 // VmHWM in one process through /proc/self/clear_refs would still count pages
 // that earlier runs freed but malloc kept.) The children also give each run
 // a fresh heap, so one configuration's timings do not depend on the order.
+#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -70,6 +72,7 @@ struct Options {
   int repeats = 1;
   bool quick = false;
   bool per_minute = false;
+  bool fifo = false;
   std::string json_path;
   std::string plot_dir;
   // child mode: run one configuration and write its figures to this file
@@ -97,6 +100,8 @@ const char* kUsage =
     "  --repeats N            N runs per configuration, every figure the median of the N\n"
     "  --quick                l2,cauchy,switch; lags 1,10,60; clean; 60 s sim drive (unless given)\n"
     "  --per-minute           also p99 and resident memory per minute of drive\n"
+    "  --fifo                 run the configurations under SCHED_FIFO priority 1 (needs CAP_SYS_NICE), so\n"
+    "                         that other jobs of a shared machine do not preempt the timed updates\n"
     "  --json FILE            everything printed, as JSON\n"
     "  --plot DIR             gnuplot script, data and PNG of p99 against lag per kernel\n"
     "  --commit ID            the commit to record (default: read from the source tree's .git)\n";
@@ -156,6 +161,8 @@ Result<Options> parseOptions(int argc, char** argv) {
       o.quick = true;
     } else if (a == "--per-minute") {
       o.per_minute = true;
+    } else if (a == "--fifo") {
+      o.fifo = true;
     } else if (a == "--data" || a == "--simulator" || a == "--scenario" || a == "--work-dir" || a == "--json" ||
                a == "--plot" || a == "--child-out" || a == "--truth" || a == "--commit") {
       const auto v = value();
@@ -378,12 +385,27 @@ int childMain(const Options& o) {
   ro.relinearize_horizon = o.relinearize_horizon;
   std::vector<std::pair<long, double>> rss;
   rss.reserve(1 << 16);
-  eval::ProgressCallback progress;
-  // every 10th epoch (1 s at 10 Hz); reading statm costs a few µs, outside the timed update
-  if (o.per_minute)
-    progress = [&rss](long done) {
-      if (done % 10 == 0) rss.emplace_back(done, residentKb());
-    };
+  // Under a real-time policy (--fifo) the kernel throttles a task that runs
+  // longer than sched_rt_runtime_us (0.95 s) of every second, for the rest
+  // of the second: a 50 ms stall inside some update. The run pauses 5 ms
+  // after every 50 ms instead, between epochs (outside the timed update),
+  // which keeps it under the limit; a real receiver idles between epochs too.
+  const int policy = sched_getscheduler(0);
+  const bool realtime = policy == SCHED_FIFO || policy == SCHED_RR;
+  auto last_pause = std::chrono::steady_clock::now();
+  const bool per_minute = o.per_minute;
+  eval::ProgressCallback progress = [&, per_minute, realtime](long done) {
+    // every 10th epoch (1 s at 10 Hz); reading statm costs a few µs, outside the timed update
+    if (per_minute && done % 10 == 0) rss.emplace_back(done, residentKb());
+    if (realtime) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_pause > std::chrono::milliseconds(50)) {
+        const timespec pause{0, 5'000'000};
+        nanosleep(&pause, nullptr);
+        last_pause = std::chrono::steady_clock::now();
+      }
+    }
+  };
   const double base_kb = statusKb("VmHWM");
   const auto start = std::chrono::steady_clock::now();
   const eval::RunResult r = eval::run(ro, loaded.registry, progress);
@@ -809,11 +831,22 @@ int parentMain(const Options& o, int argc, char** argv) {
     if (!d) notes.push_back("simulated drive skipped: " + d.status().message());
     else drives.push_back(*d);
   }
+  std::string scheduling = "SCHED_OTHER (normal)";
+  if (o.fifo) {  // after the simulator ran: it would hold a core at real-time priority
+    sched_param param{};
+    param.sched_priority = 1;
+    if (sched_setscheduler(0, SCHED_FIFO, &param) == 0)
+      scheduling = "SCHED_FIFO 1 (--fifo; the children inherit it)";
+    else
+      notes.push_back(std::string("--fifo: cannot switch to SCHED_FIFO (") + std::strerror(errno) +
+                      "); running with the normal policy");
+  }
   for (const auto& n : notes) std::fprintf(stderr, "note: %s\n", n.c_str());
 
   std::printf("bench_latency  commit %s  %s\n", commit.c_str(), date.c_str());
   const std::string load_start = loadAverage();
-  std::printf("command: %s\nload average at start: %s\n", command.c_str(), load_start.c_str());
+  std::printf("command: %s\nload average at start: %s; scheduling: %s\n", command.c_str(), load_start.c_str(),
+              scheduling.c_str());
   std::printf("relinearize horizon %g s, %d repeat(s) per configuration (figures: medians), faults sigma %g m seed "
               "%llu; latency = fixlag run's latency_us, solved epochs; cl/fr = cliques re-eliminated / factors "
               "relinearized per update (p50, p99); rss = peak resident set of the configuration's process\n",
@@ -874,6 +907,7 @@ int parentMain(const Options& o, int argc, char** argv) {
                         {"fault_seed", o.fault_seed},
                         {"simulator", simulator},
                         {"load_average_start", load_start},
+                        {"scheduling", scheduling},
                         {"load_average_end", load_end},
                         {"notes", notes}};
     j["results"] = nlohmann::json::array();
