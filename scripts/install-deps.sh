@@ -10,6 +10,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox
+  libceres-dev
 )
 apt-get update
 apt-get install -y --no-install-recommends "${packages[@]}"
