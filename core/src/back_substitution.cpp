@@ -67,6 +67,7 @@ void BayesTreeSmoother::backSubstitute(UpdateStats& stats) {
     solveUpper(q.R, rhs);
     o = 0;
     for (int v : q.frontals) {
+      journalVariable(v);
       Variable& x = vars_[v];
       const int dv = x.type.dim;
       x.delta = rhs.segment(o, dv);

@@ -6,13 +6,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <deque>
 #include <exception>
 #include <limits>
 #include <map>
 #include <unordered_set>
 
 #include "fixlag/core/smoother.hpp"
+#include "key_interval_set.hpp"
 #include "smoother_checks.hpp"
 #include "sparse_cholesky.hpp"
 
@@ -63,27 +63,6 @@ std::optional<FactorState> evaluateState(const Factor& f, const Values& values) 
   st.weight = f.kernel() ? f.kernel()->weight(kernelArgument(*f.kernel(), r)) : 1.0;
   return st;
 }
-
-// Keys marginalized recently, so that a late factor on one is told apart from
-// an unknown key. Bounded: the oldest are forgotten first.
-class RecentKeys {
- public:
-  explicit RecentKeys(std::size_t capacity) : capacity_(capacity) {}
-  void insert(Key k) {
-    if (!set_.insert(k).second) return;
-    order_.push_back(k);
-    while (order_.size() > capacity_) {
-      set_.erase(order_.front());
-      order_.pop_front();
-    }
-  }
-  bool contains(Key k) const { return set_.count(k) != 0; }
-
- private:
-  std::size_t capacity_;
-  std::unordered_set<Key> set_;
-  std::deque<Key> order_;
-};
 
 class BatchSmoother final : public Smoother {
  public:
@@ -284,7 +263,7 @@ class BatchSmoother final : public Smoother {
 
     if (res.newest) {
       res.newest_estimate = cand.values.at(*res.newest);
-      res.newest_covariance = batchMarginalCovariance(graphOf(cand), cand.values, *res.newest);
+      res.newest_covariance = detail::marginalCovarianceOrThrow(graphOf(cand), cand.values, *res.newest);
     }
     res.stats.variables_in_window = static_cast<int>(cand.values.size());
     res.stats.factors_in_window = static_cast<int>(cand.factors.size() + cand.priors.size());
@@ -414,7 +393,7 @@ class BatchSmoother final : public Smoother {
 
   SmootherOptions options_;
   State state_;
-  RecentKeys marginalized_{1u << 16};
+  detail::KeyIntervalSet marginalized_;  // every key that left the window
 };
 
 }  // namespace

@@ -267,25 +267,32 @@ BatchSolverSummary solveBatch(const FactorGraph& graph, Values& values,
   return detail::solveBatchDetailed(graph, values, options, 1e-12, 0.0).summary;
 }
 
+namespace detail {
+
+Eigen::MatrixXd marginalCovarianceOrThrow(const FactorGraph& graph, const Values& values, Key key) {
+  VariableIndex index;
+  if (!buildIndex(graph, values, index, nullptr)) return {};
+  auto it = index.position.find(key);
+  if (it == index.position.end()) return {};
+  NormalEquations ne;
+  if (linearize(graph, values, index, ne, nullptr) != LinearizeStatus::kOk) return {};
+  SparseCholesky chol;
+  if (chol.factorize(ne.H, 1e-12) != SparseCholesky::Status::kOk) return {};
+  const auto i = static_cast<std::size_t>(it->second);
+  const int d = index.types[i].dim;
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(index.dim, d);
+  E.middleRows(index.offsets[i], d).setIdentity();
+  Eigen::MatrixXd X;
+  if (!chol.solve(E, X)) return {};
+  Eigen::MatrixXd cov = X.middleRows(index.offsets[i], d);
+  return 0.5 * (cov + cov.transpose());
+}
+
+}  // namespace detail
+
 Eigen::MatrixXd batchMarginalCovariance(const FactorGraph& graph, const Values& values, Key key) {
   try {
-    detail::VariableIndex index;
-    if (!detail::buildIndex(graph, values, index, nullptr)) return {};
-    auto it = index.position.find(key);
-    if (it == index.position.end()) return {};
-    detail::NormalEquations ne;
-    if (detail::linearize(graph, values, index, ne, nullptr) != detail::LinearizeStatus::kOk)
-      return {};
-    detail::SparseCholesky chol;
-    if (chol.factorize(ne.H, 1e-12) != detail::SparseCholesky::Status::kOk) return {};
-    const auto i = static_cast<std::size_t>(it->second);
-    const int d = index.types[i].dim;
-    Eigen::MatrixXd E = Eigen::MatrixXd::Zero(index.dim, d);
-    E.middleRows(index.offsets[i], d).setIdentity();
-    Eigen::MatrixXd X;
-    if (!chol.solve(E, X)) return {};
-    Eigen::MatrixXd cov = X.middleRows(index.offsets[i], d);
-    return 0.5 * (cov + cov.transpose());
+    return detail::marginalCovarianceOrThrow(graph, values, key);
   } catch (...) {
     return {};
   }

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <new>
 #include <limits>
 #include <memory>
 #include <string>
@@ -32,10 +33,15 @@ double microsecondsSince(Clock::time_point t0) {
 UpdateResult BayesTreeSmoother::update(const UpdateRequest& request) noexcept {
   UpdateResult result;
   const auto t0 = Clock::now();
+  bool started = false;  // the journal is ready: from here on a failure is undone
   try {
+    ++update_serial_;
     journal_.reset();
     journal_.relin_queue = relin_queue_;
     journal_.reweight_queue = reweight_queue_;
+    journal_.next_factor_id = next_factor_id_;
+    journal_.newest_time = newest_time_;
+    started = true;
     if (auto failure = validate(request)) {
       fail(result, *failure);
     } else if (auto failure2 = run(request, result)) {
@@ -46,21 +52,41 @@ UpdateResult BayesTreeSmoother::update(const UpdateRequest& request) noexcept {
         resetFromNewestMarginal();
         result.message += " The window was reset from the newest marginal.";
       }
+    } else {
+      finishUpdate();
     }
   } catch (const std::exception& e) {
-    safeRollback();
-    fail(result, {UpdateStatus::kInternalError, std::string("internal error: ") + e.what(), {}});
+    if (started) rollbackAll();
+    failWithException(result, e.what());
   } catch (...) {
-    safeRollback();
-    fail(result, {UpdateStatus::kInternalError, "internal error (unknown exception)", {}});
+    if (started) rollbackAll();
+    failWithException(result, nullptr);
   }
-  if (!result.ok()) result.factor_ids.clear();
+  if (!result.ok()) {
+    result.factor_ids.clear();
+    result.marginalized_variables.clear();
+    result.marginalized_factors.clear();
+  }
   result.stats.total_us = microsecondsSince(t0);
   result.stats.variables_in_window = vars_.live();
   result.stats.factors_in_window = factors_.live();
   result.stats.cliques_in_tree = cliques_.live();
   result.stats.slots_allocated = vars_.capacity() + factors_.capacity() + cliques_.capacity();
   return result;
+}
+
+// An exception from a factor, a kernel or an allocation: the update was
+// undone. Building the message may itself fail for want of memory; the
+// status alone is then reported.
+void BayesTreeSmoother::failWithException(UpdateResult& result, const char* what) noexcept {
+  result.status = UpdateStatus::kInternalError;
+  try {
+    result.message = std::string("internal error (") + (what ? what : "unknown exception") +
+                     "); the update was undone and the smoother is as before it";
+    result.involved.clear();
+  } catch (...) {
+    result.message.clear();
+  }
 }
 
 void BayesTreeSmoother::fail(UpdateResult& result, const Failure& f) {
@@ -72,14 +98,20 @@ void BayesTreeSmoother::fail(UpdateResult& result, const Failure& f) {
 std::optional<Failure> BayesTreeSmoother::run(const UpdateRequest& request, UpdateResult& result) {
   ++pass_;
   // 2. Add the new variables, their initial values and the new factors.
+  // Each slot is journalled as soon as it is acquired (the lists have room),
+  // so that an exception half way through is undone too.
+  journal_.added_vars.reserve(request.variables.size());
+  journal_.added_factors.reserve(request.factors.size());
   double newest_time = -std::numeric_limits<double>::infinity();
   int newest_var = -1;
   for (const NewVariable& nv : request.variables) {
     const int v = vars_.acquire();
+    journal_.added_vars.push_back(v);
     Variable& x = vars_[v];
     x.key = nv.key;
     x.type = nv.type;
     x.is_static = nv.is_static;
+    x.journal_stamp = update_serial_;  // released on undo: nothing to record
     x.time = nv.is_static ? std::numeric_limits<double>::infinity() : nv.time;
     x.theta = nv.initial;
     x.delta = Eigen::VectorXd::Zero(nv.type.dim);
@@ -101,13 +133,11 @@ std::optional<Failure> BayesTreeSmoother::run(const UpdateRequest& request, Upda
         newest_var = v;
       }
     }
-    journal_.added_vars.push_back(v);
   }
   update_newest_time_ = std::max(newest_time_, newest_time);
   result.factor_ids.reserve(request.factors.size());
   for (const FactorPtr& f : request.factors) {
     const int fi = addFactor(f);
-    journal_.added_factors.push_back(fi);
     result.factor_ids.push_back(factors_[fi].id);
   }
 
@@ -139,8 +169,7 @@ std::optional<Failure> BayesTreeSmoother::run(const UpdateRequest& request, Upda
     result.stats.backsubstitute_us += microsecondsSince(t_bs);
     ++result.stats.iterations;
     ++pass_;
-    journal_.thetas.clear();
-    journal_.factors.clear();
+    journal_.clearIteration();
   }
 
   if (newest_var >= 0) {
@@ -149,17 +178,29 @@ std::optional<Failure> BayesTreeSmoother::run(const UpdateRequest& request, Upda
     result.newest_covariance = covarianceOf(newest_var);
   }
   if (std::isfinite(newest_time)) newest_time_ = std::max(newest_time_, newest_time);
-  // 8. Marginalization cannot fail in a way that needs rollback: the new
-  // state is committed from here on.
+  // 8. Marginalization prepares everything that can fail first; then it
+  // changes the window in steps that cannot.
   const auto t_marg = Clock::now();
-  marginalize(result);
+  if (auto failure = marginalize(result)) return failure;
   result.stats.marginalize_us = microsecondsSince(t_marg);
   return std::nullopt;
 }
 
 // DegeneracyPolicy::kReset: keep the newest epoch's variables (and the
-// statics) with their current marginal as a prior; drop the rest.
-void BayesTreeSmoother::resetFromNewestMarginal() {
+// statics) with their current marginal as a prior; drop the rest. Runs after
+// the refused update was undone; if it fails itself (an exception), the
+// window is left empty rather than half rebuilt.
+void BayesTreeSmoother::resetFromNewestMarginal() noexcept {
+  try {
+    rebuildFromNewestMarginal();
+  } catch (...) {
+    clearAll();
+  }
+  journal_.reset();
+  ++pass_;
+}
+
+void BayesTreeSmoother::rebuildFromNewestMarginal() {
   if (by_time_.empty()) return;
   const double newest = by_time_.rbegin()->first;
   std::vector<int> keep;
@@ -182,7 +223,12 @@ void BayesTreeSmoother::resetFromNewestMarginal() {
     const Variable& x = vars_[v];
     survivors.push_back({x.key, x.type, estimateOf(v), x.time, x.is_static, x.relin_threshold, x.wildfire});
   }
+  // The dropped variables have left the window, as if marginalized.
+  marginalized_.reserve(static_cast<std::size_t>(vars_.live()));
+  for (int v = 0; v < vars_.capacity(); ++v)
+    if (vars_[v].alive && std::find(keep.begin(), keep.end(), v) == keep.end()) marginalized_.insert(vars_[v].key);
   clearAll();
+  journal_.reset();
   ++pass_;
   for (const NewVariable& nv : survivors) {
     const int v = vars_.acquire();
@@ -202,12 +248,11 @@ void BayesTreeSmoother::resetFromNewestMarginal() {
     extra_marked_.push_back(v);
   }
   for (const auto& p : priors) addFactor(p);
-  journal_.reset();
   UpdateStats ignored;
   if (auto failure = linearizeDirty(ignored)) return;
   if (!reeliminate(ignored)) backSubstitute(ignored);
   unassigned_.clear();
-  ++pass_;
+  finishUpdate();
 }
 
 std::optional<Eigen::VectorXd> BayesTreeSmoother::estimate(Key key) const {

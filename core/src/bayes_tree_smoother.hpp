@@ -7,7 +7,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <deque>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -20,6 +19,7 @@
 #include <Eigen/Core>
 
 #include "bayes_tree_storage.hpp"
+#include "key_interval_set.hpp"
 #include "fixlag/core/smoother.hpp"
 #include "slot_pool.hpp"
 #include "update_journal.hpp"
@@ -69,8 +69,10 @@ class BayesTreeSmoother final : public Smoother {
  private:
   // bayes_tree_smoother.cpp: one update, and the kReset recovery.
   static void fail(UpdateResult& result, const Failure& f);
+  static void failWithException(UpdateResult& result, const char* what) noexcept;
   std::optional<Failure> run(const UpdateRequest& request, UpdateResult& result);
-  void resetFromNewestMarginal();
+  void resetFromNewestMarginal() noexcept;
+  void rebuildFromNewestMarginal();
 
   // bayes_tree_storage.cpp: lookups, adding and removing factors, emptying.
   int find(Key key) const;
@@ -116,7 +118,7 @@ class BayesTreeSmoother final : public Smoother {
   bool choleskyUpper(Eigen::MatrixXd& R) const;
   bool factorPD(Eigen::MatrixXd& R, double max_diag) const;
   Failure rankDeficient(const Clique& q);
-  void commit(Staged& st);
+  void commit(Staged& st) noexcept;
   static void resizeNested(std::vector<std::vector<int>>& v, std::size_t n);
 
   // back_substitution.cpp
@@ -130,17 +132,19 @@ class BayesTreeSmoother final : public Smoother {
   Eigen::MatrixXd covarianceOf(int v) const;
 
   // marginalization.cpp: what leaves the window, and the whole-tree fallback.
-  void marginalize(UpdateResult& result);
+  std::optional<Failure> marginalize(UpdateResult& result);
   bool marginalizable(const std::vector<int>& old);
   void rebuildWholeTree();
 
   // update_journal.cpp: recording and undoing an update's changes.
+  void journalVariable(int v);
   void journalFactor(int fi);
-  void rollbackIteration();
-  void rollbackAll();
-  void safeRollback() noexcept;
-
-  static constexpr std::size_t kRememberMarginalized = 4096;
+  void journalTheta(int v);
+  void journalCommit(const Staged& st);
+  void rollbackIteration() noexcept;
+  void rollbackTree() noexcept;
+  void rollbackAll() noexcept;
+  void finishUpdate() noexcept;
 
   SmootherOptions options_;
   detail::SlotPool<Variable> vars_;
@@ -149,18 +153,21 @@ class BayesTreeSmoother final : public Smoother {
   std::unordered_map<Key, int> var_by_key_;
   std::unordered_map<FactorId, int> factor_by_id_;
   std::set<std::pair<double, int>> by_time_;
-  std::deque<Key> recently_marginalized_;
+  detail::KeyIntervalSet marginalized_;  // every key that left the window
   std::vector<int> roots_;
   std::vector<int> unassigned_;  // factors added this update, not yet in a clique
   std::vector<int> extra_marked_;
   std::vector<int> relin_queue_;
+  std::vector<int> relin_take_;  // applyRelinearization's scratch
   std::vector<int> reweight_queue_;
   std::vector<int> gathered_;
   std::vector<int> orphan_parent_;
+  std::vector<int> clique_of_;  // eliminate(): the new clique of each position
   std::vector<std::uint64_t> pending_order_;
   Journal journal_;
   FactorId next_factor_id_ = 1;
   std::uint64_t pass_ = 1;
+  std::uint64_t update_serial_ = 1;  // one per update(): the journal's first-change stamp
   std::uint64_t scratch_stamp_ = 1;
   std::uint64_t order_counter_ = 0;
   double newest_time_ = -std::numeric_limits<double>::infinity();

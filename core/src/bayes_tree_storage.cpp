@@ -24,6 +24,7 @@ Eigen::VectorXd BayesTreeSmoother::estimateOf(int v) const {
 
 int BayesTreeSmoother::addFactor(const FactorPtr& f) {
   const int fi = factors_.acquire();
+  journal_.added_factors.push_back(fi);  // first, so that an undo finds a half-added factor
   FactorSlot& s = factors_[fi];
   s.factor = f;
   s.linear = f->isLinear() ? dynamic_cast<const LinearFactor*>(f.get()) : nullptr;

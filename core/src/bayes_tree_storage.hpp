@@ -41,6 +41,7 @@ struct Variable {
   std::uint64_t changed_stamp = 0;
   std::uint64_t queued_stamp = 0;
   std::uint64_t seen_stamp = 0;
+  std::uint64_t journal_stamp = 0;  // == the update's serial: already journalled
   bool relin_queued = false;
   int local = -1;
 
@@ -76,6 +77,7 @@ struct FactorSlot {
   bool reweight_queued = false;
   int clique = -1;  // clique it is assigned to
   std::uint64_t stamp = 0;
+  std::uint64_t journal_stamp = 0;  // == the update's serial: already journalled
 
   void reset() {
     factor.reset();

@@ -2,7 +2,8 @@
 // cliques and their paths to the root, orders them by time (CCOLAMD), builds
 // one-epoch cliques and eliminates each densely, children first. The new
 // cliques are built aside and swapped in (commit) only when every one of
-// them succeeded; on failure the tree is as it was.
+// them succeeded; on failure the tree is as it was, and after a commit the
+// journal can still put the old cliques back.
 #include <algorithm>
 #include <cmath>
 #include <iterator>
@@ -34,7 +35,15 @@ std::optional<Failure> BayesTreeSmoother::reeliminate(UpdateStats& stats) {
   Staged st;
   collectDetached(st);
   if (st.vars.empty()) return std::nullopt;
-  if (auto failure = eliminate(st, stats)) {
+  std::optional<Failure> failure;
+  try {
+    failure = eliminate(st, stats);
+    if (!failure) journalCommit(st);
+  } catch (...) {
+    for (int c : st.created) cliques_.release(c);
+    throw;
+  }
+  if (failure) {
     for (int c : st.created) cliques_.release(c);
     return failure;
   }
@@ -167,8 +176,8 @@ std::optional<Failure> BayesTreeSmoother::eliminate(Staged& st, UpdateStats& sta
   // Cliques, from the root down: a variable joins its parent's clique when
   // it has the same time and its separator is the parent plus the parent's
   // separator (a supernode), so that every clique holds one epoch.
-  std::vector<int> clique_of(m, -1);
-  std::vector<int> first_of_clique;  // position of the earliest frontal
+  std::vector<int>& clique_of = clique_of_;
+  clique_of.assign(m, -1);
   for (int k = m - 1; k >= 0; --k) {
     const int v = st.vars[order[k]];
     int c = -1;
@@ -375,8 +384,10 @@ Failure BayesTreeSmoother::rankDeficient(const Clique& q) {
                  keys};
 }
 
-void BayesTreeSmoother::commit(Staged& st) {
-  for (int c : st.detached) cliques_.release(c);
+// Swaps the new cliques in; cannot fail (journalCommit() recorded what it
+// overwrites and made room). The detached cliques stay allocated until the
+// update ends, so that an undo can put them back.
+void BayesTreeSmoother::commit(Staged& st) noexcept {
   for (std::size_t i = 0; i < st.orphans.size(); ++i)
     cliques_[st.orphans[i]].parent = orphan_parent_[i];
   for (std::size_t i = 0; i < st.vars.size(); ++i) vars_[st.vars[i]].order = pending_order_[i];
@@ -385,9 +396,9 @@ void BayesTreeSmoother::commit(Staged& st) {
     for (int fi : cliques_[c].factors) factors_[fi].clique = c;
   }
   order_counter_ += st.vars.size() + 1;
-  // Roots: drop the detached ones, add the new ones.
+  // Roots: drop the detached ones (stamped this pass), add the new ones.
   roots_.erase(std::remove_if(roots_.begin(), roots_.end(),
-                              [&](int c) { return !cliques_[c].alive || cliques_[c].parent >= 0; }),
+                              [&](int c) { return cliques_[c].stamp == pass_ || cliques_[c].parent >= 0; }),
                roots_.end());
   for (int r : st.roots) roots_.push_back(r);
   unassigned_.clear();

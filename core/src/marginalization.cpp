@@ -1,28 +1,32 @@
 // Drops the variables older than the lag with their whole leaf subtrees; each
 // subtree's top clique leaves its cached separator information as a
-// LinearFactor on the parent clique, so nothing is re-eliminated. Runs after
-// the update is committed and is not journalled; when the old variables do
-// not fill leaf subtrees it rebuilds the whole tree once, or keeps them.
+// LinearFactor on the parent clique, so nothing is re-eliminated. The last
+// step of an update: it first does everything that can fail (evaluating the
+// leaving factors, building the priors, making room), which the journal can
+// undo, and then changes the window in steps that cannot fail. When the old
+// variables do not fill leaf subtrees it rebuilds the whole tree once (a
+// journalled re-elimination), or keeps them.
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "bayes_tree_smoother.hpp"
 
 namespace fixlag::bayes_tree {
 
-void BayesTreeSmoother::marginalize(UpdateResult& result) {
-  if (!std::isfinite(newest_time_)) return;
+std::optional<Failure> BayesTreeSmoother::marginalize(UpdateResult& result) {
+  if (!std::isfinite(newest_time_)) return std::nullopt;
   const double cutoff = newest_time_ - options_.lag;
   std::vector<int> old;
   for (auto it = by_time_.begin(); it != by_time_.end() && it->first < cutoff; ++it)
     old.push_back(it->second);
-  if (old.empty()) return;
+  if (old.empty()) return std::nullopt;
   if (!marginalizable(old)) {
     rebuildWholeTree();
     result.stats.full_rebuild = true;
-    if (!marginalizable(old)) return;  // keep them; try again next update
+    if (!marginalizable(old)) return std::nullopt;  // keep them; try again next update
   }
   ++scratch_stamp_;
   const std::uint64_t gone = scratch_stamp_;
@@ -34,72 +38,99 @@ void BayesTreeSmoother::marginalize(UpdateResult& result) {
       old_cliques.push_back(c);
     }
   }
+
+  // Phase 1: everything that can fail (factors' code, allocations), with
+  // nothing of the window changed but new slots the journal knows of.
   // The tops of the marginalized region leave their caches behind as
   // linear factors on their separators, assigned to the parent clique: the
   // parent's elimination is unchanged, so nothing is re-eliminated.
+  std::vector<std::pair<int, int>> priors;  // (clique leaving, prior's slot)
   for (int c : old_cliques) {
-    Clique& q = cliques_[c];
-    if (q.parent >= 0 && cliques_[q.parent].stamp != gone) {
-      std::vector<Key> keys;
-      std::vector<VariableType> types;
-      std::vector<Eigen::VectorXd> lin;
-      for (int v : q.separator) {
-        keys.push_back(vars_[v].key);
-        types.push_back(vars_[v].type);
-        lin.push_back(vars_[v].theta);
-      }
-      auto prior = std::make_shared<LinearFactor>(keys, types, lin, q.cache_H, q.cache_g);
-      const int fi = factors_.acquire();
-      FactorSlot& s = factors_[fi];
-      s.factor = prior;
-      s.linear = prior.get();
-      s.id = next_factor_id_++;
-      s.total_dim = 0;
-      for (int v : q.separator) {
-        s.vars.push_back(v);
-        s.offsets.push_back(s.total_dim);
-        s.total_dim += vars_[v].type.dim;
-        vars_[v].factors.push_back(fi);
-      }
-      s.A = q.cache_H;
-      s.b = q.cache_g;
-      // Sized like addFactor's, so that factorState() on the prior evaluates
-      // into a buffer of its own dimension (a recycled slot keeps another's).
-      s.residual.resize(prior->residualDim());
-      s.residual_at_estimate.resize(prior->residualDim());
-      s.dirty = false;
-      s.clique = q.parent;
-      factor_by_id_[s.id] = fi;
-      Clique& parent = cliques_[q.parent];
-      parent.factors.push_back(fi);
-      parent.children.erase(std::find(parent.children.begin(), parent.children.end(), c));
-    } else if (q.parent < 0) {
-      roots_.erase(std::remove(roots_.begin(), roots_.end(), c), roots_.end());
+    const Clique& q = cliques_[c];
+    if (q.parent < 0 || cliques_[q.parent].stamp == gone) continue;
+    Clique& parent = cliques_[q.parent];
+    if (std::find(parent.children.begin(), parent.children.end(), c) == parent.children.end())
+      return Failure{UpdateStatus::kInternalError,
+                     "internal error: a clique leaving the window is not among its parent's children; "
+                     "the update was undone",
+                     {}};
+    std::vector<Key> keys;
+    std::vector<VariableType> types;
+    std::vector<Eigen::VectorXd> lin;
+    for (int v : q.separator) {
+      keys.push_back(vars_[v].key);
+      types.push_back(vars_[v].type);
+      lin.push_back(vars_[v].theta);
     }
+    auto prior = std::make_shared<LinearFactor>(keys, types, lin, q.cache_H, q.cache_g);
+    journal_.added_factors.reserve(journal_.added_factors.size() + 1);
+    const int fi = factors_.acquire();
+    journal_.added_factors.push_back(fi);
+    FactorSlot& s = factors_[fi];
+    s.factor = prior;
+    s.linear = prior.get();
+    s.id = next_factor_id_++;
+    s.total_dim = 0;
+    for (int v : q.separator) {
+      s.offsets.push_back(s.total_dim);
+      s.total_dim += vars_[v].type.dim;
+    }
+    s.A = q.cache_H;
+    s.b = q.cache_g;
+    // Sized like addFactor's, so that factorState() on the prior evaluates
+    // into a buffer of its own dimension (a recycled slot keeps another's).
+    s.residual.resize(prior->residualDim());
+    s.residual_at_estimate.resize(prior->residualDim());
+    s.dirty = false;
+    s.vars.reserve(q.separator.size());
+    for (int v : q.separator) vars_[v].factors.reserve(vars_[v].factors.size() + 1);
+    parent.factors.reserve(parent.factors.size() + 1);
+    factor_by_id_[s.id] = fi;
+    priors.push_back({c, fi});
   }
   for (int c : old_cliques) {
     for (int fi : cliques_[c].factors) {
       const FactorSlot& s = factors_[fi];
-      if (!s.linear) {
-        MarginalizedFactor mf;
-        mf.id = s.id;
-        stateAtEstimate(fi, mf.state);
-        result.marginalized_factors.push_back(mf);
-      }
-      removeFactor(fi);
+      if (s.linear) continue;
+      MarginalizedFactor mf;
+      mf.id = s.id;
+      stateAtEstimate(fi, mf.state);  // left at its defaults when not finite
+      result.marginalized_factors.push_back(mf);
     }
   }
   for (int v : old) {
-    Variable& x = vars_[v];
+    const Variable& x = vars_[v];
     result.marginalized_variables.push_back({x.key, x.time, estimateOf(v)});
+  }
+  marginalized_.reserve(old.size());
+
+  // Phase 2: the changes, none of which can fail.
+  for (auto [c, fi] : priors) {
+    const Clique& q = cliques_[c];
+    FactorSlot& s = factors_[fi];
+    for (int v : q.separator) {
+      s.vars.push_back(v);
+      vars_[v].factors.push_back(fi);
+    }
+    s.clique = q.parent;
+    Clique& parent = cliques_[q.parent];
+    parent.factors.push_back(fi);
+    parent.children.erase(std::find(parent.children.begin(), parent.children.end(), c));
+  }
+  for (int c : old_cliques)
+    if (cliques_[c].parent < 0) roots_.erase(std::remove(roots_.begin(), roots_.end(), c), roots_.end());
+  for (int c : old_cliques)
+    for (int fi : cliques_[c].factors) removeFactor(fi);
+  for (int v : old) {
+    Variable& x = vars_[v];
     by_time_.erase({x.time, v});
     var_by_key_.erase(x.key);
-    recently_marginalized_.push_back(x.key);
-    if (recently_marginalized_.size() > kRememberMarginalized) recently_marginalized_.pop_front();
+    marginalized_.insert(x.key);
     vars_.release(v);
   }
   for (int c : old_cliques) cliques_.release(c);
   result.stats.variables_marginalized = static_cast<int>(old.size());
+  return std::nullopt;
 }
 
 // The variables can leave by dropping whole leaf subtrees: every clique
@@ -130,10 +161,7 @@ void BayesTreeSmoother::rebuildWholeTree() {
   for (int v = 0; v < vars_.capacity(); ++v)
     if (vars_[v].alive) extra_marked_.push_back(v);
   UpdateStats ignored;
-  Journal saved = journal_;
-  journal_.reset();
   if (!reeliminate(ignored)) backSubstitute(ignored);
-  journal_ = saved;
   extra_marked_.clear();
   ++pass_;
 }

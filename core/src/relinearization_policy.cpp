@@ -13,35 +13,35 @@
 
 namespace fixlag::bayes_tree {
 
+// The queue is read in place and emptied only once nothing can fail, so
+// that an exception (an allocation) leaves it whole for the undo.
 bool BayesTreeSmoother::applyRelinearization(UpdateStats& stats) {
   if (relin_queue_.empty()) return false;
-  std::vector<int> queue;
-  queue.swap(relin_queue_);
   // How far past its threshold a variable moved (> 1: relinearize).
   auto magnitude = [&](int v) { return exceedance(vars_[v]); };
-  std::vector<int> take;
-  for (int v : queue) {
+  std::vector<int>& take = relin_take_;
+  take.clear();
+  take.reserve(relin_queue_.size());
+  for (int v : relin_queue_) {
     if (!vars_[v].alive || !vars_[v].relin_queued) continue;
     vars_[v].relin_queued = false;
     if (magnitude(v) > 1.0) take.push_back(v);
   }
+  relin_queue_.clear();
   if (options_.max_relinearized_variables > 0 &&
       static_cast<int>(take.size()) > options_.max_relinearized_variables) {
     std::nth_element(take.begin(), take.begin() + options_.max_relinearized_variables, take.end(),
                      [&](int a, int b) { return magnitude(a) > magnitude(b); });
     for (std::size_t i = options_.max_relinearized_variables; i < take.size(); ++i) {
-      vars_[take[i]].relin_queued = true;  // wait for a later update
-      relin_queue_.push_back(take[i]);
+      relin_queue_.push_back(take[i]);  // wait for a later update (room: the queue held them)
+      vars_[take[i]].relin_queued = true;
     }
     take.resize(options_.max_relinearized_variables);
   }
   for (int v : take) {
+    journalVariable(v);
+    journalTheta(v);
     Variable& x = vars_[v];
-    Journal::ThetaChange& c = journal_.thetas.add();
-    c.var = v;
-    c.theta = x.theta;
-    c.delta = x.delta;
-    c.queued = false;
     moved_.resize(x.type.ambientDim());
     manifold::retract(x.type, x.theta.data(), x.delta.data(), moved_.data());
     x.theta = moved_;
@@ -66,20 +66,19 @@ double BayesTreeSmoother::exceedance(const Variable& x) {
 
 bool BayesTreeSmoother::applyReweighting(UpdateStats& stats) {
   if (reweight_queue_.empty()) return false;
-  std::vector<int> queue;
-  queue.swap(reweight_queue_);
   bool any = false;
-  for (int fi : queue) {
+  for (int fi : reweight_queue_) {
     if (!factors_[fi].alive || !factors_[fi].reweight_queued) continue;
-    factors_[fi].reweight_queued = false;
     if (!factors_[fi].dirty) {
       journalFactor(fi);
       factors_[fi].dirty = true;
     }
+    factors_[fi].reweight_queued = false;
     markFactorVariables(fi);
     ++stats.factors_reweighted;
     any = true;
   }
+  reweight_queue_.clear();
   return any;
 }
 
@@ -95,8 +94,8 @@ void BayesTreeSmoother::afterDeltaChange(int v, std::uint64_t checked, UpdateSta
                                                           : -std::numeric_limits<double>::infinity();
   if (!x.is_static && x.time < horizon) return;  // frozen until it leaves the window
   if (!x.relin_queued && exceedance(x) > 1.0) {
+    relin_queue_.push_back(v);  // first: a flag set is always in the queue
     x.relin_queued = true;
-    relin_queue_.push_back(v);
   }
   for (int fi : x.factors) {
     FactorSlot& s = factors_[fi];
@@ -123,8 +122,8 @@ void BayesTreeSmoother::afterDeltaChange(int v, std::uint64_t checked, UpdateSta
     }
     const double w = s.factor->kernel()->weight(kernelArgument(*s.factor->kernel(), e));
     if (std::isfinite(w) && std::abs(w - s.weight) > options_.reweight_threshold) {
-      s.reweight_queued = true;
       reweight_queue_.push_back(fi);
+      s.reweight_queued = true;
     }
   }
 }

@@ -75,8 +75,7 @@ std::optional<Failure> BayesTreeSmoother::validate(const UpdateRequest& request)
                            " twice",
                        {k}};
       if (find(k) >= 0 || isNew(k)) continue;
-      if (std::find(recently_marginalized_.begin(), recently_marginalized_.end(), k) !=
-          recently_marginalized_.end())
+      if (marginalized_.contains(k))
         return Failure{UpdateStatus::kMarginalizedKey,
                        "factor " + std::to_string(i) + " names variable " + keyToString(k) +
                            ", which has left the window (marginalized); a late measurement "
@@ -84,7 +83,7 @@ std::optional<Failure> BayesTreeSmoother::validate(const UpdateRequest& request)
                        {k}};
       return Failure{UpdateStatus::kInvalidRequest,
                      "factor " + std::to_string(i) + " names variable " + keyToString(k) +
-                         ", which is not in the window (never added, or marginalized long ago)",
+                         ", which was never added to the window",
                      {k}};
     }
   }

@@ -1,5 +1,7 @@
 // A vector of slots with a free list: indices stay valid, freed slots are
-// reused, so memory stays flat however long the smoother runs.
+// reused, so memory stays flat however long the smoother runs. acquire() may
+// allocate (and throw); release() never does: the free list always has room
+// for every slot.
 #pragma once
 
 #include <vector>
@@ -16,11 +18,12 @@ class SlotPool {
       items_[i].alive = true;
       return i;
     }
+    free_.reserve(items_.size() + 1);
     items_.emplace_back();
     items_.back().alive = true;
     return static_cast<int>(items_.size()) - 1;
   }
-  void release(int i) {
+  void release(int i) noexcept {
     items_[i].alive = false;
     items_[i].reset();
     free_.push_back(i);

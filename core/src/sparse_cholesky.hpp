@@ -104,4 +104,9 @@ BatchDetail solveBatchDetailed(const FactorGraph& graph, Values& values,
                                const BatchSolverOptions& options, double pivot_tolerance,
                                double damping);
 
+// batchMarginalCovariance() without its catch-all: an exception (a factor's,
+// an allocation's) reaches the caller, which can then refuse its update
+// instead of reporting no covariance.
+Eigen::MatrixXd marginalCovarianceOrThrow(const FactorGraph& graph, const Values& values, Key key);
+
 }  // namespace fixlag::detail
