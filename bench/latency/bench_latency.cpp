@@ -651,9 +651,9 @@ Row runConfiguration(const Options& o, const std::string& self, const Row& key) 
 }
 
 void printHeader() {
-  std::printf("%-8s %-24s %4s %-13s %5s %6s %5s %8s %8s %8s %8s %8s %5s %5s %6s %6s %7s %7s %7s\n", "problem", "drive",
-              "f", "kernel", "lag", "epochs", "rng/e", "p50_us", "p90_us", "p99_us", "p99.9", "max_us", "cl50", "cl99",
-              "fr50", "fr99", "rss_MB", "2d_med", "3d_med");
+  std::printf("%-8s %-24s %4s %-13s %5s %6s %5s %8s %8s %8s %8s %8s %5s %5s %6s %6s %6s %7s %7s %7s\n", "problem",
+              "drive", "f", "kernel", "lag", "epochs", "rng/e", "p50_us", "p90_us", "p99_us", "p99.9", "max_us", "cl50",
+              "cl99", "fr50", "fr99", "bs99", "rss_MB", "2d_med", "3d_med");
 }
 
 void printRow(const Row& r) {
@@ -663,11 +663,12 @@ void printRow(const Row& r) {
     return;
   }
   const Figures& f = r.figures;
-  std::printf("%-8s %-24s %4.2f %-13s %5g %6.0f %5.1f %8s %8s %8s %8s %8s %5s %5s %6s %6s %7s %7s %7s\n",
+  std::printf("%-8s %-24s %4.2f %-13s %5g %6.0f %5.1f %8s %8s %8s %8s %8s %5s %5s %6s %6s %6s %7s %7s %7s\n",
               r.problem.c_str(), r.drive.c_str(), r.fault, r.kernel.c_str(), r.lag, f.epochs_solved,
               f.ranges_per_epoch, fmt(f.p50).c_str(), fmt(f.p90).c_str(), fmt(f.p99).c_str(), fmt(f.p999).c_str(),
               fmt(f.max).c_str(), fmt(f.cliques_p50, "%.0f").c_str(), fmt(f.cliques_p99, "%.0f").c_str(),
-              fmt(f.factors_p50, "%.0f").c_str(), fmt(f.factors_p99, "%.0f").c_str(), fmt(f.rss_peak_mb).c_str(),
+              fmt(f.factors_p50, "%.0f").c_str(), fmt(f.factors_p99, "%.0f").c_str(),
+              fmt(f.backsub_p99, "%.0f").c_str(), fmt(f.rss_peak_mb).c_str(),
               fmt(f.err2d_median, "%.2f").c_str(), fmt(f.err3d_median, "%.2f").c_str());
 }
 
@@ -849,7 +850,8 @@ int parentMain(const Options& o, int argc, char** argv) {
               scheduling.c_str());
   std::printf("relinearize horizon %g s, %d repeat(s) per configuration (figures: medians), faults sigma %g m seed "
               "%llu; latency = fixlag run's latency_us, solved epochs; cl/fr = cliques re-eliminated / factors "
-              "relinearized per update (p50, p99); rss = peak resident set of the configuration's process\n",
+              "relinearized per update (p50, p99), bs99 = cliques back-substituted (p99); rss = peak resident "
+              "set of the configuration's process\n",
               o.relinearize_horizon, o.repeats, o.fault_sigma, static_cast<unsigned long long>(o.fault_seed));
   printHeader();
   std::fflush(stdout);
