@@ -292,19 +292,19 @@ double residentKb() {
 
 Figures figuresOf(const eval::RunResult& r) {
   Figures f;
-  f.epochs_read = double(r.epochs.size());
+  f.epochs_read = double(r.epoch_records.size());
   std::vector<double> lat, cl, fr, bs;
   double ranges = 0;
-  for (const auto& e : r.epochs) {
+  for (const auto& e : r.epoch_records) {
     ranges += e.n_pseudoranges;
     if (!e.solved) continue;
     lat.push_back(e.latency_us);
-    cl.push_back(e.stats.cliques_reeliminated);
-    fr.push_back(e.stats.factors_relinearized);
-    bs.push_back(e.stats.cliques_backsubstituted);
+    cl.push_back(e.cliques_reeliminated);
+    fr.push_back(e.factors_relinearized);
+    bs.push_back(e.cliques_backsubstituted);
   }
   f.epochs_solved = double(lat.size());
-  f.ranges_per_epoch = r.epochs.empty() ? kNaN : ranges / double(r.epochs.size());
+  f.ranges_per_epoch = r.epoch_records.empty() ? kNaN : ranges / double(r.epoch_records.size());
   f.p50 = quantile(lat, 0.5);
   f.p90 = quantile(lat, 0.9);
   f.p99 = quantile(lat, 0.99);
@@ -325,19 +325,19 @@ Figures figuresOf(const eval::RunResult& r) {
 // first epoch's time; `rss` are (epochs done, kB) samples of the progress callback.
 std::vector<Minute> minutesOf(const eval::RunResult& r, const std::vector<std::pair<long, double>>& rss) {
   std::vector<Minute> out;
-  if (r.epochs.empty()) return out;
-  const double t0 = r.epochs.front().time;
+  if (r.epoch_records.empty()) return out;
+  const double t0 = r.epoch_records.front().time;
   auto minuteOf = [&](double t) { return static_cast<std::size_t>(std::floor((t - t0) / 60.0)); };
-  std::vector<std::vector<double>> lat(minuteOf(r.epochs.back().time) + 1);
+  std::vector<std::vector<double>> lat(minuteOf(r.epoch_records.back().time) + 1);
   out.resize(lat.size());
-  for (const auto& e : r.epochs) {
+  for (const auto& e : r.epoch_records) {
     const std::size_t m = minuteOf(e.time);
     out[m].epochs += 1;
     if (e.solved) lat[m].push_back(e.latency_us);
   }
   for (const auto& [done, kb] : rss) {
-    if (done < 1 || done > long(r.epochs.size())) continue;
-    Minute& m = out[minuteOf(r.epochs[std::size_t(done - 1)].time)];
+    if (done < 1 || done > long(r.epoch_records.size())) continue;
+    Minute& m = out[minuteOf(r.epoch_records[std::size_t(done - 1)].time)];
     if (std::isnan(m.rss_mb) || kb / 1024.0 > m.rss_mb) m.rss_mb = kb / 1024.0;
   }
   for (std::size_t m = 0; m < out.size(); ++m) {

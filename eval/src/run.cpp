@@ -1,10 +1,13 @@
 #include "fixlag/eval/run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "fixlag/gnss/single_epoch_fix.hpp"
 #include "fixlag/io/data_reader.hpp"
@@ -22,17 +25,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 double microseconds(Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); }
-
-/// Where a planned measurement's final state will come from.
-struct TrackedMeasurement {
-  std::size_t outcome = 0;  ///< index into RunResult::measurements
-  std::size_t epoch = 0;    ///< index into RunResult::epochs
-  std::shared_ptr<const PseudorangeFactor> factor;
-  FactorId id = 0;
-  Key switch_key = 0;
-  FactorState state;  ///< final, once known
-  bool done = false;  ///< left the window
-};
 
 // A receiver's position, m from the earth's centre: from 1,400 km below the
 // surface to beyond the geostationary orbit. Anything else is an estimate
@@ -58,11 +50,138 @@ bool fileHasOdometry(const std::string& path) {
   return false;
 }
 
-/// Everything the smoother-based run keeps between epochs.
+/// Fault-detection scores of measurements handed over one by one in file
+/// order. A listed fault belongs to the first measurement of its satellite
+/// and system at or after (fault time − 1 ms), and matches it when that
+/// measurement lies within 1 ms of the fault; so each measurement's faults
+/// are known when it arrives and nothing but the list is kept.
+class FaultScorer {
+ public:
+  explicit FaultScorer(const std::vector<InjectedFault>& faults) {
+    for (const auto& f : faults) pending_[{f.satellite_id, f.system}].times.push_back(f.time);
+    for (auto& [satellite, list] : pending_) std::sort(list.times.begin(), list.times.end());
+  }
+
+  void add(const MeasurementOutcome& m) {
+    bool faulty = false;
+    const auto it = pending_.find({m.satellite_id, m.system});
+    if (it != pending_.end()) {
+      Pending& list = it->second;
+      // Faults whose window starts at or before m.time and after the previous
+      // measurement of this satellite: m is the first one they can match.
+      while (list.next < list.times.size() && !(m.time < list.times[list.next] - 1e-3)) {
+        if (std::abs(m.time - list.times[list.next]) <= 1e-3) {
+          faulty = true;
+          ++d_.faults;
+        } else {
+          ++d_.unmatched;
+        }
+        ++list.next;
+      }
+    }
+    if (!m.excluded) return;
+    if (faulty) ++d_.true_positives;
+    else ++d_.false_positives;
+  }
+
+  /// The scores; faults after the last measurement of their satellite are unmatched.
+  FaultDetection finish() const {
+    FaultDetection d = d_;
+    for (const auto& [satellite, list] : pending_) d.unmatched += static_cast<long>(list.times.size() - list.next);
+    const long flagged = d.true_positives + d.false_positives;
+    d.precision = flagged > 0 ? double(d.true_positives) / double(flagged) : 0.0;
+    d.recall = d.faults > 0 ? double(d.true_positives) / double(d.faults) : 0.0;
+    return d;
+  }
+
+ private:
+  struct Pending {
+    std::vector<double> times;  ///< sorted
+    std::size_t next = 0;       ///< the first not yet given a measurement
+  };
+  std::map<std::pair<int, int>, Pending> pending_;  ///< by (satellite, system)
+  FaultDetection d_;
+};
+
+/// Where every epoch and measurement goes once final, in file order: the
+/// statistics (RunResult's counters, epoch_records), the streamed files,
+/// the fault scores and, with RunOptions::keep_outcomes, RunResult::epochs
+/// and measurements.
+static_assert(sizeof(EpochRecord) <= 80, "EpochRecord is what grows with the drive: keep it small");
+
+class RunSink {
+ public:
+  RunSink(RunResult& result, const io::Truth& truth, FaultScorer* faults, RunOutputStream* files)
+      : result_(result), truth_(truth), faults_(faults), files_(files), keep_(result.options.keep_outcomes) {}
+
+  void epoch(EpochOutcome&& e) {
+    if (const PointRecord* p = truth_.nearest(e.time, 1e-3))
+      e.truth = Eigen::Vector3d(p->position[0], p->position[1], p->position[2]);
+    EpochRecord r;
+    r.time = e.time;
+    r.latency_us = e.latency_us;
+    r.update_us = e.stats.total_us;
+    r.solved = e.solved;
+    r.has_truth = e.truth.has_value();
+    r.failure = e.solved ? -1 : failureIndex(e.failure);
+    r.n_pseudoranges = e.n_pseudoranges;
+    r.cliques_reeliminated = e.stats.cliques_reeliminated;
+    r.cliques_backsubstituted = e.stats.cliques_backsubstituted;
+    r.factors_relinearized = e.stats.factors_relinearized;
+    r.filtered_2d_m = r.filtered_3d_m = r.smoothed_2d_m = r.smoothed_3d_m = std::nan("");
+    if (e.solved && e.truth) {
+      const TruthError filtered = truthError(e.filtered, *e.truth), smoothed = truthError(e.smoothed, *e.truth);
+      r.filtered_2d_m = filtered.horizontal_m;
+      r.filtered_3d_m = filtered.spatial_m;
+      r.smoothed_2d_m = smoothed.horizontal_m;
+      r.smoothed_3d_m = smoothed.spatial_m;
+    }
+    if (e.solved) result_.updates.add(e.stats);
+    result_.epoch_records.push_back(r);
+    if (files_) files_->addEpoch(e);
+    if (keep_) result_.epochs.push_back(std::move(e));
+  }
+
+  void measurement(MeasurementOutcome&& m) {
+    ++result_.measurements_used;
+    result_.measurements_downweighted += m.excluded;
+    if (faults_) faults_->add(m);
+    if (files_) files_->addMeasurement(m);
+    if (keep_) result_.measurements.push_back(std::move(m));
+  }
+
+ private:
+  std::int32_t failureIndex(const std::string& reason) {
+    auto& texts = result_.failure_texts;
+    const auto it = std::find(texts.begin(), texts.end(), reason);
+    if (it != texts.end()) return static_cast<std::int32_t>(it - texts.begin());
+    texts.push_back(reason);
+    return static_cast<std::int32_t>(texts.size() - 1);
+  }
+
+  RunResult& result_;
+  const io::Truth& truth_;
+  FaultScorer* faults_;
+  RunOutputStream* files_;
+  bool keep_;
+};
+
+/// The smoother-based run. It holds an epoch and its pseudoranges only until
+/// they are final: the epoch's state and the pseudoranges' factors left the
+/// window (UpdateResult::marginalized_variables / marginalized_factors carry
+/// their last estimate and state), or finish() takes them from the window;
+/// then it hands them to the sink in file order. A pseudorange's residual
+/// and switch weight need the final values of its factor's variables: those
+/// are kept from the update that marginalized them until every residual that
+/// reads them is computed (in practice within the same update), the static
+/// ones (gnss-odo's inter-system biases) as they were when the first factor on
+/// them left the window.
 class SmootherRun {
  public:
-  SmootherRun(RunResult& result, gnss::Problem& problem, Smoother& smoother, int restart_after_failures)
-      : result_(result), problem_(problem), smoother_(smoother), restart_after_failures_(restart_after_failures) {}
+  SmootherRun(RunResult& result, RunSink& sink, gnss::Problem& problem, Smoother& smoother,
+              int restart_after_failures)
+      : result_(result), sink_(sink), problem_(problem), smoother_(smoother),
+        restart_after_failures_(restart_after_failures) {}
 
   /// The smoother cannot go on from its state: `restart_after_failures`
   /// epochs in a row failed, or an estimate left the plausible positions.
@@ -73,13 +192,13 @@ class SmootherRun {
     EpochOutcome out;
     out.time = epoch.time;
     out.n_pseudoranges = static_cast<int>(epoch.pseudoranges.size());
-    const std::size_t epoch_index = result_.epochs.size();
 
     const auto start = Clock::now();
     const gnss::EpochPlan plan = problem_.plan(epoch);
     if (!plan.status.ok()) {
       problem_.reject(plan, epoch);
-      fail(out, plan.status.message());
+      fail(std::move(out), plan.status.message());
+      emitFinal();
       return;
     }
     const UpdateResult update = smoother_.update(plan.request);
@@ -87,20 +206,25 @@ class SmootherRun {
     if (!update.ok()) {
       out.latency_us = microseconds(Clock::now() - start);
       problem_.reject(plan, epoch);
-      fail(out, std::string("smoother: ") + toString(update.status));
+      fail(std::move(out), std::string("smoother: ") + toString(update.status));
+      emitFinal();
       return;
     }
     // Reading back what the next epoch's prediction and the safeguards need
     // is part of the epoch's cost to a real-time user.
     problem_.accept(plan, update, smoother_);
     out.latency_us = microseconds(Clock::now() - start);
+    for (const NewVariable& v : plan.request.variables)
+      if (v.is_static) static_keys_.insert(v.key);
 
     Eigen::VectorXd x = update.newest == plan.state_key ? update.newest_estimate
                                                          : smoother_.estimate(plan.state_key).value_or(Eigen::VectorXd());
     if (x.size() == 0) x = plan.request.variables.front().initial;
     if (!x.allFinite() || !plausiblePosition(problem_.position(x))) {
-      fail(out, "implausible estimate (not a position on or near the earth)");
+      fail(std::move(out), "implausible estimate (not a position on or near the earth)");
       if (restart_after_failures_ > 0) restart_reason_ = "implausible estimate at t=" + formatTime(epoch.time);
+      // What left the window in this update is final all the same.
+      absorbMarginalized(update);
       return;
     }
     consecutive_failures_ = 0;
@@ -118,95 +242,185 @@ class SmootherRun {
     if (plan.clean_regime) ++result_.clean_regime_epochs;
     out.start_window = plan.start_window;
     if (plan.start_window) ++result_.start_window_epochs;
-    state_of_epoch_[plan.state_key] = {epoch_index, plan.clock_correction_m};
+
+    const std::size_t epoch_seq = epoch_base_ + epochs_.size();
+    PendingEpoch& pending = epochs_.emplace_back();
+    pending.out = std::move(out);
+    pending.in_window = true;
+    pending.clock_correction = plan.clock_correction_m;
+    pending.measurements_pending = static_cast<int>(plan.measurements.size());
+    state_of_epoch_[plan.state_key] = epoch_seq;
 
     for (const auto& pm : plan.measurements) {
-      TrackedMeasurement t;
-      t.outcome = result_.measurements.size();
-      t.epoch = epoch_index;
+      PendingMeasurement& t = measurements_.emplace_back();
+      t.out = {epoch.time, pm.satellite_id, pm.system, 0.0, 1.0, false};
+      t.epoch = epoch_seq;
       t.factor = pm.factor;
       t.id = pm.request_index < update.factor_ids.size() ? update.factor_ids[pm.request_index] : 0;
       t.switch_key = pm.switch_key;
-      result_.measurements.push_back({epoch.time, pm.satellite_id, pm.system, 0.0, 1.0, false});
-      tracked_.push_back(std::move(t));
-      by_id_[tracked_.back().id] = tracked_.size() - 1;
+      by_id_[t.id] = measurement_base_ + measurements_.size() - 1;
     }
     ++result_.epochs_solved;
-    result_.epochs.push_back(std::move(out));
     absorbMarginalized(update);
   }
 
-  /// Epochs and factors still in the window take their final estimate.
+  /// Epochs and factors still in the window take their current estimate,
+  /// and everything is handed on.
   void finish() {
-    for (auto& [key, info] : state_of_epoch_)
-      if (auto v = smoother_.estimate(key)) setSmoothed(info, *v);
-    for (auto& t : tracked_)
-      if (!t.done)
+    for (const auto& [key, seq] : state_of_epoch_)
+      if (auto v = smoother_.estimate(key)) setSmoothed(epochAt(seq), *v);
+    state_of_epoch_.clear();
+    for (auto& e : epochs_) e.in_window = false;
+    for (auto& t : measurements_)
+      if (!t.factor_done)
         if (auto s = smoother_.factorState(t.id)) t.state = *s;
-    for (auto& t : tracked_) {
-      MeasurementOutcome& m = result_.measurements[t.outcome];
-      m.whitened_residual = residual(t);
-      double weight = t.state.weight;
-      if (t.switch_key != 0) weight = switchScale(valueOf(t.switch_key).value_or(Eigen::VectorXd::Ones(1))[0]);
-      m.weight = weight;
-      m.excluded = weight < 0.5;
-      if (m.excluded) ++result_.epochs[t.epoch].n_downweighted;
-    }
+    for (auto& t : measurements_)
+      if (!t.final) settle(t);
+    by_id_.clear();
+    waiting_.clear();
+    emitFinal();
   }
 
  private:
-  struct EpochInfo {
-    std::size_t index = 0;
+  struct PendingEpoch {
+    EpochOutcome out;
+    bool in_window = false;  ///< its state is still in the smoother
     double clock_correction = 0;
+    int measurements_pending = 0;  ///< its pseudoranges not yet final
+    bool final() const { return !in_window && measurements_pending == 0; }
+  };
+  struct PendingMeasurement {
+    MeasurementOutcome out;
+    std::size_t epoch = 0;  ///< sequence number of its epoch
+    std::shared_ptr<const PseudorangeFactor> factor;
+    FactorId id = 0;
+    Key switch_key = 0;
+    FactorState state;        ///< final, once factor_done
+    bool factor_done = false;  ///< the factor left the window
+    bool final = false;        ///< out holds its final residual and weight
+  };
+  /// A variable's value for the residuals: as it left the window, or (for a
+  /// variable still in it) the estimate when a factor on it left.
+  struct StoredValue {
+    Eigen::VectorXd value;
+    bool marginalized = false;
   };
 
-  void fail(EpochOutcome& out, const std::string& reason) {
+  void fail(EpochOutcome&& out, const std::string& reason) {
     const double t = out.time;
     out.failure = reason;
     ++result_.epochs_failed;
     ++result_.failure_reasons[reason];
-    result_.epochs.push_back(std::move(out));
+    epochs_.emplace_back().out = std::move(out);  // final at once
     if (restart_after_failures_ > 0 && ++consecutive_failures_ >= restart_after_failures_ && restart_reason_.empty())
       restart_reason_ = std::to_string(consecutive_failures_) + " epochs in a row failed up to t=" + formatTime(t) +
                         " (last: " + reason + ")";
   }
 
-  void setSmoothed(const EpochInfo& info, const Eigen::VectorXd& x) {
-    EpochOutcome& e = result_.epochs[info.index];
-    e.smoothed = problem_.position(x);
-    e.clock_smoothed_m = problem_.clock(x) + info.clock_correction;
+  PendingEpoch& epochAt(std::size_t seq) { return epochs_[seq - epoch_base_]; }
+  PendingMeasurement& measurementAt(std::size_t seq) { return measurements_[seq - measurement_base_]; }
+
+  void setSmoothed(PendingEpoch& e, const Eigen::VectorXd& x) {
+    e.out.smoothed = problem_.position(x);
+    e.out.clock_smoothed_m = problem_.clock(x) + e.clock_correction;
   }
 
   void absorbMarginalized(const UpdateResult& update) {
     for (const auto& mv : update.marginalized_variables) {
-      final_values_[mv.key] = mv.value;
+      values_[mv.key] = {mv.value, true};
       const auto it = state_of_epoch_.find(mv.key);
       if (it != state_of_epoch_.end()) {
-        setSmoothed(it->second, mv.value);
+        PendingEpoch& e = epochAt(it->second);
+        setSmoothed(e, mv.value);
+        e.in_window = false;
         state_of_epoch_.erase(it);
       }
     }
     for (const auto& mf : update.marginalized_factors) {
       const auto it = by_id_.find(mf.id);
       if (it == by_id_.end()) continue;
-      TrackedMeasurement& t = tracked_[it->second];
+      const std::size_t seq = it->second;
+      PendingMeasurement& t = measurementAt(seq);
       t.state = mf.state;
-      t.done = true;
-      // Static variables (gnss-odo ISBs) stay in the window: take them now.
+      t.factor_done = true;
       for (Key k : t.factor->keys())
-        if (!final_values_.count(k))
-          if (auto v = smoother_.estimate(k)) final_values_[k] = *v;
+        if (!values_.count(k))
+          if (auto v = smoother_.estimate(k)) values_[k] = {std::move(*v), false};
       by_id_.erase(it);
+      waiting_.push_back(seq);
+    }
+    result_.retained.values = std::max(result_.retained.values, values_.size());
+    // A residual is computed once every variable it reads is final.
+    std::erase_if(waiting_, [&](std::size_t seq) {
+      PendingMeasurement& t = measurementAt(seq);
+      if (!valuesFinal(t)) return false;
+      settle(t);
+      return true;
+    });
+    // Values no residual still to compute reads are dropped; a static
+    // variable's stays, later factors on it read the same one.
+    std::erase_if(values_, [&](const auto& entry) {
+      if (!entry.second.marginalized) return false;
+      for (std::size_t seq : waiting_) {
+        const PendingMeasurement& t = measurementAt(seq);
+        const auto& keys = t.factor->keys();
+        if (t.switch_key == entry.first || std::find(keys.begin(), keys.end(), entry.first) != keys.end())
+          return false;
+      }
+      return true;
+    });
+    emitFinal();
+  }
+
+  bool isFinal(Key k) const {
+    if (static_keys_.count(k)) return true;
+    const auto it = values_.find(k);
+    return it != values_.end() && it->second.marginalized;
+  }
+  bool valuesFinal(const PendingMeasurement& t) const {
+    for (Key k : t.factor->keys())
+      if (!isFinal(k)) return false;
+    return t.switch_key == 0 || isFinal(t.switch_key);
+  }
+
+  /// The measurement's final residual and weight, counted into its epoch.
+  void settle(PendingMeasurement& t) {
+    MeasurementOutcome& m = t.out;
+    m.whitened_residual = residual(t);
+    double weight = t.state.weight;
+    if (t.switch_key != 0) weight = switchScale(valueOf(t.switch_key).value_or(Eigen::VectorXd::Ones(1))[0]);
+    m.weight = weight;
+    m.excluded = weight < 0.5;
+    PendingEpoch& e = epochAt(t.epoch);
+    if (m.excluded) ++e.out.n_downweighted;
+    --e.measurements_pending;
+    t.final = true;
+  }
+
+  /// Hands on what is final at the front of each queue, keeping file order.
+  void emitFinal() {
+    RetainedPeak& peak = result_.retained;
+    peak.epochs = std::max(peak.epochs, epochs_.size());
+    peak.measurements = std::max(peak.measurements, measurements_.size());
+    while (!measurements_.empty() && measurements_.front().final) {
+      sink_.measurement(std::move(measurements_.front().out));
+      measurements_.pop_front();
+      ++measurement_base_;
+    }
+    while (!epochs_.empty() && epochs_.front().final()) {
+      sink_.epoch(std::move(epochs_.front().out));
+      epochs_.pop_front();
+      ++epoch_base_;
     }
   }
 
   std::optional<Eigen::VectorXd> valueOf(Key key) const {
-    const auto it = final_values_.find(key);
-    if (it != final_values_.end()) return it->second;
+    const auto it = values_.find(key);
+    if (it != values_.end()) return it->second.value;
     return smoother_.estimate(key);
   }
 
-  double residual(const TrackedMeasurement& t) const {
+  double residual(const PendingMeasurement& t) const {
     std::vector<Eigen::VectorXd> values;
     std::vector<const double*> ptrs;
     for (Key k : t.factor->keys()) {
@@ -221,21 +435,27 @@ class SmootherRun {
   }
 
   RunResult& result_;
+  RunSink& sink_;
   gnss::Problem& problem_;
   Smoother& smoother_;
   int restart_after_failures_ = 0;
   int consecutive_failures_ = 0;
   std::string restart_reason_;  ///< empty until a restart is needed
-  std::vector<TrackedMeasurement> tracked_;
-  std::unordered_map<FactorId, std::size_t> by_id_;
-  std::unordered_map<Key, EpochInfo> state_of_epoch_;  ///< epochs still in the window
-  std::unordered_map<Key, Eigen::VectorXd> final_values_;
+  std::deque<PendingEpoch> epochs_;                ///< not yet handed on, file order
+  std::size_t epoch_base_ = 0;                     ///< sequence number of epochs_.front()
+  std::deque<PendingMeasurement> measurements_;    ///< not yet handed on, file order
+  std::size_t measurement_base_ = 0;
+  std::unordered_map<Key, std::size_t> state_of_epoch_;  ///< state key -> epoch, while in the window
+  std::unordered_map<FactorId, std::size_t> by_id_;      ///< factor in the window -> measurement
+  std::vector<std::size_t> waiting_;  ///< factor left the window, a variable it reads not yet final
+  std::unordered_map<Key, StoredValue> values_;
+  std::unordered_set<Key> static_keys_;
 };
 
 /// The `spp` baseline: each epoch alone with the robust single-epoch fix.
 class SppRun {
  public:
-  explicit SppRun(RunResult& result) : result_(result) {}
+  SppRun(RunResult& result, RunSink& sink) : result_(result), sink_(sink) {}
 
   void addEpoch(const Epoch& epoch) {
     EpochOutcome out;
@@ -253,7 +473,7 @@ class SppRun {
                              : "single-epoch fix: " + toString(fix.status);
       ++result_.epochs_failed;
       ++result_.failure_reasons[out.failure];
-      result_.epochs.push_back(std::move(out));
+      sink_.epoch(std::move(out));
       last_.reset();  // the next fix starts afresh, not from a bad one
       return;
     }
@@ -269,61 +489,30 @@ class SppRun {
       // Cauchy IRLS weight of the fix (0 when rejected as an outlier).
       const double k = o.cauchy_k;
       const double w = fix.rejected[i] ? 0.0 : 1.0 / (1.0 + e * e / (k * k));
-      result_.measurements.push_back({epoch.time, epoch.pseudoranges[i].satellite_id, static_cast<int>(meas[i].system),
-                                      e, w, w < 0.5});
+      sink_.measurement({epoch.time, epoch.pseudoranges[i].satellite_id, static_cast<int>(meas[i].system), e, w,
+                         w < 0.5});
       if (w < 0.5) ++out.n_downweighted;
     }
     ++result_.epochs_solved;
-    result_.epochs.push_back(std::move(out));
+    sink_.epoch(std::move(out));
   }
 
  private:
   RunResult& result_;
+  RunSink& sink_;
   int reference_ = -1;
   std::optional<Eigen::Vector3d> last_;
 };
 
-ErrorSummary errorsOf(const std::vector<EpochOutcome>& epochs, bool smoothed) {
+/// Over the solved epochs with truth.
+ErrorSummary errorsOf(const std::deque<EpochRecord>& records, bool smoothed) {
   std::vector<double> e2, e3;
-  for (const auto& e : epochs) {
-    if (!e.solved || !e.truth) continue;
-    const TruthError error = truthError(smoothed ? e.smoothed : e.filtered, *e.truth);
-    e2.push_back(error.horizontal_m);
-    e3.push_back(error.spatial_m);
+  for (const auto& r : records) {
+    if (!r.solved || !r.has_truth) continue;
+    e2.push_back(smoothed ? r.smoothed_2d_m : r.filtered_2d_m);
+    e3.push_back(smoothed ? r.smoothed_3d_m : r.filtered_3d_m);
   }
-  return {io::computeErrorStats(e2), io::computeErrorStats(e3)};
-}
-
-FaultDetection scoreFaults(const std::vector<InjectedFault>& faults, const std::vector<MeasurementOutcome>& meas) {
-  // Measurements by (satellite, system), in time order, for a 1 ms time match.
-  std::map<std::pair<int, int>, std::vector<std::size_t>> index;
-  for (std::size_t i = 0; i < meas.size(); ++i) index[{meas[i].satellite_id, meas[i].system}].push_back(i);
-  std::vector<bool> faulty(meas.size(), false);
-  FaultDetection d;
-  for (const auto& f : faults) {
-    const auto it = index.find({f.satellite_id, f.system});
-    bool matched = false;
-    if (it != index.end()) {
-      const auto& list = it->second;
-      auto pos = std::lower_bound(list.begin(), list.end(), f.time - 1e-3,
-                                  [&](std::size_t i, double t) { return meas[i].time < t; });
-      if (pos != list.end() && std::abs(meas[*pos].time - f.time) <= 1e-3) {
-        faulty[*pos] = true;
-        matched = true;
-      }
-    }
-    if (matched) ++d.faults;
-    else ++d.unmatched;
-  }
-  for (std::size_t i = 0; i < meas.size(); ++i) {
-    if (!meas[i].excluded) continue;
-    if (faulty[i]) ++d.true_positives;
-    else ++d.false_positives;
-  }
-  const long flagged = d.true_positives + d.false_positives;
-  d.precision = flagged > 0 ? double(d.true_positives) / double(flagged) : 0.0;
-  d.recall = d.faults > 0 ? double(d.true_positives) / double(d.faults) : 0.0;
-  return d;
+  return {io::computeErrorStats(std::move(e2)), io::computeErrorStats(std::move(e3))};
 }
 
 void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCallback& progress) {
@@ -431,6 +620,26 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     result.error = "smoother options: " + valid.message();
     return;
   }
+  if (result.problem != "spp")
+    if (const auto made = gnss::makeProblem(result.problem, problem_options); !made.ok()) {
+      result.error = "problem options: " + made.status().message();
+      return;
+    }
+
+  std::optional<RunOutputStream> files;
+  if (opt.output_dir) {
+    Result<RunOutputStream> opened = RunOutputStream::open(*opt.output_dir);
+    if (!opened.ok()) {
+      result.error = opened.status().message();
+      return;
+    }
+    files.emplace(std::move(opened).value());
+  }
+  std::optional<FaultScorer> fault_scorer;
+  if (faults_ok) fault_scorer.emplace(faults);
+  faults = {};  // the scorer keeps what it needs
+  RunSink sink(result, truth, fault_scorer ? &*fault_scorer : nullptr, files ? &*files : nullptr);
+
   std::unique_ptr<Smoother> smoother;
   std::unique_ptr<gnss::Problem> problem;
   std::optional<SmootherRun> smoother_run;
@@ -441,15 +650,10 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     smoother = (opt.solver == "batch" ? makeBatchSmoother(smoother_options)
                                       : makeIncrementalSmoother(smoother_options))
                    .value();
-    problem = gnss::makeProblem(result.problem, problem_options).value();  // checked below, before the first start()
-    smoother_run.emplace(result, *problem, *smoother, opt.restart_after_failed_epochs);
+    problem = gnss::makeProblem(result.problem, problem_options).value();  // checked above, before the first start()
+    smoother_run.emplace(result, sink, *problem, *smoother, opt.restart_after_failed_epochs);
   };
-  if (result.problem != "spp")
-    if (const auto made = gnss::makeProblem(result.problem, problem_options); !made.ok()) {
-      result.error = "problem options: " + made.status().message();
-      return;
-    }
-  if (result.problem == "spp") spp_run.emplace(result);
+  if (result.problem == "spp") spp_run.emplace(result, sink);
   else start();
 
   Epoch epoch;
@@ -473,12 +677,9 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   }
   if (smoother_run) smoother_run->finish();
 
-  for (auto& e : result.epochs)
-    if (const PointRecord* p = truth.nearest(e.time, 1e-3))
-      e.truth = Eigen::Vector3d(p->position[0], p->position[1], p->position[2]);
-  result.filtered_errors = errorsOf(result.epochs, false);
-  result.smoothed_errors = errorsOf(result.epochs, true);
-  if (faults_ok) result.fault_detection = scoreFaults(faults, result.measurements);
+  result.filtered_errors = errorsOf(result.epoch_records, false);
+  result.smoothed_errors = errorsOf(result.epoch_records, true);
+  if (fault_scorer) result.fault_detection = fault_scorer->finish();
   if (group_delay)
     result.group_delay = GroupDelaySummary{*opt.nav_path, static_cast<int>(group_delay->tgd().size()),
                                            group_delay->corrected(), group_delay->uncorrected(),
@@ -502,13 +703,11 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     result.error += ": nothing to solve; is it a data file in the format of data/README.md?";
   }
 
-  if (opt.output_dir) {
-    std::string why;
-    if (!writeRunOutputs(result, *opt.output_dir, &why)) {
+  if (files)
+    if (const Status written = files->finish(result); !written.ok()) {
       result.ok = false;
-      result.error = why;
+      result.error = written.message();
     }
-  }
 }
 
 }  // namespace

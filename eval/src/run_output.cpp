@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
+#include <utility>
 
 #include "fixlag/eval/scoring.hpp"
 #include "fixlag/io/trajectory_writer.hpp"
@@ -32,25 +34,28 @@ nlohmann::json errorsJson(const ErrorSummary& e) {
   return j;
 }
 
-template <class F>
-nlohmann::json meanMax(const RunResult& r, F field) {
-  double sum = 0, max = 0;
-  long n = 0;
-  for (const auto& e : r.epochs) {
-    if (!e.solved) continue;
-    const double v = field(e.stats);
-    sum += v;
-    max = std::max(max, v);
-    ++n;
-  }
-  return {{"mean", n ? sum / double(n) : 0.0}, {"max", max}};
+nlohmann::json meanMax(const UpdateWork& w, const UpdateWork::MeanMax& m) {
+  return {{"mean", w.epochs ? m.sum / double(w.epochs) : 0.0}, {"max", m.max}};
 }
 
 }  // namespace
 
+void UpdateWork::add(const UpdateStats& s) {
+  const auto take = [](MeanMax& m, double v) {
+    m.sum += v;
+    m.max = std::max(m.max, v);
+  };
+  ++epochs;
+  take(cliques_reeliminated, double(s.cliques_reeliminated));
+  take(cliques_backsubstituted, double(s.cliques_backsubstituted));
+  take(weights_checked, double(s.weights_checked));
+  take(factors_relinearized, double(s.factors_relinearized));
+  take(variables_in_window, double(s.variables_in_window));
+}
+
 std::optional<LatencyStats> latencyStats(const RunResult& result) {
   std::vector<double> v;
-  for (const auto& e : result.epochs)
+  for (const auto& e : result.epoch_records)
     if (e.solved) v.push_back(e.latency_us);
   if (v.empty()) return std::nullopt;
   std::sort(v.begin(), v.end());
@@ -84,13 +89,9 @@ nlohmann::json summaryJson(const RunResult& r) {
                  {"lock_in_recovery", r.lock_in_recovery_epochs},
                  {"clean_regime", r.clean_regime_epochs}, {"start_window", r.start_window_epochs},
                  {"restarts", r.restarts}};
-  long n_meas = 0, n_excl = 0, n_truth = 0;
-  for (const auto& m : r.measurements) {
-    ++n_meas;
-    n_excl += m.excluded;
-  }
-  for (const auto& e : r.epochs) n_truth += e.solved && e.truth.has_value();
-  j["measurements"] = {{"used", n_meas}, {"downweighted", n_excl}};
+  long n_truth = 0;
+  for (const auto& e : r.epoch_records) n_truth += e.solved && e.has_truth;
+  j["measurements"] = {{"used", r.measurements_used}, {"downweighted", r.measurements_downweighted}};
   j["errors"] = {{"epochs_with_truth", n_truth},
                  {"filtered", errorsJson(r.filtered_errors)},
                  {"smoothed", errorsJson(r.smoothed_errors)}};
@@ -98,19 +99,19 @@ nlohmann::json summaryJson(const RunResult& r) {
     j["latency_us"] = {{"p50", l->p50}, {"p99", l->p99}, {"max", l->max}, {"mean", l->mean}};
     // The smoother's own share (Smoother::update), without building the request.
     std::vector<double> u;
-    for (const auto& e : r.epochs)
-      if (e.solved) u.push_back(e.stats.total_us);
+    for (const auto& e : r.epoch_records)
+      if (e.solved) u.push_back(e.update_us);
     std::sort(u.begin(), u.end());
     j["latency_us"]["update"] = {{"p50", io::quantileSorted(u, 0.5)}, {"p99", io::quantileSorted(u, 0.99)}};
   } else {
     j["latency_us"] = nullptr;
   }
-  j["updates"] = {
-      {"cliques_reeliminated", meanMax(r, [](const UpdateStats& s) { return double(s.cliques_reeliminated); })},
-      {"cliques_backsubstituted", meanMax(r, [](const UpdateStats& s) { return double(s.cliques_backsubstituted); })},
-      {"weights_checked", meanMax(r, [](const UpdateStats& s) { return double(s.weights_checked); })},
-      {"factors_relinearized", meanMax(r, [](const UpdateStats& s) { return double(s.factors_relinearized); })},
-      {"variables_in_window", meanMax(r, [](const UpdateStats& s) { return double(s.variables_in_window); })}};
+  const UpdateWork& w = r.updates;
+  j["updates"] = {{"cliques_reeliminated", meanMax(w, w.cliques_reeliminated)},
+                  {"cliques_backsubstituted", meanMax(w, w.cliques_backsubstituted)},
+                  {"weights_checked", meanMax(w, w.weights_checked)},
+                  {"factors_relinearized", meanMax(w, w.factors_relinearized)},
+                  {"variables_in_window", meanMax(w, w.variables_in_window)}};
   if (r.fault_detection) {
     const FaultDetection& f = *r.fault_detection;
     j["fde"] = {{"precision", f.precision}, {"recall", f.recall}, {"faults", f.faults},
@@ -174,41 +175,42 @@ std::string measurementsCsvRow(const MeasurementOutcome& m) {
          number(m.whitened_residual) + "," + number(m.weight) + "," + (m.excluded ? "1" : "0");
 }
 
-bool writeRunOutputs(const RunResult& result, const std::string& dir, std::string* why) {
+Result<RunOutputStream> RunOutputStream::open(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) {
-    if (why) *why = "cannot create '" + dir + "': " + ec.message();
-    return false;
+  if (ec) return Status::ioError("cannot create '" + dir + "': " + ec.message());
+  RunOutputStream s;
+  s.dir_ = dir;
+  s.trajectory_path_ = (fs::path(dir) / "trajectory.csv").string();
+  s.measurements_path_ = (fs::path(dir) / "measurements.csv").string();
+  for (auto [out, path, header] : {std::tuple{&s.trajectory_, &s.trajectory_path_, trajectoryCsvHeader()},
+                                   std::tuple{&s.measurements_, &s.measurements_path_, measurementsCsvHeader()}}) {
+    out->open(*path);
+    if (!*out) return Status::ioError("cannot write '" + *path + "'");
+    *out << header << '\n';
   }
-  auto writeCsv = [&](const std::string& name, const char* header, auto&& rows) {
-    const std::string path = (fs::path(dir) / name).string();
-    std::ofstream out(path);
-    if (!out) {
-      if (why) *why = "cannot write '" + path + "'";
-      return false;
-    }
-    out << header << '\n';
-    rows(out);
-    out.flush();
-    if (!out) {
-      if (why) *why = "write to '" + path + "' failed";
-      return false;
-    }
-    return true;
-  };
-  if (!writeCsv("trajectory.csv", trajectoryCsvHeader(), [&](std::ostream& out) {
-        for (const auto& e : result.epochs) out << trajectoryCsvRow(e) << '\n';
-      }))
-    return false;
-  if (!writeCsv("measurements.csv", measurementsCsvHeader(), [&](std::ostream& out) {
-        for (const auto& m : result.measurements) out << measurementsCsvRow(m) << '\n';
-      }))
-    return false;
-  const Status written = io::writeJsonFile((fs::path(dir) / "summary.json").string(), summaryJson(result));
-  if (!written.ok() && why) *why = written.message();
-  return written.ok();
+  return s;
+}
+
+void RunOutputStream::addEpoch(const EpochOutcome& epoch) { trajectory_ << trajectoryCsvRow(epoch) << '\n'; }
+
+void RunOutputStream::addMeasurement(const MeasurementOutcome& m) { measurements_ << measurementsCsvRow(m) << '\n'; }
+
+Status RunOutputStream::finish(const RunResult& result) {
+  for (auto [out, path] : {std::pair{&trajectory_, &trajectory_path_}, std::pair{&measurements_, &measurements_path_}}) {
+    out->flush();
+    if (!*out) return Status::ioError("write to '" + *path + "' failed");
+  }
+  return io::writeJsonFile((std::filesystem::path(dir_) / "summary.json").string(), summaryJson(result));
+}
+
+Status writeRunOutputs(const RunResult& result, const std::string& dir) {
+  Result<RunOutputStream> out = RunOutputStream::open(dir);
+  if (!out.ok()) return out.status();
+  for (const auto& e : result.epochs) out->addEpoch(e);
+  for (const auto& m : result.measurements) out->addMeasurement(m);
+  return out->finish(result);
 }
 
 }  // namespace fixlag::eval

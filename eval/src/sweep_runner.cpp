@@ -4,7 +4,6 @@
 
 #include "fixlag/eval/run.hpp"
 #include "fixlag/eval/run_output.hpp"
-#include "fixlag/eval/scoring.hpp"
 #include "fixlag/eval/sweep.hpp"
 
 namespace fixlag::eval {
@@ -19,11 +18,10 @@ RunSummary summarizeRun(const RunResult& r) {
   s.epochs_solved = r.epochs_solved;
   s.epochs_failed = r.epochs_failed;
   // Filtered (causal) errors: what a real-time user would have had.
-  for (const auto& e : r.epochs) {
-    if (!e.solved || !e.truth) continue;
-    const TruthError error = truthError(e.filtered, *e.truth);
-    s.err_3d.push_back(error.spatial_m);
-    s.err_2d.push_back(error.horizontal_m);
+  for (const auto& e : r.epoch_records) {
+    if (!e.solved || !e.has_truth) continue;
+    s.err_3d.push_back(e.filtered_3d_m);
+    s.err_2d.push_back(e.filtered_2d_m);
   }
   if (r.fault_detection) {
     const FaultDetection& f = *r.fault_detection;

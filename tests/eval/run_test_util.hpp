@@ -54,8 +54,11 @@ inline std::vector<std::string> splitCsv(const std::string& line) {
   return cells;
 }
 
+/// With RunOptions::keep_outcomes: the runner tests read RunResult::epochs
+/// and measurements (the streaming tests turn it off).
 inline RunOptions berlinOptions(const std::string& problem, const std::string& kernel, long epochs) {
   RunOptions o;
+  o.keep_outcomes = true;
   o.data_path = berlinInput();
   o.truth_path = berlinTruth();
   o.problem = problem;

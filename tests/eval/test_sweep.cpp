@@ -445,6 +445,7 @@ TEST(Sweep, EachJobRunsTheSweepsRunOptionsWithItsOwnFiles) {
   o.run.start_window_s = 3.0;
   o.run.skew_adaptation = false;
   o.run.restart_after_failed_epochs = 0;
+  o.run.keep_outcomes = true;
   o.kernels = {"huber:k=2"};
   o.fault_levels = {0.0, 0.3};
   o.out_dir = "out";
@@ -472,6 +473,7 @@ TEST(Sweep, EachJobRunsTheSweepsRunOptionsWithItsOwnFiles) {
     EXPECT_EQ(r.start_window_s, 3.0);
     EXPECT_FALSE(r.skew_adaptation);
     EXPECT_EQ(r.restart_after_failed_epochs, 0);
+    EXPECT_TRUE(r.keep_outcomes);
   }
   EXPECT_EQ(jobs[1].data_path, "out/data/Berlin_Potsdamer_Platz_f0.30_s7_Input.txt");
 }

@@ -5,9 +5,20 @@
 // ground truth (scoring.hpp) and fault-detection scores. Never throws; never stops on bad
 // data: reader issues are reported, epochs that cannot be solved are counted
 // with their reason and the run goes on.
+//
+// Memory: the runner holds an epoch and its pseudoranges only until they are
+// final (they left the smoother's window, as Smoother::update() reports in
+// marginalized_variables / marginalized_factors, or the run ended), then
+// hands them on in file order: to the output files (streamed, with
+// RunOptions::output_dir), to the statistics, and to RunResult::epochs /
+// measurements only with RunOptions::keep_outcomes. What grows with the drive
+// is one EpochRecord an epoch (the order statistics need every value) and
+// the ground truth, which is read whole.
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <deque>
 #include <functional>
 #include <map>
 #include <optional>
@@ -32,7 +43,15 @@ struct RunOptions {
   /// delay c·TGD from its pseudoranges, for receiver data that left it out
   /// (gnss::GroupDelayCorrection, group_delay.hpp). Unset: ranges as read.
   std::optional<std::string> nav_path;
-  std::optional<std::string> output_dir;   ///< write trajectory.csv, measurements.csv, summary.json
+  /// Write trajectory.csv and measurements.csv (a row as soon as it is
+  /// final, in file order) and, at the end, summary.json (docs/outputs.md).
+  std::optional<std::string> output_dir;
+  /// Also keep every EpochOutcome in RunResult::epochs and every
+  /// MeasurementOutcome in RunResult::measurements, for callers that want
+  /// the whole run in memory (tests; a few hundred bytes an epoch plus about
+  /// 40 a pseudorange). Off (`fixlag run`, the sweep): memory stays bounded
+  /// by the window apart from RunResult::epoch_records.
+  bool keep_outcomes = false;
   std::optional<long> max_epochs;          ///< stop after this many epochs (tests)
   bool strict_reader = false;              ///< stop at the first bad line instead of skipping it
   int iterations = 1;                      ///< SmootherOptions::iterations (Gauss-Newton/IRLS per update)
@@ -55,7 +74,8 @@ struct RunOptions {
   int restart_after_failed_epochs = 10;
 };
 
-/// One epoch of the run.
+/// One epoch of the run, whole (RunResult::epochs, with RunOptions::keep_outcomes;
+/// a trajectory.csv row).
 struct EpochOutcome {
   double time = 0;
   bool solved = false;
@@ -74,6 +94,25 @@ struct EpochOutcome {
   double latency_us = 0;   ///< building the request + Smoother::update()
   UpdateStats stats;
   std::optional<Eigen::Vector3d> truth;
+};
+
+/// What the run's statistics need of one epoch, kept for every epoch read
+/// whatever RunOptions::keep_outcomes says (80 bytes): the order statistics
+/// of errors and latencies need each epoch's numbers.
+struct EpochRecord {
+  double time = 0;
+  double latency_us = 0;  ///< EpochOutcome::latency_us
+  double update_us = 0;   ///< UpdateStats::total_us of the epoch's update (0 without one)
+  /// truthError() of the filtered and the smoothed position, horizontal and
+  /// 3D, m; NaN unless solved && has_truth.
+  double filtered_2d_m = 0, filtered_3d_m = 0, smoothed_2d_m = 0, smoothed_3d_m = 0;
+  /// Index into RunResult::failure_texts, -1 when solved.
+  std::int32_t failure = -1;
+  std::int32_t n_pseudoranges = 0;  ///< in the file
+  /// The update's work (UpdateStats), 0 without an update.
+  std::int32_t cliques_reeliminated = 0, cliques_backsubstituted = 0, factors_relinearized = 0;
+  bool solved = false;
+  bool has_truth = false;  ///< a truth point within 1 ms
 };
 
 /// The final state of one pseudorange.
@@ -111,6 +150,26 @@ struct GroupDelaySummary {
   std::vector<int> varying;  ///< PRNs whose TGD changes within the file
 };
 
+/// Mean and maximum of UpdateStats counters over the solved epochs
+/// (summed in epoch order), for summary.json `updates`.
+struct UpdateWork {
+  struct MeanMax {
+    double sum = 0, max = 0;
+  };
+  long epochs = 0;  ///< solved epochs summed
+  MeanMax cliques_reeliminated, cliques_backsubstituted, weights_checked, factors_relinearized,
+      variables_in_window;
+  void add(const UpdateStats& s);
+};
+
+/// The most the runner held at once while waiting for final states: what
+/// stays bounded by the window however long the drive (a test checks it).
+struct RetainedPeak {
+  std::size_t epochs = 0;        ///< epochs not yet handed on
+  std::size_t measurements = 0;  ///< pseudoranges not yet handed on
+  std::size_t values = 0;        ///< variable values kept for residuals still to compute
+};
+
 struct RunResult {
   bool ok = false;     ///< false: nothing could be run (`error` says why)
   std::string error;
@@ -130,6 +189,18 @@ struct RunResult {
   long reader_issue_count = 0;
   std::string truth_used;                  ///< path, empty without truth
   std::vector<std::string> warnings;       ///< truth or faults file problems
+  /// One per epoch read, in file order (always kept). A deque: it grows in
+  /// small blocks, never by copying into a buffer twice the size, whose
+  /// freed predecessors a long run would keep resident.
+  std::deque<EpochRecord> epoch_records;
+  /// The distinct failure reasons, in order of first appearance (EpochRecord::failure).
+  std::vector<std::string> failure_texts;
+  UpdateWork updates;
+  long measurements_used = 0;          ///< pseudoranges put into the graph
+  long measurements_downweighted = 0;  ///< of those, final weight < 0.5
+  RetainedPeak retained;
+  /// Every epoch read and every pseudorange put into the graph, in file
+  /// order: only with RunOptions::keep_outcomes, else empty.
   std::vector<EpochOutcome> epochs;
   std::vector<MeasurementOutcome> measurements;
   ErrorSummary filtered_errors, smoothed_errors;
