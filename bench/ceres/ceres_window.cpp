@@ -234,6 +234,9 @@ CeresWindow::~CeresWindow() {
   problem_.reset();  // before the loss and the parameter blocks it refers to
 }
 
+// The clock reference and ISB slots by the rule of fixlag's GnssProblemBase
+// (gnss/src/gnss_problem_base.hpp, private to the gnss library): the first
+// constellation seen is the reference, every other one the next slot.
 void CeresWindow::registerConstellations(const Epoch& epoch) {
   for (const auto& m : epoch.pseudoranges) {
     const int sys = static_cast<int>(m.system);
@@ -269,9 +272,22 @@ double CeresWindow::isbGuess(const Epoch& epoch, int slot, const Eigen::Vector3d
   return n % 2 ? r[n / 2] : 0.5 * (r[n / 2 - 1] + r[n / 2]);
 }
 
-void CeresWindow::addIsbPrior(State& state, int slot, double value) {
-  problem_->AddResidualBlock(new DiagonalPrior<1>(Eigen::Matrix<double, 1, 1>(value), Eigen::Matrix<double, 1, 1>(1000.0)),
-                             nullptr, &state.isb[static_cast<std::size_t>(slot)]);
+void CeresWindow::addIsb(State& state, std::size_t slot, double value, bool with_prior) {
+  state.isb[slot] = value;
+  state.has_isb[slot] = 1;
+  problem_->AddParameterBlock(&state.isb[slot], 1);
+  if (with_prior)  // a chain's first variable: N(value, 1000²)
+    problem_->AddResidualBlock(
+        new DiagonalPrior<1>(Eigen::Matrix<double, 1, 1>(value), Eigen::Matrix<double, 1, 1>(1000.0)), nullptr,
+        &state.isb[slot]);
+}
+
+void CeresWindow::dropNewest() {
+  State& st = window_.back();
+  problem_->RemoveParameterBlock(st.x);  // and every residual block on it
+  for (std::size_t c = 0; c < st.has_isb.size(); ++c)
+    if (st.has_isb[c]) problem_->RemoveParameterBlock(&st.isb[c]);
+  window_.pop_back();
 }
 
 bool CeresWindow::addPseudoranges(const Epoch& epoch, State& state, double correction, std::string& why) {
@@ -324,16 +340,10 @@ bool CeresWindow::addFirst(const Epoch& epoch, std::string& why) {
     for (std::size_t j = 0; j < fix.isb_constellations.size(); ++j)
       if (fix.isb_constellations[j] == isb_systems_[c] && fix.isb_observed[j]) isb = fix.isb[static_cast<int>(j)];
     if (!std::isfinite(isb)) isb = isbGuess(epoch, static_cast<int>(c), fix.position, fix.clock, clock_correction_);
-    st.isb[c] = isb;
-    st.has_isb[c] = 1;
-    problem_->AddParameterBlock(&st.isb[c], 1);
-    addIsbPrior(st, static_cast<int>(c), isb);
+    addIsb(st, c, isb, true);
   }
   if (!addPseudoranges(epoch, st, clock_correction_, why)) {
-    problem_->RemoveParameterBlock(st.x);
-    for (std::size_t c = 0; c < slots; ++c)
-      if (st.has_isb[c]) problem_->RemoveParameterBlock(&st.isb[c]);
-    window_.pop_back();
+    dropNewest();
     return false;
   }
   return true;
@@ -383,24 +393,16 @@ bool CeresWindow::addNext(const Epoch& epoch, std::string& why) {
   problem_->AddResidualBlock(new MotionFactor(dt, noise), nullptr, prev.x, st.x);
   for (std::size_t c = 0; c < slots; ++c) {
     if (c < prev.has_isb.size() && prev.has_isb[c]) {
-      st.isb[c] = prev.isb[c];
-      st.has_isb[c] = 1;
-      problem_->AddParameterBlock(&st.isb[c], 1);
+      addIsb(st, c, prev.isb[c], false);
       problem_->AddResidualBlock(new IsbWalkFactor(dt), nullptr, &prev.isb[c], &st.isb[c]);
     } else if (hasMeasurementOf(epoch, static_cast<int>(c))) {
       const double guess = isbGuess(epoch, static_cast<int>(c), x.segment<3>(cv_state::kPosition),
                                     x[cv_state::kClock], correction);
-      st.isb[c] = guess;
-      st.has_isb[c] = 1;
-      problem_->AddParameterBlock(&st.isb[c], 1);
-      addIsbPrior(st, static_cast<int>(c), guess);
+      addIsb(st, c, guess, true);
     }
   }
   if (!addPseudoranges(epoch, st, correction, why)) {
-    problem_->RemoveParameterBlock(st.x);
-    for (std::size_t c = 0; c < slots; ++c)
-      if (st.has_isb[c]) problem_->RemoveParameterBlock(&st.isb[c]);
-    window_.pop_back();
+    dropNewest();
     return false;
   }
   clock_correction_ = correction;

@@ -90,7 +90,10 @@ class CeresWindow {
   /// Replaces the oldest epoch and every factor on it by a linear prior on
   /// the variables those factors connect it to.
   void marginalizeOldest();
-  void addIsbPrior(State& state, int slot, double value);
+  /// The ISB variable of `slot` at `state`, with the prior of a chain's first one when `with_prior`.
+  void addIsb(State& state, std::size_t slot, double value, bool with_prior);
+  /// Removes the newest state, its variables and factors (a refused epoch).
+  void dropNewest();
 
   CeresWindowOptions options_;
   std::unique_ptr<ceres::LossFunction> loss_;  ///< shared by the pseudorange factors (not owned by the problem)
