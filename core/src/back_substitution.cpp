@@ -3,6 +3,7 @@
 // its wildfire threshold; hands each moved variable to the relinearization
 // policy. Changes only the variables' δ and what they last sent below.
 #include <algorithm>
+#include <limits>
 
 #include <Eigen/Core>
 
@@ -35,6 +36,10 @@ void BayesTreeSmoother::solveUpper(const Eigen::MatrixXd& R, Vector&& x) {
 }
 
 void BayesTreeSmoother::backSubstitute(UpdateStats& stats) {
+  frozen_before_ = options_.relinearize_horizon > 0 ? update_newest_time_ - options_.relinearize_horizon
+                                                    : -std::numeric_limits<double>::infinity();
+  leaving_before_ = update_newest_time_ - options_.lag;
+  invalidateSolved();
   const std::uint64_t stamp = ++scratch_stamp_;
   const double wildfire = options_.wildfire_threshold;
   std::vector<int> stack(roots_.begin(), roots_.end());
@@ -45,6 +50,9 @@ void BayesTreeSmoother::backSubstitute(UpdateStats& stats) {
     stack.pop_back();
     Clique& q = cliques_[c];
     bool recompute = q.stamp == pass_;
+    // Below the horizon nothing is relinearized or re-weighted any more:
+    // the cliques there (and below them, all older) are solved on demand.
+    if (!recompute && frozen(q)) continue;
     if (!recompute)
       for (int v : q.separator)
         if (vars_[v].changed_stamp == stamp) {
@@ -83,6 +91,61 @@ void BayesTreeSmoother::backSubstitute(UpdateStats& stats) {
       if (changed || q.stamp == pass_) afterDeltaChange(v, checked, stats);
     }
     for (int child : q.children) stack.push_back(child);
+  }
+}
+
+}  // namespace fixlag::bayes_tree
+
+namespace fixlag::bayes_tree {
+
+// Frozen: older than the horizon, but not leaving the window with this
+// update (those are solved for what marginalization reports, where a frozen
+// chain above them does not hide them: always when lag <= horizon).
+bool BayesTreeSmoother::frozen(const Clique& q) const {
+  for (int v : q.frontals)
+    if (vars_[v].is_static || !(vars_[v].time < frozen_before_) || vars_[v].time < leaving_before_) return false;
+  return true;
+}
+
+// δ of a variable as a full back-substitution would give it: its own for a
+// clique back-substitution keeps up to date, else solved down the path of
+// frozen cliques from the nearest up-to-date ancestor (cached until the
+// next change of the window).
+const Eigen::VectorXd& BayesTreeSmoother::exactDelta(int v) const {
+  const Variable& x = vars_[v];
+  if (x.clique < 0 || !frozen(cliques_[x.clique])) return x.delta;
+  if (x.solved_stamp != solve_stamp_) solveFrozenPath(x.clique);
+  return x.solved;
+}
+
+void BayesTreeSmoother::solveFrozenPath(int c) const {
+  solve_path_.clear();
+  for (; c >= 0 && frozen(cliques_[c]) && vars_[cliques_[c].frontals.front()].solved_stamp != solve_stamp_;
+       c = cliques_[c].parent)
+    solve_path_.push_back(c);
+  for (auto it = solve_path_.rbegin(); it != solve_path_.rend(); ++it) {
+    const Clique& q = cliques_[*it];
+    if (solve_rhs_.size() < q.frontal_dim) solve_rhs_.resize(q.frontal_dim);
+    auto rhs = solve_rhs_.head(q.frontal_dim);
+    rhs = q.d;
+    int o = 0;
+    for (int w : q.separator) {
+      const int dw = vars_[w].type.dim;
+      const Variable& y = vars_[w];
+      // Separators sit in ancestors: solved above on this path, or kept up
+      // to date by back-substitution.
+      const Eigen::VectorXd& dy = y.solved_stamp == solve_stamp_ ? y.solved : y.delta;
+      rhs.noalias() -= q.S.middleCols(o, dw) * dy;
+      o += dw;
+    }
+    solveUpper(q.R, rhs);
+    o = 0;
+    for (int f : q.frontals) {
+      const Variable& y = vars_[f];
+      y.solved = rhs.segment(o, y.type.dim);
+      y.solved_stamp = solve_stamp_;
+      o += y.type.dim;
+    }
   }
 }
 

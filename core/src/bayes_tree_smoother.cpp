@@ -258,7 +258,7 @@ void BayesTreeSmoother::rebuildFromNewestMarginal() {
 std::optional<Eigen::VectorXd> BayesTreeSmoother::estimate(Key key) const {
   const int v = find(key);
   if (v < 0) return std::nullopt;
-  return estimateOf(v);
+  return exactEstimateOf(v);
 }
 
 bool BayesTreeSmoother::contains(Key key) const { return find(key) >= 0; }
@@ -273,14 +273,14 @@ std::optional<FactorState> BayesTreeSmoother::factorState(FactorId id) const {
   auto it = factor_by_id_.find(id);
   if (it == factor_by_id_.end()) return std::nullopt;
   FactorState s;
-  if (!stateAtEstimate(it->second, s)) return std::nullopt;
+  if (!stateAtEstimate(it->second, s, true)) return std::nullopt;
   return s;
 }
 
 Values BayesTreeSmoother::estimates() const {
   Values out;
   for (int v = 0; v < vars_.capacity(); ++v)
-    if (vars_[v].alive) out.insert(vars_[v].key, vars_[v].type, estimateOf(v));
+    if (vars_[v].alive) out.insert(vars_[v].key, vars_[v].type, exactEstimateOf(v));
   return out;
 }
 

@@ -76,7 +76,8 @@ class BayesTreeSmoother final : public Smoother {
 
   // bayes_tree_storage.cpp: lookups, adding and removing factors, emptying.
   int find(Key key) const;
-  Eigen::VectorXd estimateOf(int v) const;
+  Eigen::VectorXd estimateOf(int v) const;       // θ ⊕ δ, δ as back-substitution left it
+  Eigen::VectorXd exactEstimateOf(int v) const;  // θ ⊕ exactDelta(v)
   int addFactor(const FactorPtr& f);
   void removeFactor(int fi);
   void clearAll();
@@ -98,8 +99,8 @@ class BayesTreeSmoother final : public Smoother {
   std::optional<Failure> linearize(int fi);
   Failure nonFinite(int fi, const char* what) const;
   bool anyDelta(const FactorSlot& s) const;
-  const Eigen::VectorXd* whitenedAtEstimate(const FactorSlot& s);
-  bool stateAtEstimate(int fi, FactorState& state) const;
+  const Eigen::VectorXd* whitenedAtEstimate(const FactorSlot& s, bool exact = false);
+  bool stateAtEstimate(int fi, FactorState& state, bool exact = false) const;
 
   // elimination.cpp: re-eliminating the top of the tree.
   struct Staged {
@@ -121,8 +122,13 @@ class BayesTreeSmoother final : public Smoother {
   void commit(Staged& st) noexcept;
   static void resizeNested(std::vector<std::vector<int>>& v, std::size_t n);
 
-  // back_substitution.cpp
+  // back_substitution.cpp: partial back-substitution, and the exact
+  // solution of frozen cliques on demand.
   void backSubstitute(UpdateStats& stats);
+  bool frozen(const Clique& q) const;
+  const Eigen::VectorXd& exactDelta(int v) const;
+  void solveFrozenPath(int c) const;
+  void invalidateSolved() { ++solve_stamp_; }
   template <int N>
   static void solveUpperFixed(const Eigen::MatrixXd& R, double* x);
   template <class Vector>
@@ -171,6 +177,14 @@ class BayesTreeSmoother final : public Smoother {
   std::uint64_t scratch_stamp_ = 1;
   std::uint64_t order_counter_ = 0;
   double newest_time_ = -std::numeric_limits<double>::infinity();
+  // Cliques whose frontals are all older than this (the relinearization
+  // horizon behind the newest, as of the last back-substitution) are frozen:
+  // back-substitution leaves them, and their exact δ is solved when asked.
+  double frozen_before_ = -std::numeric_limits<double>::infinity();
+  double leaving_before_ = -std::numeric_limits<double>::infinity();  // newest − lag, likewise
+  mutable std::uint64_t solve_stamp_ = 1;
+  mutable Eigen::VectorXd solve_rhs_;
+  mutable std::vector<int> solve_path_;
   double update_newest_time_ = -std::numeric_limits<double>::infinity();  // including this update's
 
   // Scratch buffers reused by every update (no allocation once warm).

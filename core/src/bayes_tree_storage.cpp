@@ -22,6 +22,13 @@ Eigen::VectorXd BayesTreeSmoother::estimateOf(int v) const {
   return out;
 }
 
+Eigen::VectorXd BayesTreeSmoother::exactEstimateOf(int v) const {
+  const Variable& x = vars_[v];
+  Eigen::VectorXd out(x.type.ambientDim());
+  manifold::retract(x.type, x.theta.data(), exactDelta(v).data(), out.data());
+  return out;
+}
+
 int BayesTreeSmoother::addFactor(const FactorPtr& f) {
   const int fi = factors_.acquire();
   journal_.added_factors.push_back(fi);  // first, so that an undo finds a half-added factor
@@ -69,6 +76,7 @@ void BayesTreeSmoother::removeFactor(int fi) {
 }
 
 void BayesTreeSmoother::clearAll() {
+  invalidateSolved();
   vars_.clear();
   factors_.clear();
   cliques_.clear();

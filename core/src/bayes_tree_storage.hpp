@@ -44,6 +44,10 @@ struct Variable {
   std::uint64_t journal_stamp = 0;  // == the update's serial: already journalled
   bool relin_queued = false;
   int local = -1;
+  // The exact δ of a frozen variable (see BayesTreeSmoother::exactDelta),
+  // valid while solved_stamp equals the smoother's solve stamp.
+  mutable Eigen::VectorXd solved;
+  mutable std::uint64_t solved_stamp = 0;
 
   void reset() {
     factors.clear();

@@ -175,7 +175,7 @@ std::optional<Failure> BayesTreeSmoother::eliminate(Staged& st, UpdateStats& sta
 
   // Cliques, from the root down: a variable joins its parent's clique when
   // it has the same time and its separator is the parent plus the parent's
-  // separator (a supernode), so that every clique holds one epoch.
+  // separator (a supernode), so that every clique holds one epoch's state.
   std::vector<int>& clique_of = clique_of_;
   clique_of.assign(m, -1);
   for (int k = m - 1; k >= 0; --k) {

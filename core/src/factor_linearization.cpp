@@ -111,7 +111,7 @@ bool BayesTreeSmoother::anyDelta(const FactorSlot& s) const {
 
 // The factor's whitened residual at the current estimate (in its slot's
 // scratch), or null when it is not finite.
-const Eigen::VectorXd* BayesTreeSmoother::whitenedAtEstimate(const FactorSlot& s) {
+const Eigen::VectorXd* BayesTreeSmoother::whitenedAtEstimate(const FactorSlot& s, bool exact) {
   std::size_t n = 0;
   for (int v : s.vars) n += static_cast<std::size_t>(vars_[v].type.ambientDim());
   if (estimate_values_.size() < n) estimate_values_.resize(n);
@@ -119,7 +119,7 @@ const Eigen::VectorXd* BayesTreeSmoother::whitenedAtEstimate(const FactorSlot& s
   double* out = estimate_values_.data();
   for (int v : s.vars) {
     const Variable& x = vars_[v];
-    manifold::retract(x.type, x.theta.data(), x.delta.data(), out);
+    manifold::retract(x.type, x.theta.data(), (exact ? exactDelta(v) : x.delta).data(), out);
     est_ptrs_.push_back(out);
     out += x.type.ambientDim();
   }
@@ -128,10 +128,10 @@ const Eigen::VectorXd* BayesTreeSmoother::whitenedAtEstimate(const FactorSlot& s
   return s.factor->whitened(est_ptrs_, e, {}) && e.allFinite() ? &e : nullptr;
 }
 
-bool BayesTreeSmoother::stateAtEstimate(int fi, FactorState& state) const {
+bool BayesTreeSmoother::stateAtEstimate(int fi, FactorState& state, bool exact) const {
   auto* self = const_cast<BayesTreeSmoother*>(this);  // scratch buffers only
   const FactorSlot& s = factors_[fi];
-  const Eigen::VectorXd* at_estimate = self->whitenedAtEstimate(s);
+  const Eigen::VectorXd* at_estimate = self->whitenedAtEstimate(s, exact);
   if (!at_estimate) return false;
   const Eigen::VectorXd& e = *at_estimate;
   state.whitened_norm = e.norm();

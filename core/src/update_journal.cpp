@@ -162,6 +162,7 @@ void BayesTreeSmoother::rollbackAll() noexcept {
   next_factor_id_ = journal_.next_factor_id;
   newest_time_ = journal_.newest_time;
   journal_.reset();
+  invalidateSolved();
   ++pass_;
 }
 

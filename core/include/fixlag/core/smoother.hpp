@@ -61,8 +61,10 @@ struct SmootherOptions {
   /// linearization and weights until they leave the window, where
   /// marginalization freezes them anyway. On a chain every relinearization
   /// or re-weighting re-eliminates the path from its clique to the root, so
-  /// this bounds the work per update whatever the lag. 0 = the whole window.
-  double relinearize_horizon = 0.0;
+  /// this bounds the work per update whatever the lag. 0 = the whole window
+  /// (work per update then grows with the lag). The default bounds it; up to
+  /// a lag of this length nothing changes.
+  double relinearize_horizon = 10.0;
   /// Cap on variables relinearized per update (largest steps first), 0 = none.
   int max_relinearized_variables = 0;
   DegeneracyPolicy degeneracy_policy = DegeneracyPolicy::kError;
