@@ -42,7 +42,8 @@ void BayesTreeSmoother::backSubstitute(UpdateStats& stats) {
   invalidateSolved();
   const std::uint64_t stamp = ++scratch_stamp_;
   const double wildfire = options_.wildfire_threshold;
-  std::vector<int> stack(roots_.begin(), roots_.end());
+  std::vector<int>& stack = bs_stack_;
+  stack.assign(roots_.begin(), roots_.end());
   ++scratch_stamp_;
   const std::uint64_t checked = scratch_stamp_;
   while (!stack.empty()) {

@@ -95,7 +95,7 @@ class BayesTreeSmoother final : public Smoother {
 
   // factor_linearization.cpp: factors at θ, residuals at the estimate.
   std::optional<Failure> linearizeDirty(UpdateStats& stats);
-  std::vector<int> dirtyFactors();
+  const std::vector<int>& dirtyFactors();
   std::optional<Failure> linearize(int fi);
   Failure nonFinite(int fi, const char* what) const;
   bool anyDelta(const FactorSlot& s) const;
@@ -109,10 +109,17 @@ class BayesTreeSmoother final : public Smoother {
     std::vector<int> orphans;
     std::vector<int> vars;      // the re-eliminated variables (T)
     std::vector<int> roots;
+    void clear() {
+      detached.clear();
+      created.clear();
+      orphans.clear();
+      vars.clear();
+      roots.clear();
+    }
   };
   std::optional<Failure> reeliminate(UpdateStats& stats);
   void collectDetached(Staged& st);
-  std::vector<int> markedVariables();
+  const std::vector<int>& markedVariables();
   std::optional<Failure> eliminate(Staged& st, UpdateStats& stats);
   std::optional<Failure> eliminateClique(int c, UpdateStats& stats);
   template <int N>
@@ -194,6 +201,9 @@ class BayesTreeSmoother final : public Smoother {
   Eigen::VectorXd rhs_, g_;
   Eigen::MatrixXd H_, Hff_;
   std::vector<std::vector<int>> structures_, adjacency_, separators_;
+  Staged staged_;
+  std::vector<int> marked_, dirty_, groups_, position_, merge_scratch_, bs_stack_;
+  std::vector<double> times_;
 };
 
 }  // namespace fixlag::bayes_tree

@@ -21,18 +21,19 @@ namespace fixlag::bayes_tree {
 
 namespace {
 
-// Sorted-vector set operations on small separators.
-void mergeInto(std::vector<int>& into, const std::vector<int>& from) {
-  std::vector<int> out;
-  out.reserve(into.size() + from.size());
-  std::set_union(into.begin(), into.end(), from.begin(), from.end(), std::back_inserter(out));
-  into.swap(out);
+// into ∪= [first, last), both sorted (small separators); `scratch` and
+// `into` keep their storage from update to update.
+void mergeInto(std::vector<int>& into, const int* first, const int* last, std::vector<int>& scratch) {
+  scratch.clear();
+  std::set_union(into.begin(), into.end(), first, last, std::back_inserter(scratch));
+  into.assign(scratch.begin(), scratch.end());
 }
 
 }  // namespace
 
 std::optional<Failure> BayesTreeSmoother::reeliminate(UpdateStats& stats) {
-  Staged st;
+  Staged& st = staged_;
+  st.clear();
   collectDetached(st);
   if (st.vars.empty()) return std::nullopt;
   std::optional<Failure> failure;
@@ -83,8 +84,9 @@ void BayesTreeSmoother::collectDetached(Staged& st) {
 // Marked variables are found through what marks them: new variables, the
 // variables of dirty factors (new, relinearized, reweighted), relinearized
 // variables, and extra_marked_ (a whole-tree rebuild, a reset).
-std::vector<int> BayesTreeSmoother::markedVariables() {
-  std::vector<int> out;
+const std::vector<int>& BayesTreeSmoother::markedVariables() {
+  std::vector<int>& out = marked_;
+  out.clear();
   ++scratch_stamp_;
   auto take = [&](int v) {
     if (vars_[v].mark_stamp == pass_ && vars_[v].seen_stamp != scratch_stamp_) {
@@ -127,7 +129,8 @@ std::optional<Failure> BayesTreeSmoother::eliminate(Staged& st, UpdateStats& sta
   }
 
   // Constrained ordering: by time, statics just before the newest epoch.
-  std::vector<double> times;
+  std::vector<double>& times = times_;
+  times.clear();
   double newest = -std::numeric_limits<double>::infinity();
   for (int v : st.vars)
     if (!vars_[v].is_static) newest = std::max(newest, vars_[v].time);
@@ -137,7 +140,8 @@ std::optional<Failure> BayesTreeSmoother::eliminate(Staged& st, UpdateStats& sta
   times.erase(std::unique(times.begin(), times.end()), times.end());
   // Group 2·rank for an epoch, statics one below the newest epoch's group.
   (void)newest;
-  std::vector<int> groups(m);
+  std::vector<int>& groups = groups_;
+  groups.assign(m, 0);
   const int ntimes = static_cast<int>(times.size());
   for (int i = 0; i < m; ++i) {
     const Variable& x = vars_[st.vars[i]];
@@ -149,7 +153,8 @@ std::optional<Failure> BayesTreeSmoother::eliminate(Staged& st, UpdateStats& sta
     }
   }
   const std::vector<int> order = detail::constrainedOrdering(m, structures, groups);
-  std::vector<int> position(m);
+  std::vector<int>& position = position_;
+  position.assign(m, 0);
   for (int k = 0; k < m; ++k) position[order[k]] = k;
 
   // Symbolic elimination: separators and elimination-tree parents.
@@ -165,11 +170,10 @@ std::optional<Failure> BayesTreeSmoother::eliminate(Staged& st, UpdateStats& sta
     auto& adj = adjacency[order[k]];
     std::sort(adj.begin(), adj.end());
     adj.erase(std::unique(adj.begin(), adj.end()), adj.end());
-    mergeInto(sep[k], adj);
+    mergeInto(sep[k], adj.data(), adj.data() + adj.size(), merge_scratch_);
     if (!sep[k].empty()) {
       const int p = sep[k].front();
-      std::vector<int> rest(sep[k].begin() + 1, sep[k].end());
-      mergeInto(sep[p], rest);
+      mergeInto(sep[p], sep[k].data() + 1, sep[k].data() + sep[k].size(), merge_scratch_);
     }
   }
 

@@ -25,8 +25,9 @@ std::optional<Failure> BayesTreeSmoother::linearizeDirty(UpdateStats& stats) {
   return std::nullopt;
 }
 
-std::vector<int> BayesTreeSmoother::dirtyFactors() {
-  std::vector<int> out;
+const std::vector<int>& BayesTreeSmoother::dirtyFactors() {
+  std::vector<int>& out = dirty_;
+  out.clear();
   ++scratch_stamp_;
   auto consider = [&](int fi) {
     FactorSlot& s = factors_[fi];
