@@ -1,9 +1,13 @@
-// A vector of slots with a free list: indices stay valid, freed slots are
-// reused, so memory stays flat however long the smoother runs. acquire() may
-// allocate (and throw); release() never does: the free list always has room
-// for every slot.
+// Slots with a free list: indices stay valid, freed slots are reused, so
+// memory stays flat however long the smoother runs. Slots live in blocks
+// that never move: growing the pool allocates one block and touches no
+// existing slot (a vector would move every slot at each doubling, a
+// latency spike of milliseconds while a long window fills). acquire() may
+// allocate (and throw); release() never does: the free list always has
+// room for every slot.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 namespace fixlag::detail {
@@ -15,31 +19,38 @@ class SlotPool {
     if (!free_.empty()) {
       const int i = free_.back();
       free_.pop_back();
-      items_[i].alive = true;
+      (*this)[i].alive = true;
       return i;
     }
-    free_.reserve(items_.size() + 1);
-    items_.emplace_back();
-    items_.back().alive = true;
-    return static_cast<int>(items_.size()) - 1;
+    if (size_ == static_cast<int>(blocks_.size()) * kBlock) {
+      free_.reserve(static_cast<std::size_t>(size_ + kBlock));
+      blocks_.reserve(blocks_.size() + 1);
+      blocks_.push_back(std::make_unique<T[]>(kBlock));
+    }
+    const int i = size_++;
+    (*this)[i].alive = true;
+    return i;
   }
   void release(int i) noexcept {
-    items_[i].alive = false;
-    items_[i].reset();
+    (*this)[i].alive = false;
+    (*this)[i].reset();
     free_.push_back(i);
   }
-  T& operator[](int i) { return items_[i]; }
-  const T& operator[](int i) const { return items_[i]; }
-  int capacity() const { return static_cast<int>(items_.size()); }
-  int live() const { return capacity() - static_cast<int>(free_.size()); }
+  T& operator[](int i) { return blocks_[static_cast<std::size_t>(i / kBlock)][i % kBlock]; }
+  const T& operator[](int i) const { return blocks_[static_cast<std::size_t>(i / kBlock)][i % kBlock]; }
+  int capacity() const { return size_; }
+  int live() const { return size_ - static_cast<int>(free_.size()); }
   void clear() {
-    items_.clear();
+    blocks_.clear();
     free_.clear();
+    size_ = 0;
   }
 
  private:
-  std::vector<T> items_;
+  static constexpr int kBlock = 256;
+  std::vector<std::unique_ptr<T[]>> blocks_;
   std::vector<int> free_;
+  int size_ = 0;  // slots handed out so far (live or free)
 };
 
 }  // namespace fixlag::detail
