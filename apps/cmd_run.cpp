@@ -21,7 +21,7 @@ namespace {
 struct RunArgs {
   eval::RunOptions options;
   bool json = false;
-  std::string truth, faults, nav, out;
+  std::string truth, faults, nav, out, truth_state;
   long max_epochs = 0;
 };
 
@@ -84,6 +84,7 @@ void runCommand(RunArgs& a) {
 
   eval::RunOptions& o = a.options;
   if (!a.truth.empty()) o.truth_path = a.truth;
+  if (!a.truth_state.empty()) o.truth_state_path = a.truth_state;
   if (!a.faults.empty()) o.faults_path = a.faults;
   if (!a.nav.empty()) o.nav_path = a.nav;
   if (!a.out.empty()) o.output_dir = a.out;
@@ -116,13 +117,27 @@ void addRunCommand(CLI::App& app) {
   cmd->add_option("--kernel", a->options.kernel, "Robust kernel spec for the pseudoranges, e.g. cauchy, huber:k=2")
       ->capture_default_str();
   cmd->add_option("--lag", a->options.lag, "Window length, s")->capture_default_str();
-  cmd->add_option("--problem", a->options.problem, "auto | gnss-cv | gnss-odo | spp")
-      ->check(CLI::IsMember({"auto", "gnss-cv", "gnss-odo", "spp"}))
+  cmd->add_option("--problem", a->options.problem,
+                  "auto | gnss-cv | gnss-odo | gnss-imu | spp (auto: gnss-imu with imu lines, gnss-odo with odom3)")
+      ->check(CLI::IsMember({"auto", "gnss-cv", "gnss-odo", "gnss-imu", "spp"}))
       ->capture_default_str();
   cmd->add_option("--solver", a->options.solver, "incremental | batch")
       ->check(CLI::IsMember({"incremental", "batch"}))
       ->capture_default_str();
   cmd->add_option("--faults", a->faults, "List of injected faults (_faults.txt) to score fault detection");
+  cmd->add_option("--imu-grade", a->options.imu_grade,
+                  "gnss-imu: IMU noise preset (docs/imu.md) for the bias random walks and turn-on bias priors, and "
+                  "for samples without variances")
+      ->check(CLI::IsMember({"consumer", "tactical", "navigation"}))
+      ->capture_default_str();
+  addTwoWordOption(cmd, "--imu-variances", a->options.imu_sample_variances, "lines", "grade",
+                   "gnss-imu: lines: the per-sample variances of the imu lines; grade: the --imu-grade figures");
+  addTwoWordOption(cmd, "--imu-gap-epochs", a->options.imu_gap_epochs, "on", "off",
+                   "gnss-imu: through a GNSS gap, make epochs at the GNSS rate from the IMU alone (flagged "
+                   "imu_only in trajectory.csv)");
+  cmd->add_option("--truth-state", a->truth_state,
+                  "gnss-imu: full-state truth (the simulator's _truth.txt) for attitude errors in summary.json")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--nav", a->nav,
                   "RINEX navigation file: subtract each GPS satellite's broadcast group delay (c*TGD) from its "
                   "pseudoranges, for receiver data that left it out (not for RTKLIB-processed files)")

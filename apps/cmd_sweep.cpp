@@ -114,8 +114,8 @@ void addSweepCommand(CLI::App& app) {
   cmd->add_option("--faulted-dir", s.faulted_dir,
                   "Take faulted copies from DIR (<stem>_f0.10_s7_Input.txt and _faults.txt) instead of making them")
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--problem", r.problem, "auto | gnss-cv | gnss-odo")
-      ->check(CLI::IsMember({"auto", "gnss-cv", "gnss-odo"}))
+  cmd->add_option("--problem", r.problem, "auto | gnss-cv | gnss-odo | gnss-imu")
+      ->check(CLI::IsMember({"auto", "gnss-cv", "gnss-odo", "gnss-imu"}))
       ->capture_default_str();
   cmd->add_option("--lag", r.lag, "Window length, s")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--solver", r.solver, "incremental | batch")

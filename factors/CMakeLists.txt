@@ -14,4 +14,7 @@ fixlag_add_module(NAME factors
     src/gravitation.cpp
     src/imu_preintegration.cpp
     src/imu_factor.cpp
+    src/imu_noise.cpp
+    src/imu_stream.cpp
+    src/attitude_factors.cpp
   PUBLIC_DEPS fixlag::core fixlag::common)

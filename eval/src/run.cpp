@@ -14,6 +14,7 @@
 #include "fixlag/io/truth.hpp"
 #include "fixlag/kernels/switchable_factor.hpp"
 #include "fixlag/eval/fault_injection.hpp"
+#include "fixlag/gnss/gnss_imu_problem.hpp"
 #include "fixlag/gnss/group_delay.hpp"
 #include "fixlag/gnss/problem.hpp"
 #include "fixlag/eval/run_output.hpp"
@@ -40,14 +41,19 @@ std::string formatTime(double t) {
   return buf;
 }
 
-bool fileHasOdometry(const std::string& path) {
+/// The problem `auto` means for a data file: gnss-imu at the first `imu`
+/// line, else gnss-odo when it has odometry, else gnss-cv.
+std::string problemForFile(const std::string& path) {
   std::ifstream in(path);
   std::string line;
+  bool odometry = false;
   while (std::getline(in, line)) {
     const auto first = line.find_first_not_of(" \t");
-    if (first != std::string::npos && line.compare(first, 6, "odom3 ") == 0) return true;
+    if (first == std::string::npos) continue;
+    if (line.compare(first, 4, "imu ") == 0 || line.compare(first, 4, "imu\t") == 0) return "gnss-imu";
+    if (line.compare(first, 6, "odom3 ") == 0) odometry = true;
   }
-  return false;
+  return odometry ? "gnss-odo" : "gnss-cv";
 }
 
 /// Fault-detection scores of measurements handed over one by one in file
@@ -111,8 +117,15 @@ static_assert(sizeof(EpochRecord) <= 80, "EpochRecord is what grows with the dri
 
 class RunSink {
  public:
-  RunSink(RunResult& result, const io::Truth& truth, FaultScorer* faults, RunOutputStream* files)
-      : result_(result), truth_(truth), faults_(faults), files_(files), keep_(result.options.keep_outcomes) {}
+  RunSink(RunResult& result, const io::Truth& truth, FaultScorer* faults, RunOutputStream* files,
+          InertialScorer* inertial = nullptr)
+      : result_(result), truth_(truth), faults_(faults), files_(files), inertial_(inertial),
+        keep_(result.options.keep_outcomes) {}
+
+  /// gnss-imu: the IMU events of one planned epoch (solved or not).
+  void imuEvents(const std::vector<std::pair<std::string, int>>& events) {
+    if (inertial_) inertial_->addEvents(events);
+  }
 
   void epoch(EpochOutcome&& e) {
     if (const PointRecord* p = truth_.nearest(e.time, 1e-3))
@@ -137,6 +150,7 @@ class RunSink {
       r.smoothed_3d_m = smoothed.spatial_m;
     }
     if (e.solved) result_.updates.add(e.stats);
+    if (inertial_) inertial_->add(e.time, e.solved, e.filtered, e.truth, e.inertial);
     result_.epoch_records.push_back(r);
     if (files_) files_->addEpoch(e);
     if (keep_) result_.epochs.push_back(std::move(e));
@@ -163,6 +177,7 @@ class RunSink {
   const io::Truth& truth_;
   FaultScorer* faults_;
   RunOutputStream* files_;
+  InertialScorer* inertial_;
   bool keep_;
 };
 
@@ -195,6 +210,7 @@ class SmootherRun {
 
     const auto start = Clock::now();
     const gnss::EpochPlan plan = problem_.plan(epoch);
+    sink_.imuEvents(plan.imu_events);
     if (!plan.status.ok()) {
       problem_.reject(plan, epoch);
       fail(std::move(out), plan.status.message());
@@ -242,6 +258,19 @@ class SmootherRun {
     if (plan.clean_regime) ++result_.clean_regime_epochs;
     out.start_window = plan.start_window;
     if (plan.start_window) ++result_.start_window_epochs;
+    if (std::optional<gnss::InertialEstimate> in = problem_.inertial(plan, x, smoother_)) {
+      InertialOutcome& io = out.inertial.emplace();
+      io.velocity = in->velocity;
+      io.attitude = in->attitude;
+      io.roll_pitch_yaw = gnss::rollPitchYaw(in->attitude, out.filtered);
+      io.accel_bias = in->accel_bias;
+      io.gyro_bias = in->gyro_bias;
+      io.heading_known = in->heading_known;
+      io.imu_only = plan.imu_only;
+      io.zero_velocity = plan.zero_velocity;
+      if (update.newest == plan.state_key && update.newest_covariance.rows() >= 3)
+        io.position_covariance = update.newest_covariance.topLeftCorner<3, 3>();
+    }
 
     const std::size_t epoch_seq = epoch_base_ + epochs_.size();
     PendingEpoch& pending = epochs_.emplace_back();
@@ -526,8 +555,9 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   result.problem = resolveProblem(opt);
   // spp weighs by its own robust fix, whatever --kernel says: report that.
   if (result.problem == "spp") result.kernel = "cauchy";
-  if (result.problem != "gnss-cv" && result.problem != "gnss-odo" && result.problem != "spp") {
-    result.error = "unknown problem '" + opt.problem + "' (auto, gnss-cv, gnss-odo or spp)";
+  if (result.problem != "gnss-cv" && result.problem != "gnss-odo" && result.problem != "gnss-imu" &&
+      result.problem != "spp") {
+    result.error = "unknown problem '" + opt.problem + "' (auto, gnss-cv, gnss-odo, gnss-imu or spp)";
     return;
   }
   if (opt.solver != "incremental" && opt.solver != "batch") {
@@ -615,6 +645,16 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   problem_options.nlos_aware_initial_fix = opt.nlos_aware_initial_fix;
   problem_options.start_window.duration_s = opt.start_window_s;
   problem_options.skew_adaptation.enabled = opt.skew_adaptation;
+  const bool inertial = result.problem == "gnss-imu";
+  if (inertial) {
+    Result<ImuNoise> noise = imuNoisePreset(opt.imu_grade);
+    if (!noise.ok()) {
+      result.error = "--imu-grade: " + noise.status().message();
+      return;
+    }
+    problem_options.imu.stream.noise = *noise;
+    problem_options.imu.stream.use_sample_variances = opt.imu_sample_variances;
+  }
   // Checked once here, so that start() (and every restart) gets a smoother.
   if (const Status valid = smoother_options.validate(); !valid.ok()) {
     result.error = "smoother options: " + valid.message();
@@ -628,7 +668,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
 
   std::optional<RunOutputStream> files;
   if (opt.output_dir) {
-    Result<RunOutputStream> opened = RunOutputStream::open(*opt.output_dir);
+    Result<RunOutputStream> opened = RunOutputStream::open(*opt.output_dir, inertial);
     if (!opened.ok()) {
       result.error = opened.status().message();
       return;
@@ -638,7 +678,20 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   std::optional<FaultScorer> fault_scorer;
   if (faults_ok) fault_scorer.emplace(faults);
   faults = {};  // the scorer keeps what it needs
-  RunSink sink(result, truth, fault_scorer ? &*fault_scorer : nullptr, files ? &*files : nullptr);
+  std::optional<InertialScorer> inertial_scorer;
+  if (inertial) {
+    std::vector<StateTruth> states;
+    if (opt.truth_state_path) {
+      Result<std::vector<StateTruth>> loaded = loadStateTruth(*opt.truth_state_path);
+      if (loaded.ok()) states = std::move(loaded).value();
+      else result.warnings.push_back("truth state not used: " + loaded.status().message());
+    }
+    inertial_scorer.emplace(std::move(states));
+  } else if (opt.truth_state_path) {
+    result.warnings.push_back("truth state not used: only problem gnss-imu estimates an attitude");
+  }
+  RunSink sink(result, truth, fault_scorer ? &*fault_scorer : nullptr, files ? &*files : nullptr,
+               inertial_scorer ? &*inertial_scorer : nullptr);
 
   std::unique_ptr<Smoother> smoother;
   std::unique_ptr<gnss::Problem> problem;
@@ -657,6 +710,16 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   else start();
 
   Epoch epoch;
+  GnssGapFiller gap_filler;
+  const auto runEpoch = [&](const Epoch& e) {
+    smoother_run->addEpoch(e);
+    if (smoother_run->needsRestart()) {
+      result.warnings.push_back("restarted the smoother: " + smoother_run->restartReason());
+      ++result.restarts;
+      smoother_run->finish();  // what was in the window keeps its last estimate
+      start();
+    }
+  };
   while (!opt.max_epochs || result.epochs_read < *opt.max_epochs) {
     const io::ReadStatus status = reader.nextEpoch(epoch);
     if (status != io::ReadStatus::kOk) break;
@@ -664,14 +727,17 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     if (group_delay) group_delay->apply(epoch);
     if (spp_run) {
       spp_run->addEpoch(epoch);
-    } else {
-      smoother_run->addEpoch(epoch);
-      if (smoother_run->needsRestart()) {
-        result.warnings.push_back("restarted the smoother: " + smoother_run->restartReason());
-        ++result.restarts;
-        smoother_run->finish();  // what was in the window keeps its last estimate
-        start();
+    } else if (inertial && opt.imu_gap_epochs) {
+      // Through a GNSS gap the epochs come from the IMU alone, at the GNSS rate.
+      std::vector<Epoch> parts = gap_filler.split(std::move(epoch));
+      for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+        inertial_scorer->countGapEpoch();
+        runEpoch(parts[i]);
       }
+      runEpoch(parts.back());
+      epoch = Epoch{};
+    } else {
+      runEpoch(epoch);
     }
     if (progress) progress(result.epochs_read);
   }
@@ -680,6 +746,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   result.filtered_errors = errorsOf(result.epoch_records, false);
   result.smoothed_errors = errorsOf(result.epoch_records, true);
   if (fault_scorer) result.fault_detection = fault_scorer->finish();
+  if (inertial_scorer) result.inertial = inertial_scorer->json(opt.imu_grade, opt.truth_state_path.value_or(""));
   if (group_delay)
     result.group_delay = GroupDelaySummary{*opt.nav_path, static_cast<int>(group_delay->tgd().size()),
                                            group_delay->corrected(), group_delay->uncorrected(),
@@ -714,7 +781,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
 
 std::string resolveProblem(const RunOptions& options) {
   if (options.problem != "auto") return options.problem;
-  return fileHasOdometry(options.data_path) ? "gnss-odo" : "gnss-cv";
+  return problemForFile(options.data_path);
 }
 
 std::optional<std::string> defaultTruthPath(const std::string& data_path) {

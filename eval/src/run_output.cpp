@@ -126,24 +126,33 @@ nlohmann::json summaryJson(const RunResult& r) {
   } else {
     j["group_delay"] = nullptr;
   }
+  if (!r.inertial.is_null()) j["imu"] = r.inertial;
   j["warnings"] = r.warnings;
   return j;
 }
 
-const char* trajectoryCsvHeader() {
+const char* trajectoryCsvHeader(bool inertial) {
   static const std::string header = std::string(io::TrajectoryWriter::header()) +
                                     ",solved,sx,sy,sz,s_err_2d,s_err_3d,s_clock_m,latency_us,clock_jump,lock_in_recovery,clean_regime,start_window";
-  return header.c_str();
+  static const std::string with_imu = header + "," + inertialCsvHeader();
+  return inertial ? with_imu.c_str() : header.c_str();
 }
 
-std::string trajectoryCsvRow(const EpochOutcome& e) {
+namespace {
+
+// The columns every problem writes.
+std::string commonTrajectoryColumns(const EpochOutcome& e) {
   if (!e.solved) {
     // Same columns, the estimate left empty so that scripts see the gap.
     std::string row = fixed(e.time, 6);
     for (int i = 0; i < 14; ++i) row += ",";  // x .. n_downweighted
     row += ",0";                              // solved
     for (int i = 0; i < 6; ++i) row += ",";   // sx .. s_clock_m
-    row += "," + fixed(e.latency_us, 2) + ",0,0,0,0";  // clock_jump .. start_window
+    // Appended piece by piece: GCC 12 warns (-Wrestrict, a false positive)
+    // about `"," + std::string` here once this function is inlined.
+    row += ',';
+    row += fixed(e.latency_us, 2);
+    row += ",0,0,0,0";  // clock_jump .. start_window
     return row;
   }
   // The error columns are scored here (scoring.hpp), not by the io row.
@@ -163,8 +172,23 @@ std::string trajectoryCsvRow(const EpochOutcome& e) {
   } else {
     row += ",";
   }
-  row += "," + fixed(e.clock_smoothed_m, 4) + "," + fixed(e.latency_us, 2) + "," + (e.clock_jump ? "1" : "0") + "," +
-         (e.lock_in_recovery ? "1" : "0") + "," + (e.clean_regime ? "1" : "0") + "," + (e.start_window ? "1" : "0");
+  row += ',';
+  row += fixed(e.clock_smoothed_m, 4);
+  row += ',';
+  row += fixed(e.latency_us, 2);
+  for (bool flag : {e.clock_jump, e.lock_in_recovery, e.clean_regime, e.start_window}) row += flag ? ",1" : ",0";
+  return row;
+}
+
+}  // namespace
+
+std::string trajectoryCsvRow(const EpochOutcome& e, bool inertial) {
+  std::string row = commonTrajectoryColumns(e);
+  if (inertial) {
+    // An unsolved epoch leaves them empty, like the other estimate columns.
+    row += ',';
+    row += inertialCsvColumns(e.solved ? e.inertial : std::nullopt, e.filtered);
+  }
   return row;
 }
 
@@ -175,16 +199,17 @@ std::string measurementsCsvRow(const MeasurementOutcome& m) {
          number(m.whitened_residual) + "," + number(m.weight) + "," + (m.excluded ? "1" : "0");
 }
 
-Result<RunOutputStream> RunOutputStream::open(const std::string& dir) {
+Result<RunOutputStream> RunOutputStream::open(const std::string& dir, bool inertial) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) return Status::ioError("cannot create '" + dir + "': " + ec.message());
   RunOutputStream s;
   s.dir_ = dir;
+  s.inertial_ = inertial;
   s.trajectory_path_ = (fs::path(dir) / "trajectory.csv").string();
   s.measurements_path_ = (fs::path(dir) / "measurements.csv").string();
-  for (auto [out, path, header] : {std::tuple{&s.trajectory_, &s.trajectory_path_, trajectoryCsvHeader()},
+  for (auto [out, path, header] : {std::tuple{&s.trajectory_, &s.trajectory_path_, trajectoryCsvHeader(inertial)},
                                    std::tuple{&s.measurements_, &s.measurements_path_, measurementsCsvHeader()}}) {
     out->open(*path);
     if (!*out) return Status::ioError("cannot write '" + *path + "'");
@@ -193,7 +218,9 @@ Result<RunOutputStream> RunOutputStream::open(const std::string& dir) {
   return s;
 }
 
-void RunOutputStream::addEpoch(const EpochOutcome& epoch) { trajectory_ << trajectoryCsvRow(epoch) << '\n'; }
+void RunOutputStream::addEpoch(const EpochOutcome& epoch) {
+  trajectory_ << trajectoryCsvRow(epoch, inertial_) << '\n';
+}
 
 void RunOutputStream::addMeasurement(const MeasurementOutcome& m) { measurements_ << measurementsCsvRow(m) << '\n'; }
 
@@ -206,7 +233,7 @@ Status RunOutputStream::finish(const RunResult& result) {
 }
 
 Status writeRunOutputs(const RunResult& result, const std::string& dir) {
-  Result<RunOutputStream> out = RunOutputStream::open(dir);
+  Result<RunOutputStream> out = RunOutputStream::open(dir, result.problem == "gnss-imu");
   if (!out.ok()) return out.status();
   for (const auto& e : result.epochs) out->addEpoch(e);
   for (const auto& m : result.measurements) out->addMeasurement(m);

@@ -139,7 +139,7 @@ Status validateSweepOptions(const SweepOptions& o) {
   if (!(o.sigma_m > 0.0) || !std::isfinite(o.sigma_m)) return bad("--sigma must be > 0");
   if (o.jobs < 1) return bad("--jobs must be at least 1");
   if (!(o.run.lag > 0.0)) return bad("--lag must be > 0");
-  if (o.run.problem == "spp") return bad("the sweep runs smoothers: --problem auto, gnss-cv or gnss-odo");
+  if (o.run.problem == "spp") return bad("the sweep runs smoothers: --problem auto, gnss-cv, gnss-odo or gnss-imu");
   if (o.run.max_epochs && *o.run.max_epochs < 1) return bad("max_epochs must be at least 1 (unset: the whole file)");
   // Levels must be distinct in their printed form, or two cells would share a name.
   std::vector<std::string> names;

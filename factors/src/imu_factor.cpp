@@ -108,4 +108,28 @@ bool ImuFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::Vec
   return true;
 }
 
+ImuNavState predictWithImu(const ImuPreintegration& pim, const ImuNavState& at_i, const Eigen::Vector3d& accel_bias,
+                           const Eigen::Vector3d& gyro_bias, const Eigen::Vector3d& gravity_reference) {
+  using manifold::hat;
+  const Eigen::Vector3d dba = accel_bias - pim.accelBias();
+  const Eigen::Vector3d dbg = gyro_bias - pim.gyroBias();
+  const Eigen::Matrix3d dR = pim.deltaR() * manifold::expSO3(pim.dR_dbg() * dbg);
+  const Eigen::Vector3d dV = pim.deltaV() + pim.dV_dba() * dba + pim.dV_dbg() * dbg;
+  const Eigen::Vector3d dP = pim.deltaP() + pim.dP_dba() * dba + pim.dP_dbg() * dbg;
+  const double T = pim.dt();
+  const Eigen::Vector3d g = gravitationEcef(gravity_reference);
+  const Eigen::Matrix3d Omega = hat(Eigen::Vector3d(0.0, 0.0, kEarthRotationRate));
+  const Eigen::Matrix3d Et = manifold::expSO3(Eigen::Vector3d(0.0, 0.0, kEarthRotationRate) * T).transpose();
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d Gv = (T * I + 0.5 * T * T * Omega) * g;
+  const Eigen::Vector3d Gp = (0.5 * T * T * I + T * T * T / 6.0 * Omega) * g;
+  const Eigen::Vector3d vI = at_i.velocity + Omega * at_i.position;
+  ImuNavState out;
+  // Residuals of ImuFactor set to zero and solved for the state at j.
+  out.attitude = Et * at_i.attitude * dR;
+  out.position = Et * (at_i.position + vI * T + Gp + at_i.attitude * dP);
+  out.velocity = Et * (vI + Gv + at_i.attitude * dV) - Omega * out.position;
+  return out;
+}
+
 }  // namespace fixlag

@@ -1,6 +1,7 @@
 #include "fixlag/gnss/problem.hpp"
 
 #include "fixlag/gnss/gnss_cv_problem.hpp"
+#include "fixlag/gnss/gnss_imu_problem.hpp"
 #include "fixlag/gnss/gnss_odo_problem.hpp"
 
 namespace fixlag::gnss {
@@ -9,13 +10,15 @@ Status ProblemOptions::validate() const {
   if (Status s = lock_in.validate(); !s.ok()) return s.withContext("lock_in");
   if (Status s = skew_adaptation.validate(); !s.ok()) return s.withContext("skew_adaptation");
   if (Status s = start_window.validate(); !s.ok()) return s.withContext("start_window");
+  if (Status s = imu.validate(); !s.ok()) return s.withContext("imu");
   return Status::success();
 }
 
 Result<std::unique_ptr<Problem>> makeProblem(const std::string& name, const ProblemOptions& options) {
   if (name == "gnss-cv") return makeGnssCvProblem(options);
   if (name == "gnss-odo") return makeGnssOdoProblem(options);
-  return Status::notFound("unknown problem '" + name + "'; use gnss-cv or gnss-odo");
+  if (name == "gnss-imu") return makeGnssImuProblem(options);
+  return Status::notFound("unknown problem '" + name + "'; use gnss-cv, gnss-odo or gnss-imu");
 }
 
 }  // namespace fixlag::gnss

@@ -193,7 +193,7 @@ TEST(MakeProblem, UnknownNameAndInvalidOptionsSayWhatToChange) {
   const auto unknown = makeProblem("gnss-imu", ProblemOptions{});
   ASSERT_FALSE(unknown.ok());
   EXPECT_EQ(unknown.status().code(), StatusCode::kNotFound);
-  EXPECT_NE(unknown.status().message().find("gnss-cv or gnss-odo"), std::string::npos);
+  EXPECT_NE(unknown.status().message().find("gnss-cv, gnss-odo or gnss-imu"), std::string::npos);
 
   ProblemOptions o;
   o.lock_in.leave_share = 0.95;  // above enter_share 0.88

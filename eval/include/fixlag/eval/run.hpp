@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "fixlag/core/smoother.hpp"
+#include "fixlag/eval/inertial.hpp"
 #include "fixlag/io/summary_writer.hpp"
 #include "fixlag/kernels/kernel_registry.hpp"
 
@@ -36,7 +37,7 @@ struct RunOptions {
   std::optional<std::string> truth_path;   ///< point3 ground truth
   std::string kernel = "l2";               ///< kernel spec (`huber:k=2`), pseudoranges only
   double lag = 10.0;                       ///< s
-  std::string problem = "auto";            ///< auto | gnss-cv | gnss-odo | spp
+  std::string problem = "auto";            ///< auto | gnss-cv | gnss-odo | gnss-imu | spp
   std::string solver = "incremental";      ///< incremental | batch
   std::optional<std::string> faults_path;  ///< `_faults.txt` list, for fault-detection scores
   /// RINEX navigation file: subtract each GPS satellite's broadcast group
@@ -72,6 +73,15 @@ struct RunOptions {
   /// position near the earth, the smoother and problem start afresh from the
   /// next epoch's own fix (a warning and `epochs.restarts` say so); 0: never.
   int restart_after_failed_epochs = 10;
+
+  // gnss-imu (docs/imu.md).
+  std::string imu_grade = "consumer";      ///< consumer | tactical | navigation (factors/imu_noise.hpp)
+  /// Use the per-sample variances of the `imu` lines; false: the grade's figures.
+  bool imu_sample_variances = true;
+  /// Make the epochs of a GNSS gap from the IMU alone at the GNSS rate (GnssGapFiller).
+  bool imu_gap_epochs = true;
+  /// The simulator's full-state truth (`_truth.txt`): attitude errors in summary.json.
+  std::optional<std::string> truth_state_path;
 };
 
 /// One epoch of the run, whole (RunResult::epochs, with RunOptions::keep_outcomes;
@@ -94,6 +104,7 @@ struct EpochOutcome {
   double latency_us = 0;   ///< building the request + Smoother::update()
   UpdateStats stats;
   std::optional<Eigen::Vector3d> truth;
+  std::optional<InertialOutcome> inertial;  ///< gnss-imu only
 };
 
 /// What the run's statistics need of one epoch, kept for every epoch read
@@ -206,12 +217,15 @@ struct RunResult {
   ErrorSummary filtered_errors, smoothed_errors;
   std::optional<FaultDetection> fault_detection;
   std::optional<GroupDelaySummary> group_delay;  ///< with RunOptions::nav_path
+  /// gnss-imu: summary.json `imu` (InertialScorer::json()), null otherwise.
+  nlohmann::json inertial;
 };
 
 /// Called after every epoch with the number of epochs done.
 using ProgressCallback = std::function<void(long epochs_done)>;
 
-/// `auto`: gnss-odo when the data file has odometry, else gnss-cv.
+/// `auto`: gnss-imu when the data file has `imu` lines, else gnss-odo when
+/// it has odometry, else gnss-cv.
 std::string resolveProblem(const RunOptions& options);
 
 /// `X_Input.txt` → `X_GT.txt` beside it, if that file exists.

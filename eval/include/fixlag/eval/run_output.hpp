@@ -22,9 +22,10 @@ std::optional<LatencyStats> latencyStats(const RunResult& result);
 /// epoch_records: it needs no RunOptions::keep_outcomes.
 nlohmann::json summaryJson(const RunResult& result);
 
-/// trajectory.csv header and one row per epoch.
-const char* trajectoryCsvHeader();
-std::string trajectoryCsvRow(const EpochOutcome& epoch);
+/// trajectory.csv header and one row per epoch; `inertial` (gnss-imu) adds
+/// the columns of inertialCsvHeader() (inertial.hpp).
+const char* trajectoryCsvHeader(bool inertial = false);
+std::string trajectoryCsvRow(const EpochOutcome& epoch, bool inertial = false);
 /// measurements.csv header and one row per measurement.
 const char* measurementsCsvHeader();
 std::string measurementsCsvRow(const MeasurementOutcome& m);
@@ -36,7 +37,8 @@ class RunOutputStream {
  public:
   /// Creates `dir` if missing and trajectory.csv and measurements.csv in it,
   /// each with its header; an I/O error naming the directory or file.
-  static Result<RunOutputStream> open(const std::string& dir);
+  /// `inertial`: trajectory.csv with gnss-imu's columns.
+  static Result<RunOutputStream> open(const std::string& dir, bool inertial = false);
 
   void addEpoch(const EpochOutcome& epoch);                  ///< one trajectory.csv row
   void addMeasurement(const MeasurementOutcome& measurement);  ///< one measurements.csv row
@@ -48,6 +50,7 @@ class RunOutputStream {
  private:
   RunOutputStream() = default;
   std::string dir_, trajectory_path_, measurements_path_;
+  bool inertial_ = false;
   std::ofstream trajectory_, measurements_;
 };
 

@@ -46,4 +46,18 @@ class ImuFactor final : public Factor {
   Eigen::Vector3d gravitation_;
 };
 
+/// A navigation state (attitude body to ECEF, ECEF position and velocity).
+struct ImuNavState {
+  Eigen::Matrix3d attitude = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+};
+
+/// The state at j for which ImuFactor's residual is zero, given the state and
+/// biases at i: the strapdown prediction with the same gravitation and earth
+/// rotation model (gravitation at `gravity_reference`). The initial guess of
+/// gnss-imu's next epoch.
+ImuNavState predictWithImu(const ImuPreintegration& pim, const ImuNavState& at_i, const Eigen::Vector3d& accel_bias,
+                           const Eigen::Vector3d& gyro_bias, const Eigen::Vector3d& gravity_reference);
+
 }  // namespace fixlag

@@ -16,5 +16,10 @@ inline constexpr double kClock = 0.5;     ///< m (clock, ISB)
 inline constexpr double kDrift = 0.1;     ///< m/s
 inline constexpr double kHeading = 1e-3;   ///< rad
 inline constexpr double kSwitch = 0.05;
+// gnss-imu
+inline constexpr double kImuVelocity = 0.05;  ///< m/s
+inline constexpr double kAccelBias = 1e-3;    ///< m/s²
+inline constexpr double kGyroBias = 1e-4;     ///< rad/s
+inline constexpr double kAttitude = 1e-3;     ///< rad
 
 }  // namespace fixlag::gnss::backsubstitution

@@ -17,6 +17,7 @@
 #include "fixlag/common/records.hpp"
 #include "fixlag/kernels/kernel_registry.hpp"
 #include "fixlag/common/status.hpp"
+#include "fixlag/gnss/imu_options.hpp"
 #include "fixlag/gnss/lock_in_guard.hpp"
 #include "fixlag/gnss/skew_adaptation.hpp"
 #include "fixlag/gnss/start_window.hpp"
@@ -56,6 +57,26 @@ struct EpochPlan {
   bool start_window = false;         ///< pseudoranges added with the start window's skew kernel
   std::optional<Eigen::Vector3d> guard_fix;  ///< the epoch's own fix, when the guard sampled one
   bool clock_reset = false;          ///< a non-ms discontinuity: clock step weakened
+
+  // gnss-imu only.
+  Key attitude_key = 0;         ///< the epoch's attitude variable (SO3), 0 without one
+  bool imu_only = false;        ///< no pseudorange: an epoch made from the IMU alone (a GNSS gap)
+  bool zero_velocity = false;   ///< the IMU said stationary: zero-velocity factors added
+  bool imu_link = false;        ///< linked to the previous epoch by an ImuFactor
+  /// IMU events of this epoch, by name (summary.json `imu.events`): refused
+  /// samples (non_finite, saturated, time_not_increasing), gap, no_samples,
+  /// held (signal held past the newest sample), before_gnss (samples before
+  /// the first epoch), heading_initialized.
+  std::vector<std::pair<std::string, int>> imu_events;
+};
+
+/// What gnss-imu estimates beside position and clock, for one epoch.
+struct InertialEstimate {
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< ECEF, m/s
+  Eigen::Matrix3d attitude = Eigen::Matrix3d::Identity();  ///< body to ECEF
+  Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();    ///< m/s²
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();     ///< rad/s
+  bool heading_known = false;  ///< the heading was initialized (else the yaw is a guess)
 };
 
 /// Tunables shared by the problems.
@@ -73,6 +94,7 @@ struct ProblemOptions {
   /// For a kernel that can lock in (other than `skew`) with the NLOS-aware
   /// start: the first seconds get `skew` instead (start_window.hpp).
   StartWindowOptions start_window;
+  ImuProblemOptions imu;  ///< gnss-imu only
 
   /// Ok, or what to change: each policy's options (their validate()).
   Status validate() const;
@@ -96,9 +118,16 @@ class Problem {
   /// ECEF position (m) and clock (m) inside an epoch state vector.
   virtual Eigen::Vector3d position(const Eigen::VectorXd& state) const = 0;
   virtual double clock(const Eigen::VectorXd& state) const = 0;
+  /// Velocity, attitude and IMU biases of an accepted epoch (`state` its
+  /// state vector), for problems that estimate them (gnss-imu); nullopt otherwise.
+  virtual std::optional<InertialEstimate> inertial(const EpochPlan& plan, const Eigen::VectorXd& state,
+                                                   const Smoother& smoother) const {
+    (void)plan, (void)state, (void)smoother;
+    return std::nullopt;
+  }
 };
 
-/// gnss-cv (constant velocity) or gnss-odo (wheel odometry). Fails (not
+/// gnss-cv (constant velocity), gnss-odo (wheel odometry) or gnss-imu (IMU preintegration). Fails (not
 /// found) for another name, and (invalid argument) for options that
 /// ProblemOptions::validate() refuses; the message says what to change.
 Result<std::unique_ptr<Problem>> makeProblem(const std::string& name, const ProblemOptions& options);

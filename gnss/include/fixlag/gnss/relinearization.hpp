@@ -12,5 +12,12 @@ inline constexpr double kPosition = 50.0;  ///< m
 inline constexpr double kLinear = 1e3;     ///< velocity, clock, drift, ISB
 inline constexpr double kHeading = 0.01;   ///< rad
 inline constexpr double kSwitch = 0.05;
+// gnss-imu: the IMU factor rotates its residuals by the attitude, so position
+// and velocity errors couple into its Jacobians; the biases enter to first order.
+inline constexpr double kImuPosition = 1.0;  ///< m
+inline constexpr double kImuVelocity = 0.1;  ///< m/s
+inline constexpr double kAccelBias = 0.01;   ///< m/s²
+inline constexpr double kGyroBias = 1e-3;    ///< rad/s
+inline constexpr double kAttitude = 2e-3;    ///< rad
 
 }  // namespace fixlag::gnss::relinearization

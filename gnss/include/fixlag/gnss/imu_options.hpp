@@ -1,0 +1,53 @@
+// Tunables of problem gnss-imu (gnss_imu_problem.hpp), part of ProblemOptions.
+// Figures and their reasons: docs/imu.md.
+#pragma once
+
+#include "fixlag/common/status.hpp"
+#include "fixlag/factors/imu_stream.hpp"
+
+namespace fixlag::gnss {
+
+struct ImuProblemOptions {
+  /// Noise figures (for samples without variances, the bias random walks
+  /// and the turn-on bias priors) and the fault limits of the sample stream;
+  /// stream.noise is the consumer preset unless changed (imuNoisePreset()).
+  ImuStreamOptions stream;
+
+  // Zero-velocity detection over the samples of the last zupt_window_s:
+  // stationary when the scatter of the specific force and of the angular
+  // rate about their means is no more than the noise explains (the
+  // ImuWindowStats scatters are about 3 at rest), and the speed estimate of
+  // the previous epoch is below zupt_speed_gate_mps (the simulated IMU has no
+  // vibration, so a straight drive at constant speed looks like rest to the
+  // IMU alone).
+  double zupt_window_s = 0.5;
+  double zupt_force_scatter = 6.0;
+  double zupt_rate_scatter = 6.0;
+  double zupt_speed_gate_mps = 1.0;
+  // ... and when the mean specific force and rate match those of a body at
+  // rest in the previous epoch's attitude and biases (gravity and earth
+  // rotation seen in the body frame) within these: a vehicle that starts
+  // or stops accelerates, which the scatter alone misses for smooth motion
+  // (and the speed gate alone would lock in: a zero-velocity factor keeps
+  // the speed estimate at zero).
+  double zupt_force_residual = 0.05;   ///< m/s²
+  double zupt_rate_residual = 2e-3;    ///< rad/s
+  double zupt_velocity_sigma = 0.01;   ///< m/s, zero-velocity factor
+  double zupt_rotation_sigma = 2e-4;   ///< rad per epoch, zero-rotation factor while stopped
+
+  // Alignment: tilt from the mean specific force at the start (σ below when
+  // the start looks stationary, else the moving one), heading unknown
+  // (prior σ = π) until the horizontal speed reaches heading_speed_mps, then
+  // the heading of the GNSS velocity with σ = σ_v / speed, at least
+  // heading_sigma_floor_rad. Until then, moving epochs are linked by the
+  // gnss-cv constant-velocity model instead of the IMU factor.
+  double tilt_sigma_stationary_rad = 0.02;
+  double tilt_sigma_moving_rad = 0.1;
+  double heading_speed_mps = 3.0;
+  double heading_sigma_floor_rad = 0.03;
+
+  /// Ok, or the first figure out of range.
+  Status validate() const;
+};
+
+}  // namespace fixlag::gnss

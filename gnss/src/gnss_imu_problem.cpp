@@ -1,0 +1,451 @@
+#include "fixlag/gnss/gnss_imu_problem.hpp"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "fixlag/common/constants.hpp"
+#include "fixlag/common/geodesy.hpp"
+#include "fixlag/core/manifold.hpp"
+#include "fixlag/factors/attitude_factors.hpp"
+#include "fixlag/factors/clock_factor.hpp"
+#include "fixlag/factors/constant_velocity_factor.hpp"
+#include "fixlag/factors/gravitation.hpp"
+#include "fixlag/factors/imu_factor.hpp"
+#include "fixlag/factors/prior_factor.hpp"
+#include "fixlag/factors/random_walk_factor.hpp"
+#include "fixlag/gnss/backsubstitution.hpp"
+#include "fixlag/gnss/relinearization.hpp"
+#include "gnss_problem_base.hpp"
+
+namespace fixlag::gnss {
+
+Status ImuProblemOptions::validate() const {
+  if (Status s = stream.noise.validate(); !s.ok()) return s;
+  const std::pair<const char*, double> positive[] = {
+      {"zupt_window_s", zupt_window_s},
+      {"zupt_force_scatter", zupt_force_scatter},
+      {"zupt_rate_scatter", zupt_rate_scatter},
+      {"zupt_velocity_sigma", zupt_velocity_sigma},
+      {"zupt_rotation_sigma", zupt_rotation_sigma},
+      {"tilt_sigma_stationary_rad", tilt_sigma_stationary_rad},
+      {"tilt_sigma_moving_rad", tilt_sigma_moving_rad},
+      {"heading_speed_mps", heading_speed_mps},
+      {"heading_sigma_floor_rad", heading_sigma_floor_rad},
+      {"stream.saturation_specific_force", stream.saturation_specific_force},
+      {"stream.saturation_angular_rate", stream.saturation_angular_rate},
+      {"stream.gap_factor", stream.gap_factor},
+      {"stream.gap_accel_sigma", stream.gap_accel_sigma},
+      {"stream.gap_rate_sigma", stream.gap_rate_sigma},
+      {"stream.default_period", stream.default_period}};
+  for (const auto& [name, v] : positive)
+    if (!(v > 0) || !std::isfinite(v))
+      return Status::invalidArgument(std::string("ImuProblemOptions::") + name + " must be positive and finite");
+  if (!(zupt_speed_gate_mps >= 0) || !std::isfinite(zupt_speed_gate_mps))
+    return Status::invalidArgument("ImuProblemOptions::zupt_speed_gate_mps must be >= 0 and finite");
+  return Status::success();
+}
+
+Eigen::Vector3d rollPitchYaw(const Eigen::Matrix3d& body_to_ecef, const Eigen::Vector3d& p) {
+  const Eigen::Matrix3d R = ecefToEnuRotation(p) * body_to_ecef;  // body to ENU
+  // R = Rz(yaw) Ry(pitch) Rx(roll)
+  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  const double roll = std::atan2(R(2, 1), R(2, 2));
+  const double yaw = std::atan2(R(1, 0), R(0, 0));
+  return {roll, pitch, yaw};
+}
+
+RestSignal restSignal(const Eigen::Matrix3d& R, const Eigen::Vector3d& p, const Eigen::Vector3d& accel_bias,
+                      const Eigen::Vector3d& gyro_bias) {
+  const Eigen::Vector3d w(0.0, 0.0, kEarthRotationRate);
+  const Eigen::Vector3d g = gravitationEcef(p) - w.cross(w.cross(p));  // apparent gravity
+  return {R.transpose() * (-g) + accel_bias, R.transpose() * w + gyro_bias};
+}
+
+bool imuSaysStationary(const ImuWindowStats& s, const ImuProblemOptions& o, const std::optional<RestSignal>& rest) {
+  if (s.samples < 5 || s.force_scatter > o.zupt_force_scatter || s.rate_scatter > o.zupt_rate_scatter) return false;
+  if (!rest) return true;
+  return (s.mean_force - rest->specific_force).norm() <= o.zupt_force_residual + 3.0 * rest->force_sigma &&
+         (s.mean_rate - rest->angular_rate).norm() <= o.zupt_rate_residual + 3.0 * rest->rate_sigma;
+}
+
+namespace {
+
+constexpr double kQIsb = 1e-4;  // m²/s, ISB random walk
+constexpr int kMaxSlots = 64;   // ISB key index = epoch · kMaxSlots + slot
+constexpr int kDim = imu_state::dim(0);
+constexpr GnssStateLayout kLayout = GnssStateLayout::imu(0);
+// The same state, with the ISB of a pseudorange in a separate 1-D variable.
+constexpr GnssStateLayout kRangeLayout{kDim, imu_state::kPosition, imu_state::kVelocity, -1, imu_state::kClock,
+                                       imu_state::kDrift, -1, 1, imu_state::kAccelBias, imu_state::kGyroBias};
+// Attitude link of an epoch whose step has no IMU factor: only keeps the
+// attitude chain connected.
+constexpr double kLooseRotationSigma = 1.0;  // rad
+
+/// The effective gravity direction "up" at p (gravitation plus centrifugal, the model of ImuFactor).
+Eigen::Vector3d upAt(const Eigen::Vector3d& p) {
+  const Eigen::Vector3d w(0.0, 0.0, kEarthRotationRate);
+  const Eigen::Vector3d g = gravitationEcef(p) - w.cross(w.cross(p));
+  return -g.normalized();
+}
+
+/// The rotation that turns unit vector a into unit vector b by the smallest angle.
+Eigen::Matrix3d alignVectors(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d axis = a.cross(b);
+  const double s = axis.norm(), c = a.dot(b);
+  if (s < 1e-12) {
+    if (c > 0) return Eigen::Matrix3d::Identity();
+    // Opposite: half a turn about any axis normal to a.
+    Eigen::Vector3d n = a.unitOrthogonal();
+    return manifold::expSO3(std::numbers::pi * n);
+  }
+  return manifold::expSO3(axis / s * std::atan2(s, c));
+}
+
+Eigen::VectorXd quaternion(const Eigen::Matrix3d& R) {
+  Eigen::VectorXd q(4);
+  manifold::matrixToQuaternion(R, q.data());
+  return q;
+}
+
+class GnssImuProblem final : public GnssProblemBase {
+ public:
+  explicit GnssImuProblem(const ProblemOptions& options)
+      : GnssProblemBase(options, options.lock_in.fix_distance_m), imu_(options.imu), stream_(options.imu.stream) {}
+
+  std::string name() const override { return "gnss-imu"; }
+  Eigen::Vector3d position(const Eigen::VectorXd& x) const override { return x.segment<3>(imu_state::kPosition); }
+  double clock(const Eigen::VectorXd& x) const override { return x[imu_state::kClock]; }
+
+  std::optional<InertialEstimate> inertial(const EpochPlan& plan, const Eigen::VectorXd& x,
+                                           const Smoother& smoother) const override {
+    if (x.size() != kDim) return std::nullopt;
+    InertialEstimate e;
+    e.velocity = x.segment<3>(imu_state::kVelocity);
+    e.accel_bias = x.segment<3>(imu_state::kAccelBias);
+    e.gyro_bias = x.segment<3>(imu_state::kGyroBias);
+    const std::optional<Eigen::VectorXd> q = smoother.estimate(plan.attitude_key);
+    if (!q || q->size() != 4) return std::nullopt;
+    e.attitude = manifold::quaternionToMatrix(q->data());
+    e.heading_known = plan.time >= heading_time_ && heading_known_;
+    return e;
+  }
+
+  EpochPlan planEpoch(const Epoch& epoch) noexcept override {
+    EpochPlan plan;
+    plan.time = epoch.time;
+    plan.imu_only = epoch.pseudoranges.empty();
+    registerConstellations(epoch);
+    pushSamples(epoch, plan);
+    const std::uint64_t index = epoch_counter_++;
+    plan.state_key = symbol('x', index);
+    plan.attitude_key = symbol('r', index);
+    pending_isb_keys_.assign(numSlots(), 0);
+    if (!last_state_) return first(epoch, plan, index);
+
+    const double dt = epoch.time - last_time_;
+    if (!(dt > 0)) return refuse(plan, Status::invalidArgument("epoch time not after the previous epoch"));
+    const Eigen::VectorXd& prev = *last_state_;
+    const Eigen::Vector3d p_prev = prev.segment<3>(imu_state::kPosition);
+    const Eigen::Vector3d v_prev = prev.segment<3>(imu_state::kVelocity);
+    const Eigen::Vector3d ba = prev.segment<3>(imu_state::kAccelBias), bg = prev.segment<3>(imu_state::kGyroBias);
+
+    ImuPreintegration pim(ba, bg);
+    const ImuIntegrationReport rep = stream_.integrate(last_time_, epoch.time, pim);
+    if (!rep.ok()) event(plan, "no_samples");
+    if (rep.ok() && rep.gap_s > 0) event(plan, "gap");
+    if (rep.ok() && rep.held_s > 0) event(plan, "held");
+
+    const ImuWindowStats window = stream_.windowStats(epoch.time - imu_.zupt_window_s, epoch.time);
+    const double speed = v_prev.norm();
+    RestSignal rest = restSignal(last_attitude_, p_prev, ba, bg);
+    rest.force_sigma = accel_bias_sigma_;
+    rest.rate_sigma = gyro_bias_sigma_;
+    plan.zero_velocity = rep.ok() && speed < imu_.zupt_speed_gate_mps && imuSaysStationary(window, imu_, rest);
+    const bool heading_now = !heading_known_ && !plan.zero_velocity && horizontalSpeed(prev) >= imu_.heading_speed_mps;
+    plan.imu_link = rep.ok() && (heading_known_ || plan.zero_velocity) && !heading_now;
+
+    Eigen::VectorXd x = prev;
+    Eigen::Matrix3d R = last_attitude_;
+    if (plan.imu_link) {
+      const ImuNavState pred = predictWithImu(pim, {last_attitude_, p_prev, v_prev}, ba, bg, p_prev);
+      R = pred.attitude;
+      x.segment<3>(imu_state::kPosition) = pred.position;
+      x.segment<3>(imu_state::kVelocity) = pred.velocity;
+    } else {
+      x.segment<3>(imu_state::kPosition) += dt * v_prev;
+      if (rep.ok()) R = last_attitude_ * pim.deltaR();  // the gyro alone, as a guess
+    }
+    x[imu_state::kClock] += dt * prev[imu_state::kDrift];
+    const ClockJumpCheck jump =
+        checkClock(epoch, x.segment<3>(imu_state::kPosition), x[imu_state::kClock], knownIsbs(isb_keys_, isb_values_), plan);
+    ClockNoise clock_noise;
+    if (jump.discontinuity) {
+      x[imu_state::kClock] += jump.remaining_m;
+      clock_noise.q_bias = 1e10 / dt;
+    }
+    if (heading_now) R = withHeading(R, p_prev, v_prev);
+    addState(plan, x, R);
+
+    const Key a = last_key_, b = plan.state_key, ra = last_attitude_key_, rb = plan.attitude_key;
+    if (plan.imu_link) {
+      plan.request.addFactor(std::make_shared<ImuFactor>(ra, a, rb, b, kLayout, pim, p_prev));
+      plan.request.addFactor(std::make_shared<ClockFactor>(a, b, kLayout, dt, clock_noise));
+    } else {
+      ConstantVelocityNoise cv;
+      cv.clock = clock_noise;
+      plan.request.addFactor(std::make_shared<ConstantVelocityFactor>(a, b, kLayout, dt, cv));
+      plan.request.addFactor(std::make_shared<ZeroRotationFactor>(ra, rb, kLooseRotationSigma));
+    }
+    const ImuNoise& n = imu_.stream.noise;
+    plan.request.addFactor(std::make_shared<RandomWalkFactor>(
+        a, b, kDim, imu_state::kAccelBias, Eigen::Vector3d::Constant(n.accel_bias_walk * n.accel_bias_walk), dt));
+    plan.request.addFactor(std::make_shared<RandomWalkFactor>(
+        a, b, kDim, imu_state::kGyroBias, Eigen::Vector3d::Constant(n.gyro_bias_walk * n.gyro_bias_walk), dt));
+    if (plan.zero_velocity) {
+      plan.request.addFactor(std::make_shared<PriorFactor>(
+          b, kDim, std::vector<int>{imu_state::kVelocity, imu_state::kVelocity + 1, imu_state::kVelocity + 2},
+          Eigen::Vector3d::Zero(), NoiseModel::isotropic(3, imu_.zupt_velocity_sigma)));
+      plan.request.addFactor(std::make_shared<ZeroRotationFactor>(ra, rb, imu_.zupt_rotation_sigma));
+    }
+    if (heading_now) {
+      const double sigma_psi = std::max(imu_.heading_sigma_floor_rad, velocity_sigma_ / std::max(horizontalSpeed(prev), 1e-3));
+      const double tilt = had_standstill_ ? imu_.tilt_sigma_stationary_rad : imu_.tilt_sigma_moving_rad;
+      plan.request.addFactor(std::make_shared<AttitudePriorFactor>(rb, R, Eigen::Vector3d(tilt, tilt, sigma_psi)));
+      event(plan, "heading_initialized");
+      heading_pending_ = true;
+    }
+
+    for (int c = 0; c < numSlots(); ++c) {
+      const Key key = symbol('i', index * kMaxSlots + static_cast<std::uint64_t>(c));
+      if (c < static_cast<int>(isb_keys_.size()) && isb_keys_[c] != 0) {
+        addIsb(plan, key, isb_values_[c]);
+        plan.request.addFactor(
+            std::make_shared<RandomWalkFactor>(isb_keys_[c], key, 1, 0, Eigen::VectorXd::Constant(1, kQIsb), dt));
+        pending_isb_keys_[c] = key;
+      } else if (hasMeasurementOf(epoch, c)) {
+        const double guess = isbGuess(epoch, systemOfSlot(epoch, c), x.segment<3>(imu_state::kPosition),
+                                      x[imu_state::kClock], plan.clock_correction_m);
+        addIsb(plan, key, guess);
+        addIsbPrior(plan, key, guess);
+        pending_isb_keys_[c] = key;
+      }
+    }
+    if (!plan.imu_only) sampleGuardFix(epoch, plan);
+    if (Status added = addMeasurements(epoch, plan); !added.ok()) return refuse(plan, std::move(added));
+    return plan;
+  }
+
+  void accept(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother) override {
+    acceptPolicies(plan, result, smoother);
+    if (result.newest == plan.state_key) {
+      last_state_ = result.newest_estimate;
+      if (result.newest_covariance.rows() >= 6) {
+        const Eigen::Matrix3d C = result.newest_covariance.block<3, 3>(imu_state::kVelocity, imu_state::kVelocity);
+        const Eigen::Matrix3d enu = ecefToEnuRotation(position(*last_state_));
+        const Eigen::Matrix3d Cn = enu * C * enu.transpose();
+        velocity_sigma_ = std::sqrt(std::max(Cn(0, 0), Cn(1, 1)));
+        const Eigen::MatrixXd& P = result.newest_covariance;
+        if (P.rows() >= kDim) {
+          accel_bias_sigma_ = std::sqrt(std::max(0.0, P(imu_state::kAccelBias + 2, imu_state::kAccelBias + 2)));
+          gyro_bias_sigma_ = std::sqrt(std::max(0.0, P.block<3, 3>(imu_state::kGyroBias, imu_state::kGyroBias).trace()));
+        }
+      }
+    } else {
+      last_state_ = smoother.estimate(plan.state_key).value_or(Eigen::VectorXd());
+    }
+    if (auto q = smoother.estimate(plan.attitude_key); q && q->size() == 4)
+      last_attitude_ = manifold::quaternionToMatrix(q->data());
+    if (heading_pending_) {
+      heading_known_ = true;
+      heading_time_ = plan.time;
+    }
+    heading_pending_ = false;
+    if (plan.zero_velocity && !heading_known_) had_standstill_ = true;
+    last_key_ = plan.state_key;
+    last_attitude_key_ = plan.attitude_key;
+    last_time_ = plan.time;
+    stream_.discardBefore(plan.time);
+    isb_keys_.resize(numSlots(), 0);
+    isb_values_.resize(numSlots(), 0.0);
+    for (int c = 0; c < numSlots(); ++c) {
+      if (c >= static_cast<int>(pending_isb_keys_.size()) || pending_isb_keys_[c] == 0) continue;
+      isb_keys_[c] = pending_isb_keys_[c];
+      if (auto v = smoother.estimate(isb_keys_[c])) isb_values_[c] = (*v)[0];
+    }
+  }
+
+  void reject(const EpochPlan&, const Epoch&) override {
+    // The samples stay in the stream: the next epoch integrates from the
+    // last accepted one through them.
+    pending_isb_keys_.clear();
+    heading_pending_ = false;
+  }
+
+ private:
+  void event(EpochPlan& plan, const std::string& name, int n = 1) {
+    for (auto& [k, v] : plan.imu_events)
+      if (k == name) {
+        v += n;
+        return;
+      }
+    plan.imu_events.emplace_back(name, n);
+  }
+
+  void pushSamples(const Epoch& epoch, EpochPlan& plan) {
+    int before = 0;
+    for (const ImuRecord& r : epoch.imu) {
+      ImuSample s;
+      s.time = r.time;
+      s.specific_force = Eigen::Vector3d(r.specific_force[0], r.specific_force[1], r.specific_force[2]);
+      s.angular_rate = Eigen::Vector3d(r.angular_rate[0], r.angular_rate[1], r.angular_rate[2]);
+      s.force_variance = Eigen::Vector3d(r.variances[0], r.variances[1], r.variances[2]);
+      s.rate_variance = Eigen::Vector3d(r.variances[3], r.variances[4], r.variances[5]);
+      const ImuSampleFault fault = stream_.push(s);
+      if (fault != ImuSampleFault::kNone) event(plan, toString(fault));
+      else if (!last_state_ && r.time < epoch.time) ++before;
+    }
+    if (before > 0 && !last_state_) event(plan, "before_gnss", before);
+  }
+
+  EpochPlan& first(const Epoch& epoch, EpochPlan& plan, std::uint64_t index) {
+    if (epoch.pseudoranges.empty()) return refuse(plan, Status::numerical("no initial single-epoch fix yet (no pseudorange)"));
+    const SingleEpochFix fix = solveFix(epoch);
+    if (!fix.ok()) {
+      return refuse(plan, Status::numerical("no initial single-epoch fix yet (" + toString(fix.status) + ")"));
+    }
+    // Levelling: the mean specific force over the last second of samples
+    // points up in the body frame when the vehicle stands still.
+    const ImuWindowStats level = stream_.windowStats(epoch.time - 1.0, epoch.time);
+    const ImuWindowStats recent = stream_.windowStats(epoch.time - imu_.zupt_window_s, epoch.time);
+    const Eigen::Matrix3d enu_to_ecef = ecefToEnuRotation(fix.position).transpose();
+    Eigen::Matrix3d R = enu_to_ecef;  // body = ENU until the IMU says otherwise
+    double tilt = std::numbers::pi / 2;
+    if (level.samples > 0 && level.mean_force.norm() > 1.0) {
+      const Eigen::Vector3d up_body = level.mean_force.normalized();
+      const Eigen::Vector3d up_enu = enu_to_ecef.transpose() * upAt(fix.position);
+      R = enu_to_ecef * alignVectors(up_body, up_enu);
+      const bool still = imuSaysStationary(recent, imu_);
+      tilt = still ? imu_.tilt_sigma_stationary_rad : imu_.tilt_sigma_moving_rad;
+      if (still) had_standstill_ = true;
+    }
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(kDim);
+    x.segment<3>(imu_state::kPosition) = fix.position;
+    x[imu_state::kClock] = fix.clock;
+    addState(plan, x, R);
+    const ImuNoise& n = imu_.stream.noise;
+    Eigen::VectorXd sigma(kDim);
+    sigma << Eigen::Vector3d::Constant(100), Eigen::Vector3d::Constant(10), Eigen::Vector3d::Constant(n.accel_bias_sigma),
+        Eigen::Vector3d::Constant(n.gyro_bias_sigma), 1000, 100;
+    plan.request.addFactor(std::make_shared<PriorFactor>(plan.state_key, x, NoiseModel::diagonal(sigma)));
+    plan.request.addFactor(
+        std::make_shared<AttitudePriorFactor>(plan.attitude_key, R, Eigen::Vector3d(tilt, tilt, std::numbers::pi)));
+    plan.clock_correction_m = clock_correction_;
+    for (int c = 0; c < numSlots(); ++c) {
+      if (!hasMeasurementOf(epoch, c)) continue;
+      double isb = std::numeric_limits<double>::quiet_NaN();
+      for (std::size_t j = 0; j < fix.isb_constellations.size(); ++j)
+        if (fix.isb_constellations[j] == systemOfSlot(epoch, c) && fix.isb_observed[j]) isb = fix.isb[j];
+      if (!std::isfinite(isb)) isb = isbGuess(epoch, systemOfSlot(epoch, c), fix.position, fix.clock, clock_correction_);
+      const Key key = symbol('i', index * kMaxSlots + static_cast<std::uint64_t>(c));
+      addIsb(plan, key, isb);
+      addIsbPrior(plan, key, isb);
+      pending_isb_keys_[c] = key;
+    }
+    if (Status added = addMeasurements(epoch, plan); !added.ok()) return refuse(plan, std::move(added));
+    return plan;
+  }
+
+  double horizontalSpeed(const Eigen::VectorXd& x) const {
+    const Eigen::Vector3d v = ecefToEnuRotation(position(x)) * x.segment<3>(imu_state::kVelocity);
+    return std::hypot(v.x(), v.y());
+  }
+
+  /// R with its heading replaced by that of the velocity v (tilt kept).
+  static Eigen::Matrix3d withHeading(const Eigen::Matrix3d& R, const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
+    const Eigen::Matrix3d enu = ecefToEnuRotation(p);
+    const Eigen::Vector3d vn = enu * v;
+    const Eigen::Matrix3d Rn = enu * R;  // body to ENU
+    const double psi_old = std::atan2(Rn(1, 0), Rn(0, 0));
+    const double psi_new = std::atan2(vn.y(), vn.x());
+    const Eigen::Matrix3d turn = manifold::expSO3(Eigen::Vector3d(0, 0, psi_new - psi_old));
+    return enu.transpose() * turn * Rn;
+  }
+
+  void addState(EpochPlan& plan, const Eigen::VectorXd& x, const Eigen::Matrix3d& R) {
+    // The state first: it is the update's newest variable (ties keep the first).
+    plan.request.addVector(plan.state_key, x, plan.time);
+    Eigen::VectorXd thr(kDim);
+    thr << Eigen::Vector3d::Constant(relinearization::kImuPosition), Eigen::Vector3d::Constant(relinearization::kImuVelocity),
+        Eigen::Vector3d::Constant(relinearization::kAccelBias), Eigen::Vector3d::Constant(relinearization::kGyroBias),
+        relinearization::kLinear, relinearization::kLinear;
+    plan.request.variables.back().relinearize_threshold = thr;
+    Eigen::VectorXd wf(kDim);
+    wf << Eigen::Vector3d::Constant(backsubstitution::kPosition), Eigen::Vector3d::Constant(backsubstitution::kImuVelocity),
+        Eigen::Vector3d::Constant(backsubstitution::kAccelBias), Eigen::Vector3d::Constant(backsubstitution::kGyroBias),
+        backsubstitution::kClock, backsubstitution::kDrift;
+    plan.request.variables.back().wildfire_threshold = wf;
+    plan.request.addVariable(plan.attitude_key, VariableType::so3(), quaternion(R), plan.time);
+    plan.request.variables.back().relinearize_threshold = Eigen::Vector3d::Constant(relinearization::kAttitude);
+    plan.request.variables.back().wildfire_threshold = Eigen::Vector3d::Constant(backsubstitution::kAttitude);
+  }
+  static void addIsb(EpochPlan& plan, Key key, double value) {
+    plan.request.addVector(key, Eigen::VectorXd::Constant(1, value), plan.time);
+    plan.request.variables.back().relinearize_threshold = Eigen::VectorXd::Constant(1, relinearization::kLinear);
+    plan.request.variables.back().wildfire_threshold = Eigen::VectorXd::Constant(1, backsubstitution::kClock);
+  }
+  static void addIsbPrior(EpochPlan& plan, Key key, double value) {
+    plan.request.addFactor(
+        std::make_shared<PriorFactor>(key, Eigen::VectorXd::Constant(1, value), NoiseModel::isotropic(1, 1000.0)));
+  }
+  bool hasMeasurementOf(const Epoch& epoch, int slot) const {
+    for (const auto& m : epoch.pseudoranges)
+      if (slotOf(static_cast<int>(m.system)) == slot) return true;
+    return false;
+  }
+  int systemOfSlot(const Epoch& epoch, int slot) const {
+    for (const auto& m : epoch.pseudoranges)
+      if (slotOf(static_cast<int>(m.system)) == slot) return static_cast<int>(m.system);
+    return -1;
+  }
+  Status addMeasurements(const Epoch& epoch, EpochPlan& plan) {
+    for (const auto& m : epoch.pseudoranges) {
+      const int slot = slotOf(static_cast<int>(m.system));
+      Status added;
+      if (slot == -1) {
+        added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, 0, kRangeLayout);
+      } else if (slot >= 0 && pending_isb_keys_[slot] != 0) {
+        added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, pending_isb_keys_[slot], kRangeLayout);
+      }
+      if (!added.ok()) return added;
+    }
+    return Status::success();
+  }
+
+  ImuProblemOptions imu_;
+  ImuSampleStream stream_;
+  std::optional<Eigen::VectorXd> last_state_;
+  Eigen::Matrix3d last_attitude_ = Eigen::Matrix3d::Identity();
+  Key last_key_ = 0, last_attitude_key_ = 0;
+  double last_time_ = 0;
+  double velocity_sigma_ = 1.0;  ///< m/s, horizontal, of the newest accepted state
+  /// Marginal σ of the newest accelerometer bias along body z (the one
+  /// observable at rest: the horizontal ones trade with the tilt, their sum
+  /// is what the rest signal needs) and of the gyroscope bias (norm), for
+  /// the zero-velocity test's thresholds.
+  double accel_bias_sigma_ = 0.0, gyro_bias_sigma_ = 0.0;
+  bool heading_known_ = false, heading_pending_ = false, had_standstill_ = false;
+  double heading_time_ = std::numeric_limits<double>::infinity();
+  std::vector<Key> isb_keys_;
+  std::vector<double> isb_values_;
+  std::vector<Key> pending_isb_keys_;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<Problem>> makeGnssImuProblem(const ProblemOptions& options) {
+  if (Status valid = options.validate(); !valid.ok()) return valid.withContext("gnss-imu options");
+  return std::unique_ptr<Problem>(std::make_unique<GnssImuProblem>(options));
+}
+
+}  // namespace fixlag::gnss
