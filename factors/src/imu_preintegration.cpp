@@ -22,6 +22,14 @@ bool ImuPreintegration::integrate(const Eigen::Vector3d& specific_force, const E
   const Eigen::Vector3d theta = w * dt;
   const Eigen::Matrix3d dR_step = manifold::expSO3(theta);
   const Eigen::Matrix3d Jr = manifold::rightJacobianSO3(theta);
+  // The body turns by θ during the sample: the specific force is rotated by
+  // ΔR (I + [θ]×/2) on average over the step for the velocity and by
+  // ΔR (I + [θ]×/3) for the position (first order in θ). Without it the
+  // increments lag the rotation by half a step: 6 mm/s per second of a
+  // car's turn, far above a tactical accelerometer's noise.
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d Mv = dR_ * (I + 0.5 * hat(theta));
+  const Eigen::Matrix3d Mp = dR_ * (I + hat(theta) / 3.0);
   const Eigen::Matrix3d Ra_hat = dR_ * hat(a);
   const double dt2 = dt * dt;
 
@@ -35,20 +43,20 @@ bool ImuPreintegration::integrate(const Eigen::Vector3d& specific_force, const E
   Eigen::Matrix<double, 9, 3> Bg = Eigen::Matrix<double, 9, 3>::Zero();
   Bg.block<3, 3>(0, 0) = Jr * dt;
   Eigen::Matrix<double, 9, 3> Ba = Eigen::Matrix<double, 9, 3>::Zero();
-  Ba.block<3, 3>(3, 0) = dR_ * dt;
-  Ba.block<3, 3>(6, 0) = 0.5 * dR_ * dt2;
+  Ba.block<3, 3>(3, 0) = Mv * dt;
+  Ba.block<3, 3>(6, 0) = 0.5 * Mp * dt2;
   cov_ = A * cov_ * A.transpose() + Bg * rate_variance.asDiagonal() * Bg.transpose() +
          Ba * force_variance.asDiagonal() * Ba.transpose();
 
   // Bias Jacobians (position first: it uses the old velocity and rotation ones).
-  dP_dba_ += dV_dba_ * dt - 0.5 * dR_ * dt2;
+  dP_dba_ += dV_dba_ * dt - 0.5 * Mp * dt2;
   dP_dbg_ += dV_dbg_ * dt - 0.5 * Ra_hat * dR_dbg_ * dt2;
-  dV_dba_ -= dR_ * dt;
+  dV_dba_ -= Mv * dt;
   dV_dbg_ -= Ra_hat * dR_dbg_ * dt;
   dR_dbg_ = dR_step.transpose() * dR_dbg_ - Jr * dt;
 
-  dP_ += dV_ * dt + 0.5 * dR_ * a * dt2;
-  dV_ += dR_ * a * dt;
+  dP_ += dV_ * dt + 0.5 * Mp * a * dt2;
+  dV_ += Mv * a * dt;
   dR_ = dR_ * dR_step;
   dt_ += dt;
   return true;

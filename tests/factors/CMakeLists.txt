@@ -9,3 +9,7 @@ fixlag_add_test(fixlag_factors_tests
 fixlag_add_test(fixlag_factors_imu_tests
   SOURCES imu_factor_test.cpp
   LIBS fixlag::factors fixlag::core)
+
+fixlag_add_test(fixlag_factors_imu_stream_tests
+  SOURCES imu_stream_test.cpp
+  LIBS fixlag::factors fixlag::core)

@@ -18,6 +18,6 @@ inline constexpr double kImuPosition = 1.0;  ///< m
 inline constexpr double kImuVelocity = 0.1;  ///< m/s
 inline constexpr double kAccelBias = 0.01;   ///< m/s²
 inline constexpr double kGyroBias = 1e-3;    ///< rad/s
-inline constexpr double kAttitude = 2e-3;    ///< rad
+inline constexpr double kAttitude = 5e-3;    ///< rad
 
 }  // namespace fixlag::gnss::relinearization
