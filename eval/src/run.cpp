@@ -638,6 +638,15 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   smoother_options.lag = opt.lag;
   smoother_options.iterations = opt.iterations;
   smoother_options.relinearize_horizon = opt.relinearize_horizon;
+  if (result.problem == "gnss-imu") {
+    // The random walk of a navigation-grade gyro bias (1e-9 rad/s/√s) has an
+    // information of 1e19 per epoch beside metre-level positions (1): the
+    // default relative pivot test (1e-12) calls such cliques deficient
+    // although every variable is well determined. Pivots still must be
+    // positive and finite.
+    smoother_options.rank_tolerance = std::min(smoother_options.rank_tolerance, 1e-24);
+  }
+  smoother_options.reweight_threshold = opt.reweight_threshold;
   gnss::ProblemOptions problem_options{*kernel};
   problem_options.lock_in.enabled = opt.lock_in_guard;
   if (opt.guard_fix_distance_m)

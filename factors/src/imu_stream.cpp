@@ -128,13 +128,27 @@ ImuIntegrationReport ImuSampleStream::integrate(double t0, double t1, ImuPreinte
     const bool in_gap = span > gap;
     if (held) report.held_s += h;
     if (in_gap) report.gap_s += h;
-    Eigen::Vector3d var_f = a.var_f.cwiseMax(b.var_f) * (period_ / h);
-    Eigen::Vector3d var_w = a.var_w.cwiseMax(b.var_w) * (period_ / h);
+    // A piece longer than the sample period (a hold, a gap) is cut into
+    // pieces of at most one period along the same straight line: a single
+    // long piece would leave the covariance of [δv, δp] singular (one noise
+    // input drives both) and integrate a turn too coarsely.
+    const int m = std::max(1, static_cast<int>(std::ceil(h / period_ - 1e-9)));
+    const double hs = h / m;
+    Eigen::Vector3d var_f = a.var_f.cwiseMax(b.var_f) * (period_ / hs);
+    Eigen::Vector3d var_w = a.var_w.cwiseMax(b.var_w) * (period_ / hs);
     if (in_gap) {
-      var_f.array() += options_.gap_accel_sigma * options_.gap_accel_sigma;
-      var_w.array() += options_.gap_rate_sigma * options_.gap_rate_sigma;
+      // The unmeasured motion is one unknown over the whole gap, not white
+      // noise per piece: span/hs pieces of this variance add up to a Δv of
+      // σ·span.
+      const double k = span / hs;
+      var_f.array() += k * options_.gap_accel_sigma * options_.gap_accel_sigma;
+      var_w.array() += k * options_.gap_rate_sigma * options_.gap_rate_sigma;
     }
-    if (pim.integrate(0.5 * (a.f + b.f), 0.5 * (a.w + b.w), h, var_f, var_w)) ++report.pieces;
+    for (int j = 0; j < m; ++j) {
+      const double u0 = double(j) / m, u1 = double(j + 1) / m, um = 0.5 * (u0 + u1);
+      const Eigen::Vector3d f = a.f + um * (b.f - a.f), w = a.w + um * (b.w - a.w);
+      if (pim.integrate(f, w, hs, var_f, var_w)) ++report.pieces;
+    }
   }
   return report;
 }

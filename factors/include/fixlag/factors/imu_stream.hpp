@@ -22,8 +22,10 @@
 // nominal period T) become density² = var·T; a piece of length h adds
 // density²·h to the integrated noise, i.e. ImuPreintegration gets var·T/h.
 // A piece that spans a gap (knots more than gap_factor·T apart, or a hold
-// longer than that) adds a random acceleration and rate of gap_*_sigma on
-// top, since the motion in between was not measured.
+// longer than that) adds an unknown acceleration and rate of gap_*_sigma
+// over the gap on top (Δv σ = gap_accel_sigma × the gap's length), since
+// the motion in between was not measured. Pieces longer than T are cut into
+// pieces of at most T along the same line.
 //
 // Faults (push() refuses the sample and says why): a non-finite value, a
 // value at or beyond the saturation limits, a time not after the previous
