@@ -646,7 +646,6 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     // positive and finite.
     smoother_options.rank_tolerance = std::min(smoother_options.rank_tolerance, 1e-24);
   }
-  smoother_options.reweight_threshold = opt.reweight_threshold;
   gnss::ProblemOptions problem_options{*kernel};
   problem_options.lock_in.enabled = opt.lock_in_guard;
   if (opt.guard_fix_distance_m)
