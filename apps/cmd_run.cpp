@@ -169,6 +169,11 @@ void addRunCommand(CLI::App& app) {
                   "horizons cost robustness to faults)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--reweight-threshold", a->options.reweight_threshold,
+                  "Re-weight a robust factor when its kernel weight changed by more than this times its whitened "
+                  "residual (at least 1); larger is faster and further from the converged robust solution")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   addTwoWordOption(cmd, "--skew-adaptation", a->options.skew_adaptation, "on", "off",
                    "on: while no pseudorange comes in early by more than 3 sigma (NLOS delays only), the skew "
                    "kernel widens its early side 3x and narrows its late side to 1.2x the spread of the early "

@@ -13,6 +13,19 @@
 
 namespace fixlag::bayes_tree {
 
+// What a stale weight w_old costs where the weight is now w: the normal
+// equations' gradient of the factor is w·Jᵀe, so keeping w_old errs by
+// |w − w_old|·‖e‖ in whitened units (J has whitened rows). Below ‖e‖ = 1 the
+// information term w·JᵀJ dominates, so the weight change itself is the
+// measure there. A large residual with a small weight change (an outlier
+// sliding along a redescending kernel's tail) still counts: the plain
+// weight change missed it and left the window off the IRLS fixed point.
+namespace {
+double reweightChange(double w, double w_old, double residual_norm) {
+  return std::abs(w - w_old) * std::max(1.0, residual_norm);
+}
+}  // namespace
+
 // The queue is read in place and emptied only once nothing can fail, so
 // that an exception (an allocation) leaves it whole for the undo.
 bool BayesTreeSmoother::applyRelinearization(UpdateStats& stats) {
@@ -121,7 +134,7 @@ void BayesTreeSmoother::afterDeltaChange(int v, std::uint64_t checked, UpdateSta
       for (std::size_t i = 0; i < s.vars.size(); ++i) e.noalias() += s.jacobian_blocks[i] * vars_[s.vars[i]].delta;
     }
     const double w = s.factor->kernel()->weight(kernelArgument(*s.factor->kernel(), e));
-    if (std::isfinite(w) && std::abs(w - s.weight) > options_.reweight_threshold) {
+    if (std::isfinite(w) && reweightChange(w, s.weight, e.norm()) > options_.reweight_threshold) {
       reweight_queue_.push_back(fi);
       s.reweight_queued = true;
     }

@@ -33,7 +33,7 @@ Status SmootherOptions::validate() const {
     return outOfRange("relinearize_threshold", ">= 0 and finite (tangent units; 0 relinearizes "
                       "every update)", relinearize_threshold);
   if (!nonNegativeFinite(reweight_threshold))
-    return outOfRange("reweight_threshold", ">= 0 and finite (a change of kernel weight)",
+    return outOfRange("reweight_threshold", ">= 0 and finite (a change of kernel weight times the whitened residual)",
                       reweight_threshold);
   if (!nonNegativeFinite(wildfire_threshold))
     return outOfRange("wildfire_threshold", ">= 0 and finite (tangent units; 0 solves the whole "

@@ -572,6 +572,11 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     result.error = "the gnss::relinearization horizon must be a finite number of seconds >= 0 (0: the whole window)";
     return;
   }
+  if (!(opt.reweight_threshold >= 0) || !std::isfinite(opt.reweight_threshold)) {
+    result.error = "the re-weighting threshold must be a finite number >= 0 (0: re-weight every robust factor "
+                   "every update)";
+    return;
+  }
   if (opt.guard_fix_distance_m && !(*opt.guard_fix_distance_m > 0 && std::isfinite(*opt.guard_fix_distance_m))) {
     result.error = "the lock-in guard's fix distance must be a finite number of metres > 0";
     return;
@@ -638,6 +643,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   smoother_options.lag = opt.lag;
   smoother_options.iterations = opt.iterations;
   smoother_options.relinearize_horizon = opt.relinearize_horizon;
+  smoother_options.reweight_threshold = opt.reweight_threshold;
   if (result.problem == "gnss-imu") {
     // The random walk of a navigation-grade gyro bias (1e-9 rad/s/√s) has an
     // information of 1e19 per epoch beside metre-level positions (1): the

@@ -239,6 +239,7 @@ nlohmann::json sweepToJson(const SweepResult& r) {
                   {"solver", ro.solver}, {"lock_in_guard", ro.lock_in_guard},
                   {"nlos_aware_initial_fix", ro.nlos_aware_initial_fix}, {"start_window_s", ro.start_window_s},
                   {"skew_adaptation", ro.skew_adaptation}, {"relinearize_horizon_s", ro.relinearize_horizon},
+                  {"reweight_threshold", ro.reweight_threshold},
                   {"nav", ro.nav_path ? nlohmann::json(*ro.nav_path) : nlohmann::json(nullptr)},
                   {"jobs", o.jobs}, {"out_dir", o.out_dir},
                   {"max_epochs", ro.max_epochs.value_or(0)}};

@@ -42,6 +42,21 @@ class CauchyLike final : public RobustKernel {
   double k2_;
 };
 
+// e²/2 inside k, k(|e| − k/2) beyond: convex, so the window has one IRLS fixed point.
+class HuberLike final : public RobustKernel {
+ public:
+  explicit HuberLike(double k) : k_(k) {}
+  double rho(double e) const override {
+    return std::abs(e) <= k_ ? 0.5 * e * e : k_ * (std::abs(e) - 0.5 * k_);
+  }
+  double derivative(double e) const override { return std::abs(e) <= k_ ? e : std::copysign(k_, e); }
+  double weight(double e) const override { return std::abs(e) <= k_ ? 1.0 : k_ / std::abs(e); }
+  std::string name() const override { return "huber-like"; }
+
+ private:
+  double k_;
+};
+
 Key key(int k) { return symbol('x', static_cast<std::uint64_t>(k)); }
 
 // One epoch of a scalar random walk measured along an accelerating ramp, so
@@ -138,6 +153,42 @@ TEST(SmootherBacksubstitution, HorizonKeepsChecksToTheNewestEpochs) {
   // against most of the window without it.
   EXPECT_LE(max_cliques[1], 6);
   EXPECT_GT(max_cliques[0], 10);
+}
+
+// An outlier on a Huber kernel (k = 1): x has a prior N(0, 1) and the
+// measurement 10, so x = 1 and the outlier's residual is −9 (weight 1/9).
+// A second measurement −2 moves x to −0.5 (closed form: the Huber gradient
+// is saturated at −1, so x + (x + 2) − 1 = 0), where the outlier's weight is
+// 1/10.5: a weight change of only 0.016, but a change of w·e, the outlier's
+// pull in the normal equations, of 0.17. Keeping the stale weight would give
+// x = −0.42; the re-weighting trigger must see it.
+TEST(SmootherBacksubstitution, ReweightsAnOutlierWhosePullChanged) {
+  SmootherOptions o;
+  o.lag = 100;
+  o.iterations = 2;  // the second iteration takes the re-weight the first one's step triggers
+  auto s = test::incrementalFactory().make(o);
+  ASSERT_TRUE(s);
+  const auto kernel = std::make_shared<HuberLike>(1.0);
+  UpdateRequest first;
+  first.addVector(key(0), Eigen::VectorXd::Constant(1, 1.0), 0);
+  first.addFactor(std::make_shared<test::PriorFactor>(key(0), Eigen::VectorXd::Zero(1), NoiseModel::isotropic(1, 1.0)));
+  first.addFactor(std::make_shared<test::ScalarMeasurement>(key(0), 10.0, 1.0, kernel));
+  const UpdateResult r1 = s->update(first);
+  ASSERT_TRUE(r1.ok()) << r1.message;
+  ASSERT_NEAR(r1.newest_estimate[0], 1.0, 1e-9);
+  UpdateRequest second;
+  second.addFactor(std::make_shared<test::ScalarMeasurement>(key(0), -2.0, 1.0));
+  const UpdateResult r2 = s->update(second);
+  ASSERT_TRUE(r2.ok()) << r2.message;
+  EXPECT_GE(r2.stats.factors_reweighted, 1);
+  const auto x = s->estimate(key(0));
+  ASSERT_TRUE(x);
+  // The first iteration solves with the stale weight 1/9: x = (−2 + 10/9)/(2 + 1/9)
+  // = −0.4211; the re-weighted second one with w = 1/10.421 from there:
+  // x = (−2 + 10 w)/(2 + w) = −0.4964 (IRLS converges towards −0.5).
+  const double stale = (-2 + 10.0 / 9) / (2 + 1.0 / 9);
+  const double w = 1 / (10 - stale);
+  EXPECT_NEAR((*x)[0], (-2 + 10 * w) / (2 + w), 1e-9) << "a stale weight leaves x at " << stale;
 }
 
 }  // namespace

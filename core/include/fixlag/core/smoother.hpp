@@ -44,10 +44,12 @@ struct SmootherOptions {
   /// component of its update step exceeds this (tangent units).
   double relinearize_threshold = 0.1;
   /// A robust factor is relinearized when its kernel weight at the current
-  /// estimate moved by more than this from the weight it was linearized with:
-  /// smaller re-weights more often (more re-elimination) for a closer IRLS
-  /// fixed point (docs/core.md has a measured trade-off).
-  double reweight_threshold = 0.2;
+  /// estimate w moved from the weight it was linearized with w₀ by more than
+  /// this, measured as |w − w₀|·max(1, ‖e‖) (e: whitened residual at the
+  /// estimate), the error a stale weight leaves in the factor's gradient
+  /// w·Jᵀe. Smaller re-weights more often (more re-elimination) for a closer
+  /// IRLS fixed point (docs/core.md has the measured trade-off).
+  double reweight_threshold = 0.1;
   /// Partial back-substitution: stop descending where the solution moved
   /// by less than this (tangent units) from the value the cliques below last
   /// saw, so staleness stays bounded by it however many small moves add up.

@@ -62,6 +62,10 @@ struct RunOptions {
   /// longer window near the 10 s one's (what that costs in accuracy:
   /// docs/benchmarks.md, "The relinearization horizon").
   double relinearize_horizon = 10.0;
+  /// SmootherOptions::reweight_threshold (incremental solver only): larger
+  /// re-weights robust factors less often, faster and further from the IRLS
+  /// fixed point (docs/core.md, "Re-weighting").
+  double reweight_threshold = SmootherOptions{}.reweight_threshold;
   bool lock_in_guard = true;               ///< see gnss::LockInGuardOptions (lock_in_guard.hpp)
   /// The guard's fix distance, m, on every problem and kernel (unset: the
   /// defaults of gnss::LockInGuardOptions, which depend on the problem and kernel).
