@@ -93,7 +93,9 @@ std::vector<Epoch> GnssGapFiller::split(Epoch&& epoch) {
     std::size_t next = 0;
     for (long i = 1; i <= n; ++i) {
       Epoch e;
-      e.time = last_time_ + static_cast<double>(i) * period_;
+      // On the microsecond grid of the text format, so that the sample at
+      // the epoch's time (the simulator puts one there) belongs to it.
+      e.time = std::round((last_time_ + static_cast<double>(i) * period_) * 1e6) / 1e6;
       while (next < epoch.imu.size() && epoch.imu[next].time <= e.time) e.imu.push_back(epoch.imu[next++]);
       out.push_back(std::move(e));
     }

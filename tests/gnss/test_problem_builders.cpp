@@ -48,7 +48,7 @@ class ProblemBuilders : public ::testing::Test {
 };
 
 TEST_F(ProblemBuilders, SwitchKernelAddsOneSwitchPerPseudorange) {
-  for (const std::string name : {"gnss-cv", "gnss-odo"}) {
+  for (const std::string name : {"gnss-cv", "gnss-odo", "gnss-imu"}) {
     ProblemOptions options{reg_.registry.create("switch").value()};
     options.start_window.duration_s = 0;  // else the first 10 s get skew, without switches
     auto made = makeProblem(name, options);
@@ -71,7 +71,7 @@ TEST_F(ProblemBuilders, SwitchKernelAddsOneSwitchPerPseudorange) {
 }
 
 TEST_F(ProblemBuilders, StartWindowGivesSkewWithoutSwitches) {
-  for (const std::string name : {"gnss-cv", "gnss-odo"}) {
+  for (const std::string name : {"gnss-cv", "gnss-odo", "gnss-imu"}) {
     auto made = makeProblem(name, ProblemOptions{reg_.registry.create("switch").value()});
     ASSERT_TRUE(made.ok()) << made.status().message();
     auto& problem = *made;
@@ -94,7 +94,7 @@ TEST_F(ProblemBuilders, StartWindowGivesSkewWithoutSwitches) {
 // linear to well under its noise, so skipping the relinearization costs
 // nothing. Checked on the plan's own factors with their own evaluate().
 TEST_F(ProblemBuilders, RelinearizationThresholdsKeepFactorsLinear) {
-  for (const std::string name : {"gnss-cv", "gnss-odo"}) {
+  for (const std::string name : {"gnss-cv", "gnss-odo", "gnss-imu"}) {
     SCOPED_TRACE(name);
     auto problem = makeProblem(name, ProblemOptions{reg_.registry.create("cauchy").value()}).value();
     const EpochPlan plan = problem->plan(epochs_[0]);
@@ -149,7 +149,7 @@ TEST_F(ProblemBuilders, RelinearizationThresholdsKeepFactorsLinear) {
 // Data a factor refuses fails the plan (no exception) with the reason, and
 // the problem goes on with the next epoch.
 TEST_F(ProblemBuilders, RefusedPseudorangeFailsThePlanWithoutThrowing) {
-  for (const std::string name : {"gnss-cv", "gnss-odo"}) {
+  for (const std::string name : {"gnss-cv", "gnss-odo", "gnss-imu"}) {
     SCOPED_TRACE(name);
     auto problem = makeProblem(name, ProblemOptions{reg_.registry.create("cauchy").value()}).value();
     auto smoother = makeIncrementalSmoother({}).value();
@@ -190,14 +190,14 @@ TEST_F(ProblemBuilders, TimeNotAfterThePreviousEpochIsRefused) {
 }
 
 TEST(MakeProblem, UnknownNameAndInvalidOptionsSayWhatToChange) {
-  const auto unknown = makeProblem("gnss-imu", ProblemOptions{});
+  const auto unknown = makeProblem("gnss-ins", ProblemOptions{});
   ASSERT_FALSE(unknown.ok());
   EXPECT_EQ(unknown.status().code(), StatusCode::kNotFound);
   EXPECT_NE(unknown.status().message().find("gnss-cv, gnss-odo or gnss-imu"), std::string::npos);
 
   ProblemOptions o;
   o.lock_in.leave_share = 0.95;  // above enter_share 0.88
-  for (const std::string name : {"gnss-cv", "gnss-odo"}) {
+  for (const std::string name : {"gnss-cv", "gnss-odo", "gnss-imu"}) {
     const auto made = makeProblem(name, o);
     ASSERT_FALSE(made.ok());
     EXPECT_EQ(made.status().code(), StatusCode::kInvalidArgument);
@@ -207,11 +207,18 @@ TEST(MakeProblem, UnknownNameAndInvalidOptionsSayWhatToChange) {
   o = ProblemOptions{};
   o.start_window.duration_s = -1;
   EXPECT_NE(makeProblem("gnss-cv", o).status().message().find("duration_s"), std::string::npos);
+  o = ProblemOptions{};
+  o.imu.zupt_window_s = 0;
+  EXPECT_NE(makeProblem("gnss-imu", o).status().message().find("zupt_window_s"), std::string::npos);
+  o = ProblemOptions{};
+  o.imu.stream.noise.gyro_bias_walk = -1;
+  EXPECT_NE(makeProblem("gnss-imu", o).status().message().find("gyro_bias_walk"), std::string::npos);
   EXPECT_TRUE(makeProblem("gnss-cv", ProblemOptions{}).ok());
+  EXPECT_TRUE(makeProblem("gnss-imu", ProblemOptions{}).ok());
 }
 
 TEST_F(ProblemBuilders, RejectedEpochIsForgotten) {
-  for (const std::string name : {"gnss-cv", "gnss-odo"}) {
+  for (const std::string name : {"gnss-cv", "gnss-odo", "gnss-imu"}) {
     auto problem = makeProblem(name, ProblemOptions{reg_.registry.create("l2").value()}).value();
     auto smoother = makeIncrementalSmoother({}).value();
     EpochPlan p0 = problem->plan(epochs_[0]);
