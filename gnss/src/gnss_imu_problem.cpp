@@ -386,8 +386,18 @@ class GnssImuProblem final : public GnssProblemBase {
         backsubstitution::kClock, backsubstitution::kDrift;
     plan.request.variables.back().wildfire_threshold = wf;
     plan.request.addVariable(plan.attitude_key, VariableType::so3(), quaternion(R), plan.time);
-    plan.request.variables.back().relinearize_threshold = Eigen::Vector3d::Constant(relinearization::kAttitude);
-    plan.request.variables.back().wildfire_threshold = Eigen::Vector3d::Constant(backsubstitution::kAttitude);
+    // While the heading is unknown the vehicle has not moved with the IMU
+    // factor on (moving epochs get the constant-velocity link): at rest the
+    // heading (about body z, near the vertical) hardly enters any factor,
+    // and its weak information (earth rate against the gyro bias) moves it
+    // by more than kAttitude per update, which relinearized the whole
+    // window every epoch of the standstill (measured: 6-13 ms updates).
+    const double z_relin = heading_known_ ? relinearization::kAttitude : relinearization::kUnknownHeading;
+    const double z_wild = heading_known_ ? backsubstitution::kAttitude : backsubstitution::kUnknownHeading;
+    plan.request.variables.back().relinearize_threshold =
+        Eigen::Vector3d(relinearization::kAttitude, relinearization::kAttitude, z_relin);
+    plan.request.variables.back().wildfire_threshold =
+        Eigen::Vector3d(backsubstitution::kAttitude, backsubstitution::kAttitude, z_wild);
   }
   static void addIsb(EpochPlan& plan, Key key, double value) {
     plan.request.addVector(key, Eigen::VectorXd::Constant(1, value), plan.time);

@@ -21,5 +21,6 @@ inline constexpr double kImuVelocity = 0.05;  ///< m/s
 inline constexpr double kAccelBias = 1e-3;    ///< m/s²
 inline constexpr double kGyroBias = 1e-4;     ///< rad/s
 inline constexpr double kAttitude = 1e-3;     ///< rad
+inline constexpr double kUnknownHeading = 0.5;  ///< rad, about body z before the heading is known
 
 }  // namespace fixlag::gnss::backsubstitution

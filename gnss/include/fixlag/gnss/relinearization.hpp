@@ -19,5 +19,6 @@ inline constexpr double kImuVelocity = 0.1;  ///< m/s
 inline constexpr double kAccelBias = 0.01;   ///< m/s²
 inline constexpr double kGyroBias = 1e-3;    ///< rad/s
 inline constexpr double kAttitude = 5e-3;    ///< rad
+inline constexpr double kUnknownHeading = 0.5;  ///< rad, about body z before the heading is known
 
 }  // namespace fixlag::gnss::relinearization
