@@ -14,8 +14,6 @@ namespace fixlag::gnss {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kQIsb = 1e-4;          // m²/s, ISB random walk
-constexpr int kMaxSlots = 64;           // ISB key index = epoch · kMaxSlots + slot
 // The epoch state without ISBs, and the same with a separate 1-D ISB variable
 // (PseudorangeFactor's two-key form reads component 0 of that variable).
 constexpr GnssStateLayout kMotionLayout = GnssStateLayout::constantVelocity(0);
@@ -41,7 +39,6 @@ class GnssCvProblem final : public GnssProblemBase {
     registerConstellations(epoch);
     const std::uint64_t index = epoch_counter_++;
     plan.state_key = symbol('x', index);
-    pending_isb_keys_.assign(numSlots(), 0);
     if (!last_state_) return first(epoch, plan, index);
 
     const double dt = epoch.time - last_time_;
@@ -52,7 +49,7 @@ class GnssCvProblem final : public GnssProblemBase {
     Eigen::VectorXd x = prev;
     x.head<3>() += dt * prev.segment<3>(cv_state::kVelocity);
     x[cv_state::kClock] += dt * prev[cv_state::kDrift];
-    const ClockJumpCheck jump = checkClock(epoch, x.head<3>(), x[cv_state::kClock], knownIsbs(isb_keys_, isb_values_), plan);
+    const ClockJumpCheck jump = checkClock(epoch, x.head<3>(), x[cv_state::kClock], knownIsbs(isbs_.keys, isbs_.values), plan);
     ConstantVelocityNoise noise;
     if (jump.discontinuity) {
       // Not a whole-ms jump: let this step's clock move freely.
@@ -62,23 +59,9 @@ class GnssCvProblem final : public GnssProblemBase {
     addState(plan, x);
     plan.request.addFactor(std::make_shared<ConstantVelocityFactor>(last_key_, plan.state_key, kMotionLayout, dt, noise));
 
-    for (int c = 0; c < numSlots(); ++c) {
-      const Key key = symbol('i', index * kMaxSlots + static_cast<std::uint64_t>(c));
-      if (c < static_cast<int>(isb_keys_.size()) && isb_keys_[c] != 0) {
-        addIsb(plan, key, isb_values_[c]);
-        plan.request.addFactor(std::make_shared<RandomWalkFactor>(
-            isb_keys_[c], key, 1, 0, Eigen::VectorXd::Constant(1, kQIsb), dt));
-        pending_isb_keys_[c] = key;
-      } else if (hasMeasurementOf(epoch, c)) {
-        const double guess = isbGuess(epoch, systemOfSlot(epoch, c), x.head<3>(), x[cv_state::kClock],
-                                      plan.clock_correction_m);
-        addIsb(plan, key, guess);
-        addIsbPrior(plan, key, guess);
-        pending_isb_keys_[c] = key;
-      }
-    }
+    planIsbs(epoch, plan, index, x.head<3>(), x[cv_state::kClock], isbs_);
     sampleGuardFix(epoch, plan);
-    if (Status added = addMeasurements(epoch, plan); !added.ok()) return refuse(plan, std::move(added));
+    if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout); !added.ok()) return refuse(plan, std::move(added));
     return plan;
   }
 
@@ -91,16 +74,10 @@ class GnssCvProblem final : public GnssProblemBase {
     }
     last_key_ = plan.state_key;
     last_time_ = plan.time;
-    isb_keys_.resize(numSlots(), 0);
-    isb_values_.resize(numSlots(), 0.0);
-    for (int c = 0; c < numSlots(); ++c) {
-      if (c >= static_cast<int>(pending_isb_keys_.size()) || pending_isb_keys_[c] == 0) continue;
-      isb_keys_[c] = pending_isb_keys_[c];
-      if (auto v = smoother.estimate(isb_keys_[c])) isb_values_[c] = (*v)[0];
-    }
+    acceptIsbs(plan, smoother, isbs_);
   }
 
-  void reject(const EpochPlan&, const Epoch&) override { pending_isb_keys_.clear(); }
+  void reject(const EpochPlan&, const Epoch&) override { isbs_.pending.clear(); }
 
  private:
   EpochPlan& first(const Epoch& epoch, EpochPlan& plan, std::uint64_t index) {
@@ -116,18 +93,8 @@ class GnssCvProblem final : public GnssProblemBase {
     sigma << 100, 100, 100, 10, 10, 10, 1000, 100;
     plan.request.addFactor(std::make_shared<PriorFactor>(plan.state_key, x, NoiseModel::diagonal(sigma)));
     plan.clock_correction_m = clock_correction_;
-    for (int c = 0; c < numSlots(); ++c) {
-      if (!hasMeasurementOf(epoch, c)) continue;
-      double isb = kNaN;
-      for (std::size_t j = 0; j < fix.isb_constellations.size(); ++j)
-        if (fix.isb_constellations[j] == systemOfSlot(epoch, c) && fix.isb_observed[j]) isb = fix.isb[j];
-      if (!std::isfinite(isb)) isb = isbGuess(epoch, systemOfSlot(epoch, c), fix.position, fix.clock, clock_correction_);
-      const Key key = symbol('i', index * kMaxSlots + static_cast<std::uint64_t>(c));
-      addIsb(plan, key, isb);
-      addIsbPrior(plan, key, isb);
-      pending_isb_keys_[c] = key;
-    }
-    if (Status added = addMeasurements(epoch, plan); !added.ok()) return refuse(plan, std::move(added));
+    planFirstIsbs(epoch, plan, index, fix, isbs_);
+    if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout); !added.ok()) return refuse(plan, std::move(added));
     return plan;
   }
 
@@ -142,46 +109,11 @@ class GnssCvProblem final : public GnssProblemBase {
         backsubstitution::kClock, backsubstitution::kDrift;
     plan.request.variables.back().wildfire_threshold = wf;
   }
-  static void addIsb(EpochPlan& plan, Key key, double value) {
-    plan.request.addVector(key, Eigen::VectorXd::Constant(1, value), plan.time);
-    plan.request.variables.back().relinearize_threshold = Eigen::VectorXd::Constant(1, relinearization::kLinear);
-    plan.request.variables.back().wildfire_threshold = Eigen::VectorXd::Constant(1, backsubstitution::kClock);
-  }
-  static void addIsbPrior(EpochPlan& plan, Key key, double value) {
-    plan.request.addFactor(std::make_shared<PriorFactor>(key, Eigen::VectorXd::Constant(1, value),
-                                                         NoiseModel::isotropic(1, 1000.0)));
-  }
-  bool hasMeasurementOf(const Epoch& epoch, int slot) const {
-    for (const auto& m : epoch.pseudoranges)
-      if (slotOf(static_cast<int>(m.system)) == slot) return true;
-    return false;
-  }
-  int systemOfSlot(const Epoch& epoch, int slot) const {
-    for (const auto& m : epoch.pseudoranges)
-      if (slotOf(static_cast<int>(m.system)) == slot) return static_cast<int>(m.system);
-    return -1;
-  }
-  /// Stops at the first pseudorange refused.
-  Status addMeasurements(const Epoch& epoch, EpochPlan& plan) {
-    for (const auto& m : epoch.pseudoranges) {
-      const int slot = slotOf(static_cast<int>(m.system));
-      Status added;
-      if (slot == -1) {
-        added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, 0, kRangeLayout);
-      } else if (slot >= 0 && pending_isb_keys_[slot] != 0) {
-        added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, pending_isb_keys_[slot], kRangeLayout);
-      }
-      if (!added.ok()) return added;
-    }
-    return Status::success();
-  }
 
   std::optional<Eigen::VectorXd> last_state_;
   Key last_key_ = 0;
   double last_time_ = 0;
-  std::vector<Key> isb_keys_;  ///< per slot, the newest accepted ISB variable (0: none)
-  std::vector<double> isb_values_;
-  std::vector<Key> pending_isb_keys_;
+  IsbChain isbs_;
 };
 
 }  // namespace

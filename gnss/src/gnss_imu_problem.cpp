@@ -71,8 +71,6 @@ bool imuSaysStationary(const ImuWindowStats& s, const ImuProblemOptions& o, cons
 
 namespace {
 
-constexpr double kQIsb = 1e-4;  // m²/s, ISB random walk
-constexpr int kMaxSlots = 64;   // ISB key index = epoch · kMaxSlots + slot
 constexpr int kDim = imu_state::dim(0);
 constexpr GnssStateLayout kLayout = GnssStateLayout::imu(0);
 // The same state, with the ISB of a pseudorange in a separate 1-D variable.
@@ -140,7 +138,6 @@ class GnssImuProblem final : public GnssProblemBase {
     const std::uint64_t index = epoch_counter_++;
     plan.state_key = symbol('x', index);
     plan.attitude_key = symbol('r', index);
-    pending_isb_keys_.assign(numSlots(), 0);
     if (!last_state_) return first(epoch, plan, index);
 
     const double dt = epoch.time - last_time_;
@@ -178,7 +175,7 @@ class GnssImuProblem final : public GnssProblemBase {
     }
     x[imu_state::kClock] += dt * prev[imu_state::kDrift];
     const ClockJumpCheck jump =
-        checkClock(epoch, x.segment<3>(imu_state::kPosition), x[imu_state::kClock], knownIsbs(isb_keys_, isb_values_), plan);
+        checkClock(epoch, x.segment<3>(imu_state::kPosition), x[imu_state::kClock], knownIsbs(isbs_.keys, isbs_.values), plan);
     ClockNoise clock_noise;
     if (jump.discontinuity) {
       x[imu_state::kClock] += jump.remaining_m;
@@ -216,23 +213,9 @@ class GnssImuProblem final : public GnssProblemBase {
       heading_pending_ = true;
     }
 
-    for (int c = 0; c < numSlots(); ++c) {
-      const Key key = symbol('i', index * kMaxSlots + static_cast<std::uint64_t>(c));
-      if (c < static_cast<int>(isb_keys_.size()) && isb_keys_[c] != 0) {
-        addIsb(plan, key, isb_values_[c]);
-        plan.request.addFactor(
-            std::make_shared<RandomWalkFactor>(isb_keys_[c], key, 1, 0, Eigen::VectorXd::Constant(1, kQIsb), dt));
-        pending_isb_keys_[c] = key;
-      } else if (hasMeasurementOf(epoch, c)) {
-        const double guess = isbGuess(epoch, systemOfSlot(epoch, c), x.segment<3>(imu_state::kPosition),
-                                      x[imu_state::kClock], plan.clock_correction_m);
-        addIsb(plan, key, guess);
-        addIsbPrior(plan, key, guess);
-        pending_isb_keys_[c] = key;
-      }
-    }
+    planIsbs(epoch, plan, index, x.segment<3>(imu_state::kPosition), x[imu_state::kClock], isbs_);
     if (!plan.imu_only) sampleGuardFix(epoch, plan);
-    if (Status added = addMeasurements(epoch, plan); !added.ok()) return refuse(plan, std::move(added));
+    if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout); !added.ok()) return refuse(plan, std::move(added));
     return plan;
   }
 
@@ -266,19 +249,13 @@ class GnssImuProblem final : public GnssProblemBase {
     last_attitude_key_ = plan.attitude_key;
     last_time_ = plan.time;
     stream_.discardBefore(plan.time);
-    isb_keys_.resize(numSlots(), 0);
-    isb_values_.resize(numSlots(), 0.0);
-    for (int c = 0; c < numSlots(); ++c) {
-      if (c >= static_cast<int>(pending_isb_keys_.size()) || pending_isb_keys_[c] == 0) continue;
-      isb_keys_[c] = pending_isb_keys_[c];
-      if (auto v = smoother.estimate(isb_keys_[c])) isb_values_[c] = (*v)[0];
-    }
+    acceptIsbs(plan, smoother, isbs_);
   }
 
   void reject(const EpochPlan&, const Epoch&) override {
     // The samples stay in the stream: the next epoch integrates from the
     // last accepted one through them.
-    pending_isb_keys_.clear();
+    isbs_.pending.clear();
     heading_pending_ = false;
   }
 
@@ -341,18 +318,8 @@ class GnssImuProblem final : public GnssProblemBase {
     plan.request.addFactor(
         std::make_shared<AttitudePriorFactor>(plan.attitude_key, R, Eigen::Vector3d(tilt, tilt, std::numbers::pi)));
     plan.clock_correction_m = clock_correction_;
-    for (int c = 0; c < numSlots(); ++c) {
-      if (!hasMeasurementOf(epoch, c)) continue;
-      double isb = std::numeric_limits<double>::quiet_NaN();
-      for (std::size_t j = 0; j < fix.isb_constellations.size(); ++j)
-        if (fix.isb_constellations[j] == systemOfSlot(epoch, c) && fix.isb_observed[j]) isb = fix.isb[j];
-      if (!std::isfinite(isb)) isb = isbGuess(epoch, systemOfSlot(epoch, c), fix.position, fix.clock, clock_correction_);
-      const Key key = symbol('i', index * kMaxSlots + static_cast<std::uint64_t>(c));
-      addIsb(plan, key, isb);
-      addIsbPrior(plan, key, isb);
-      pending_isb_keys_[c] = key;
-    }
-    if (Status added = addMeasurements(epoch, plan); !added.ok()) return refuse(plan, std::move(added));
+    planFirstIsbs(epoch, plan, index, fix, isbs_);
+    if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout); !added.ok()) return refuse(plan, std::move(added));
     return plan;
   }
 
@@ -399,38 +366,6 @@ class GnssImuProblem final : public GnssProblemBase {
     plan.request.variables.back().wildfire_threshold =
         Eigen::Vector3d(backsubstitution::kAttitude, backsubstitution::kAttitude, z_wild);
   }
-  static void addIsb(EpochPlan& plan, Key key, double value) {
-    plan.request.addVector(key, Eigen::VectorXd::Constant(1, value), plan.time);
-    plan.request.variables.back().relinearize_threshold = Eigen::VectorXd::Constant(1, relinearization::kLinear);
-    plan.request.variables.back().wildfire_threshold = Eigen::VectorXd::Constant(1, backsubstitution::kClock);
-  }
-  static void addIsbPrior(EpochPlan& plan, Key key, double value) {
-    plan.request.addFactor(
-        std::make_shared<PriorFactor>(key, Eigen::VectorXd::Constant(1, value), NoiseModel::isotropic(1, 1000.0)));
-  }
-  bool hasMeasurementOf(const Epoch& epoch, int slot) const {
-    for (const auto& m : epoch.pseudoranges)
-      if (slotOf(static_cast<int>(m.system)) == slot) return true;
-    return false;
-  }
-  int systemOfSlot(const Epoch& epoch, int slot) const {
-    for (const auto& m : epoch.pseudoranges)
-      if (slotOf(static_cast<int>(m.system)) == slot) return static_cast<int>(m.system);
-    return -1;
-  }
-  Status addMeasurements(const Epoch& epoch, EpochPlan& plan) {
-    for (const auto& m : epoch.pseudoranges) {
-      const int slot = slotOf(static_cast<int>(m.system));
-      Status added;
-      if (slot == -1) {
-        added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, 0, kRangeLayout);
-      } else if (slot >= 0 && pending_isb_keys_[slot] != 0) {
-        added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, pending_isb_keys_[slot], kRangeLayout);
-      }
-      if (!added.ok()) return added;
-    }
-    return Status::success();
-  }
 
   ImuProblemOptions imu_;
   ImuSampleStream stream_;
@@ -446,9 +381,7 @@ class GnssImuProblem final : public GnssProblemBase {
   double accel_bias_sigma_ = 0.0, gyro_bias_sigma_ = 0.0;
   bool heading_known_ = false, heading_pending_ = false, had_standstill_ = false;
   double heading_time_ = std::numeric_limits<double>::infinity();
-  std::vector<Key> isb_keys_;
-  std::vector<double> isb_values_;
-  std::vector<Key> pending_isb_keys_;
+  IsbChain isbs_;
 };
 
 }  // namespace

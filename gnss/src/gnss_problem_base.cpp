@@ -4,7 +4,11 @@
 #include <cmath>
 #include <limits>
 
+#include "fixlag/factors/prior_factor.hpp"
 #include "fixlag/factors/pseudorange_model.hpp"
+#include "fixlag/factors/random_walk_factor.hpp"
+#include "fixlag/gnss/backsubstitution.hpp"
+#include "fixlag/gnss/relinearization.hpp"
 #include "fixlag/kernels/floored_kernel.hpp"
 #include "fixlag/kernels/m_estimators.hpp"
 #include "fixlag/kernels/skewed_kernel.hpp"
@@ -196,6 +200,96 @@ void GnssProblemBase::sampleGuardFix(const Epoch& epoch, EpochPlan& plan) {
   if (!lock_in_.fixDue()) return;
   const SingleEpochFix fix = solveFix(epoch, true);
   if (fix.ok() || fix.status == SingleEpochFixStatus::kNotConverged) plan.guard_fix = fix.position;
+}
+
+namespace {
+
+constexpr double kQIsb = 1e-4;  // m²/s, ISB random walk
+constexpr int kMaxSlots = 64;   // ISB key index = epoch · kMaxSlots + slot
+
+void addIsbVariable(EpochPlan& plan, Key key, double value) {
+  plan.request.addVector(key, Eigen::VectorXd::Constant(1, value), plan.time);
+  plan.request.variables.back().relinearize_threshold = Eigen::VectorXd::Constant(1, relinearization::kLinear);
+  plan.request.variables.back().wildfire_threshold = Eigen::VectorXd::Constant(1, backsubstitution::kClock);
+}
+
+void addIsbPrior(EpochPlan& plan, Key key, double value) {
+  plan.request.addFactor(
+      std::make_shared<PriorFactor>(key, Eigen::VectorXd::Constant(1, value), NoiseModel::isotropic(1, 1000.0)));
+}
+
+Key isbKey(std::uint64_t index, int slot) { return symbol('i', index * kMaxSlots + static_cast<std::uint64_t>(slot)); }
+
+}  // namespace
+
+int GnssProblemBase::systemOfSlot(const Epoch& epoch, int slot) const {
+  for (const auto& m : epoch.pseudoranges)
+    if (slotOf(static_cast<int>(m.system)) == slot) return static_cast<int>(m.system);
+  return -1;
+}
+
+void GnssProblemBase::planFirstIsbs(const Epoch& epoch, EpochPlan& plan, std::uint64_t index,
+                                    const SingleEpochFix& fix, IsbChain& chain) const {
+  chain.pending.assign(numSlots(), 0);
+  for (int c = 0; c < numSlots(); ++c) {
+    const int system = systemOfSlot(epoch, c);
+    if (system < 0) continue;
+    double isb = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t j = 0; j < fix.isb_constellations.size(); ++j)
+      if (fix.isb_constellations[j] == system && fix.isb_observed[j]) isb = fix.isb[j];
+    if (!std::isfinite(isb)) isb = isbGuess(epoch, system, fix.position, fix.clock, clock_correction_);
+    const Key key = isbKey(index, c);
+    addIsbVariable(plan, key, isb);
+    addIsbPrior(plan, key, isb);
+    chain.pending[c] = key;
+  }
+}
+
+void GnssProblemBase::planIsbs(const Epoch& epoch, EpochPlan& plan, std::uint64_t index, const Eigen::Vector3d& p,
+                               double b, IsbChain& chain) const {
+  chain.pending.assign(numSlots(), 0);
+  for (int c = 0; c < numSlots(); ++c) {
+    const Key key = isbKey(index, c);
+    if (c < static_cast<int>(chain.keys.size()) && chain.keys[c] != 0) {
+      addIsbVariable(plan, key, chain.values[c]);
+      plan.request.addFactor(std::make_shared<RandomWalkFactor>(chain.keys[c], key, 1, 0,
+                                                                Eigen::VectorXd::Constant(1, kQIsb),
+                                                                plan.time - chain.times[c]));
+      chain.pending[c] = key;
+    } else if (const int system = systemOfSlot(epoch, c); system >= 0) {
+      const double guess = isbGuess(epoch, system, p, b, plan.clock_correction_m);
+      addIsbVariable(plan, key, guess);
+      addIsbPrior(plan, key, guess);
+      chain.pending[c] = key;
+    }
+  }
+}
+
+void GnssProblemBase::acceptIsbs(const EpochPlan& plan, const Smoother& smoother, IsbChain& chain) const {
+  chain.keys.resize(numSlots(), 0);
+  chain.values.resize(numSlots(), 0.0);
+  chain.times.resize(numSlots(), 0.0);
+  for (int c = 0; c < numSlots(); ++c) {
+    if (c >= static_cast<int>(chain.pending.size()) || chain.pending[c] == 0) continue;
+    chain.keys[c] = chain.pending[c];
+    chain.times[c] = plan.time;
+    if (auto v = smoother.estimate(chain.keys[c])) chain.values[c] = (*v)[0];
+  }
+}
+
+Status GnssProblemBase::addEpochPseudoranges(const Epoch& epoch, EpochPlan& plan, const IsbChain& chain,
+                                             const GnssStateLayout& range_layout) {
+  for (const auto& m : epoch.pseudoranges) {
+    const int slot = slotOf(static_cast<int>(m.system));
+    Status added;
+    if (slot == -1) {
+      added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, 0, range_layout);
+    } else if (slot >= 0 && slot < static_cast<int>(chain.pending.size()) && chain.pending[slot] != 0) {
+      added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, chain.pending[slot], range_layout);
+    }
+    if (!added.ok()) return added;
+  }
+  return Status::success();
 }
 
 }  // namespace fixlag::gnss

@@ -72,6 +72,35 @@ class GnssProblemBase : public Problem {
   Status addPseudorange(EpochPlan& plan, const PseudorangeRecord& m, double correction, Key state,
                         Key isb_key, const GnssStateLayout& layout);
 
+  /// The per-epoch ISB variables of gnss-cv and gnss-imu: one 1-D variable
+  /// per epoch and non-reference constellation ('i', epoch · 64 + slot),
+  /// chained by the random walk 1e-4 Δ m² from the constellation's newest
+  /// accepted one (also through epochs without it); a constellation seen
+  /// for the first time starts with the prior N(guess, 1000²).
+  struct IsbChain {
+    std::vector<Key> keys;      ///< per slot, the newest accepted ISB variable (0: none)
+    std::vector<double> values;  ///< their estimates
+    std::vector<double> times;   ///< their epochs' times
+    std::vector<Key> pending;    ///< per slot, this plan's (0: none)
+  };
+  /// Epoch 0: an ISB for every constellation of the epoch, from the fix
+  /// (or isbGuess() where the fix has none).
+  void planFirstIsbs(const Epoch& epoch, EpochPlan& plan, std::uint64_t index, const SingleEpochFix& fix,
+                     IsbChain& chain) const;
+  /// A later epoch: the chain carried on, new constellations started from
+  /// isbGuess() at the predicted position `p` and clock `b`.
+  void planIsbs(const Epoch& epoch, EpochPlan& plan, std::uint64_t index, const Eigen::Vector3d& p, double b,
+                IsbChain& chain) const;
+  /// After an accepted epoch: the pending ISBs become the newest, with their estimates.
+  void acceptIsbs(const EpochPlan& plan, const Smoother& smoother, IsbChain& chain) const;
+  /// The constellation of `slot` among the epoch's pseudoranges, -1 without one.
+  int systemOfSlot(const Epoch& epoch, int slot) const;
+  /// Every pseudorange of the epoch whose constellation has an ISB variable
+  /// in this plan (or is the reference), on `plan.state_key` with
+  /// `range_layout` (the ISB in a separate variable); stops at the first refused.
+  Status addEpochPseudoranges(const Epoch& epoch, EpochPlan& plan, const IsbChain& chain,
+                              const GnssStateLayout& range_layout);
+
   /// Every fix_interval_epochs epochs: the epoch's own fix, for the guard.
   void sampleGuardFix(const Epoch& epoch, EpochPlan& plan);
 
