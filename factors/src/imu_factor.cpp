@@ -22,17 +22,43 @@ Result<NoiseModelPtr> imuNoise(const ImuPreintegration& pim) {
 }  // namespace
 
 ImuFactor::ImuFactor(Key attitude_i, Key state_i, Key attitude_j, Key state_j, const GnssStateLayout& layout,
-                     const ImuPreintegration& preintegration, const Eigen::Vector3d& gravity_reference)
+                     const ImuPreintegration& preintegration, const Eigen::Vector3d& gravity_reference,
+                     std::optional<ImuReintegration> reintegration)
     : Factor({attitude_i, state_i, attitude_j, state_j}, imuNoise(preintegration)),
       layout_(layout),
       pim_(preintegration),
-      gravitation_(gravitationEcef(gravity_reference)) {
+      gravitation_(gravitationEcef(gravity_reference)),
+      reintegration_(reintegration) {
+  if (reintegration_ && (!(reintegration_->accel_bias > 0) || !(reintegration_->gyro_bias > 0) ||
+                         !std::isfinite(reintegration_->accel_bias) || !std::isfinite(reintegration_->gyro_bias)))
+    invalidate("ImuFactor: re-integration thresholds must be positive and finite; give thresholds > 0");
+  if (reintegration_ && pim_.steps().size() == 0)
+    invalidate("ImuFactor: re-integration asked for a preintegration that kept no samples; give one made "
+               "with keepSteps()");
   if (!layout.valid() || layout.velocity < 0 || layout.accel_bias < 0 || layout.gyro_bias < 0)
     invalidate("ImuFactor: the layout lacks velocity or an IMU bias; give a layout with position, "
                "velocity and both IMU biases");
   if (!gravitation_.allFinite() || gravity_reference.norm() < 1e6)
     invalidate("ImuFactor: the gravity reference is not near the earth; give an ECEF point "
                "(metres) near the receiver");
+}
+
+const ImuPreintegration& ImuFactor::preintegrationAt(const Eigen::Vector3d& ba, const Eigen::Vector3d& bg) const {
+  if (!reintegration_) return pim_;
+  const ImuReintegration& th = *reintegration_;
+  if ((ba - pim_.accelBias()).cwiseAbs().maxCoeff() <= th.accel_bias &&
+      (bg - pim_.gyroBias()).cwiseAbs().maxCoeff() <= th.gyro_bias)
+    return pim_;
+  // Snapped to a grid of half the threshold: the residual depends on the state only.
+  const auto snap = [](const Eigen::Vector3d& b, double step) {
+    return Eigen::Vector3d((b / step).array().round() * step);
+  };
+  const Eigen::Vector3d sa = snap(ba, 0.5 * th.accel_bias), sg = snap(bg, 0.5 * th.gyro_bias);
+  if (!cached_ || cached_->accelBias() != sa || cached_->gyroBias() != sg) {
+    cached_ = pim_.reintegrated(sa, sg);
+    ++reintegrations_;
+  }
+  return *cached_;
 }
 
 bool ImuFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
@@ -49,16 +75,17 @@ bool ImuFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::Vec
   const Eigen::Matrix3d Rj = manifold::quaternionToMatrix(x[2]);
   const V3 pi(x[1] + L.position), vi(x[1] + L.velocity);
   const V3 pj(x[3] + L.position), vj(x[3] + L.velocity);
-  const Eigen::Vector3d dba = V3(x[1] + L.accel_bias) - pim_.accelBias();
-  const Eigen::Vector3d dbg = V3(x[1] + L.gyro_bias) - pim_.gyroBias();
+  const ImuPreintegration& pim = preintegrationAt(V3(x[1] + L.accel_bias), V3(x[1] + L.gyro_bias));
+  const Eigen::Vector3d dba = V3(x[1] + L.accel_bias) - pim.accelBias();
+  const Eigen::Vector3d dbg = V3(x[1] + L.gyro_bias) - pim.gyroBias();
 
   // Bias-corrected preintegrated measurements.
-  const Eigen::Vector3d phi_bg = pim_.dR_dbg() * dbg;
-  const Eigen::Matrix3d dR = pim_.deltaR() * manifold::expSO3(phi_bg);
-  const Eigen::Vector3d dV = pim_.deltaV() + pim_.dV_dba() * dba + pim_.dV_dbg() * dbg;
-  const Eigen::Vector3d dP = pim_.deltaP() + pim_.dP_dba() * dba + pim_.dP_dbg() * dbg;
+  const Eigen::Vector3d phi_bg = pim.dR_dbg() * dbg;
+  const Eigen::Matrix3d dR = pim.deltaR() * manifold::expSO3(phi_bg);
+  const Eigen::Vector3d dV = pim.deltaV() + pim.dV_dba() * dba + pim.dV_dbg() * dbg;
+  const Eigen::Vector3d dP = pim.deltaP() + pim.dP_dba() * dba + pim.dP_dbg() * dbg;
 
-  const double T = pim_.dt();
+  const double T = pim.dt();
   const Eigen::Vector3d w_ie(0.0, 0.0, kEarthRotationRate);
   const Eigen::Matrix3d Omega = hat(w_ie);
   const Eigen::Matrix3d E = manifold::expSO3(w_ie * T);
@@ -88,15 +115,15 @@ bool ImuFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::Vec
 
     Eigen::MatrixXd& Jxi = jacobians[1];
     Jxi.block<3, 3>(0, L.gyro_bias) =
-        -Jri * M.transpose() * manifold::rightJacobianSO3(phi_bg) * pim_.dR_dbg();
+        -Jri * M.transpose() * manifold::rightJacobianSO3(phi_bg) * pim.dR_dbg();
     Jxi.block<3, 3>(3, L.position) = -RiT * Omega;
     Jxi.block<3, 3>(3, L.velocity) = -RiT;
-    Jxi.block<3, 3>(3, L.accel_bias) = -pim_.dV_dba();
-    Jxi.block<3, 3>(3, L.gyro_bias) = -pim_.dV_dbg();
+    Jxi.block<3, 3>(3, L.accel_bias) = -pim.dV_dba();
+    Jxi.block<3, 3>(3, L.gyro_bias) = -pim.dV_dbg();
     Jxi.block<3, 3>(6, L.position) = -RiT * (I + Omega * T);
     Jxi.block<3, 3>(6, L.velocity) = -RiT * T;
-    Jxi.block<3, 3>(6, L.accel_bias) = -pim_.dP_dba();
-    Jxi.block<3, 3>(6, L.gyro_bias) = -pim_.dP_dbg();
+    Jxi.block<3, 3>(6, L.accel_bias) = -pim.dP_dba();
+    Jxi.block<3, 3>(6, L.gyro_bias) = -pim.dP_dbg();
 
     jacobians[2].block<3, 3>(0, 0) = Jri;
 

@@ -16,6 +16,8 @@ bool ImuPreintegration::integrate(const Eigen::Vector3d& specific_force, const E
       !force_variance.allFinite() || !rate_variance.allFinite() || (force_variance.array() < 0).any() ||
       (rate_variance.array() < 0).any())
     return false;
+  if (keep_steps_) steps_.push_back({specific_force, angular_rate, dt, force_variance, rate_variance});
+  else all_kept_ = false;
   using manifold::hat;
   const Eigen::Vector3d a = specific_force - bias_a_;
   const Eigen::Vector3d w = angular_rate - bias_g_;
@@ -60,6 +62,16 @@ bool ImuPreintegration::integrate(const Eigen::Vector3d& specific_force, const E
   dR_ = dR_ * dR_step;
   dt_ += dt;
   return true;
+}
+
+ImuPreintegration ImuPreintegration::reintegrated(const Eigen::Vector3d& accel_bias,
+                                                  const Eigen::Vector3d& gyro_bias) const {
+  ImuPreintegration out(accel_bias, gyro_bias);
+  if (!all_kept_ || steps_.empty()) return out;
+  out.keepSteps(true);
+  for (const ImuStep& s : steps_)
+    out.integrate(s.specific_force, s.angular_rate, s.dt, s.force_variance, s.rate_variance);
+  return out;
 }
 
 }  // namespace fixlag

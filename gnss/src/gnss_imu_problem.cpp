@@ -148,6 +148,7 @@ class GnssImuProblem final : public GnssProblemBase {
     const Eigen::Vector3d ba = prev.segment<3>(imu_state::kAccelBias), bg = prev.segment<3>(imu_state::kGyroBias);
 
     ImuPreintegration pim(ba, bg);
+    pim.keepSteps();  // for re-integration when the bias estimate moves far (ImuReintegration)
     const ImuIntegrationReport rep = stream_.integrate(last_time_, epoch.time, pim);
     if (!rep.ok()) event(plan, "no_samples");
     if (rep.ok() && rep.gap_s > 0) event(plan, "gap");
@@ -186,7 +187,7 @@ class GnssImuProblem final : public GnssProblemBase {
 
     const Key a = last_key_, b = plan.state_key, ra = last_attitude_key_, rb = plan.attitude_key;
     if (plan.imu_link) {
-      plan.request.addFactor(std::make_shared<ImuFactor>(ra, a, rb, b, kLayout, pim, p_prev));
+      plan.request.addFactor(std::make_shared<ImuFactor>(ra, a, rb, b, kLayout, pim, p_prev, ImuReintegration{}));
       plan.request.addFactor(std::make_shared<ClockFactor>(a, b, kLayout, dt, clock_noise));
     } else {
       ConstantVelocityNoise cv;

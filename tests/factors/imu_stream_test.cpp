@@ -293,6 +293,53 @@ TEST(PredictWithImu, ZeroesTheImuFactorResidual) {
   EXPECT_LE(test::residualAt(f, {quat(R), xi, quat(j.attitude), xj}).norm(), 1e-8);
 }
 
+// Re-integration: beyond the threshold the factor integrates its samples
+// again at the (snapped) bias, giving exactly the factor built at that bias;
+// the first-order correction alone is off by far more over 2 s of turning.
+TEST(ImuFactorReintegration, MatchesTheFactorBuiltAtTheNewBias) {
+  const Eigen::Vector3d ba0(0.02, -0.01, 0.03), bg0(1e-3, 2e-4, -5e-4);
+  ImuPreintegration pim(ba0, bg0);
+  pim.keepSteps();
+  for (int k = 0; k < 200; ++k)
+    pim.integrate(forceAt(0.01 * k), 3.0 * rateAt(0.01 * k), 0.01, Eigen::Vector3d::Constant(2e-4),
+                  Eigen::Vector3d::Constant(3e-6));
+  ASSERT_EQ(pim.steps().size(), 200u);
+  const GnssStateLayout L = GnssStateLayout::imu(0);
+  std::mt19937 rng(5);
+  const Eigen::Vector3d p = test::receiverNearBerlin(rng);
+  // A bias change of 0.1 m/s² and 0.02 rad/s, on the snapping grid (0.025, 1e-3).
+  const Eigen::Vector3d ba1 = Eigen::Vector3d(0.125, -0.01, 0.025), bg1 = Eigen::Vector3d(0.021, 0.0, -0.001);
+  const Eigen::Matrix3d R = manifold::expSO3(Eigen::Vector3d(0.1, 0.2, 1.0));
+  const ImuNavState j = predictWithImu(pim.reintegrated(ba1, bg1), {R, p, Eigen::Vector3d(5, 1, 0)}, ba1, bg1, p);
+  Eigen::VectorXd xi(L.dim), xj(L.dim);
+  xi << p, Eigen::Vector3d(5, 1, 0), ba1, bg1, 0, 0;
+  xj << j.position, j.velocity, ba1, bg1, 0, 0;
+  const test::Point x{quat(R), xi, quat(j.attitude), xj};
+  ImuFactor again(0, 1, 2, 3, L, pim, p, ImuReintegration{});
+  ImuFactor first_order(0, 1, 2, 3, L, pim, p);
+  ASSERT_TRUE(again.status().ok()) << again.status().message();
+  EXPECT_LE(test::residualAt(again, x).norm(), 1e-8);  // the state predicted at the new bias
+  EXPECT_EQ(again.reintegrations(), 1);
+  test::residualAt(again, x);
+  EXPECT_EQ(again.reintegrations(), 1) << "cached";
+  EXPECT_GT(test::residualAt(first_order, x).norm(), 1e3 * std::max(test::residualAt(again, x).norm(), 1e-9));
+  // Within the threshold: the original preintegration, no re-integration.
+  Eigen::VectorXd xn = xi;
+  xn.segment<3>(imu_state::kAccelBias) = ba0 + Eigen::Vector3d::Constant(0.01);
+  xn.segment<3>(imu_state::kGyroBias) = bg0;
+  ImuFactor near(0, 1, 2, 3, L, pim, p, ImuReintegration{});
+  EXPECT_EQ((test::residualAt(near, {quat(R), xn, quat(j.attitude), xj}) -
+             test::residualAt(first_order, {quat(R), xn, quat(j.attitude), xj}))
+                .norm(),
+            0.0);
+  EXPECT_EQ(near.reintegrations(), 0);
+  ImuPreintegration without(ba0, bg0);
+  for (int k = 0; k < 5; ++k)
+    without.integrate(forceAt(0.01 * k), rateAt(0.01 * k), 0.01, Eigen::Vector3d::Constant(2e-4),
+                      Eigen::Vector3d::Constant(3e-6));
+  test::expectInvalid(ImuFactor(0, 1, 2, 3, L, without, p, ImuReintegration{}), "ImuFactor", "kept no samples");
+}
+
 // Central differences on the manifold: SO(3) keys perturbed by x·Exp(h e_j).
 void expectSo3JacobiansMatch(const Factor& f, const test::Point& x) {
   std::vector<Eigen::MatrixXd> Ja(x.size(), Eigen::MatrixXd::Constant(3, 3, 1e300));

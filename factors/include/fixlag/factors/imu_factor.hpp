@@ -18,9 +18,18 @@
 //
 // Keys: attitude_i (SO3, body to ECEF), state_i (vector, layout with
 // position, velocity, accel_bias, gyro_bias), attitude_j, state_j.
+//
+// Re-integration (optional, ImuReintegration): when the bias of state_i is
+// further than a threshold from the preintegration's, the first-order
+// correction is replaced by integrating the kept samples again
+// (ImuPreintegration::keepSteps) at that bias snapped to a grid of half the
+// threshold; the residual stays a function of the state alone (the same
+// state always gives the same numbers), the last re-integration is cached.
+// The noise model stays the original preintegration's.
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 
 #include "fixlag/core/factor.hpp"
 #include "fixlag/factors/gnss_state.hpp"
@@ -28,22 +37,35 @@
 
 namespace fixlag {
 
+struct ImuReintegration {
+  double accel_bias = 0.05;  ///< m/s², |b_a − b̄_a| beyond which the samples are integrated again
+  double gyro_bias = 2e-3;   ///< rad/s
+};
+
 class ImuFactor final : public Factor {
  public:
   /// An unsuitable layout, an empty preintegration or a covariance that is
   /// not positive definite make the factor invalid (status()).
   ImuFactor(Key attitude_i, Key state_i, Key attitude_j, Key state_j, const GnssStateLayout& layout,
-            const ImuPreintegration& preintegration, const Eigen::Vector3d& gravity_reference);
+            const ImuPreintegration& preintegration, const Eigen::Vector3d& gravity_reference,
+            std::optional<ImuReintegration> reintegration = std::nullopt);
 
   bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
                 std::span<Eigen::MatrixXd> jacobians) const override;
 
   const ImuPreintegration& preintegration() const { return pim_; }
+  /// Re-integrations done so far (evaluations that missed the cache).
+  long reintegrations() const { return reintegrations_; }
 
  private:
+  /// The preintegration the residual at these biases uses.
+  const ImuPreintegration& preintegrationAt(const Eigen::Vector3d& ba, const Eigen::Vector3d& bg) const;
   GnssStateLayout layout_;
   ImuPreintegration pim_;
   Eigen::Vector3d gravitation_;
+  std::optional<ImuReintegration> reintegration_;
+  mutable std::optional<ImuPreintegration> cached_;  ///< the last re-integration
+  mutable long reintegrations_ = 0;
 };
 
 /// A navigation state (attitude body to ECEF, ECEF position and velocity).

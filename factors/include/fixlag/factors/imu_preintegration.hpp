@@ -8,8 +8,16 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <vector>
 
 namespace fixlag {
+
+/// One sample as integrate() took it (kept with keepSteps(), for re-integration).
+struct ImuStep {
+  Eigen::Vector3d specific_force, angular_rate;
+  double dt;
+  Eigen::Vector3d force_variance, rate_variance;
+};
 
 class ImuPreintegration {
  public:
@@ -31,6 +39,14 @@ class ImuPreintegration {
   const Eigen::Vector3d& deltaP() const { return dP_; }
   const Eigen::Vector3d& accelBias() const { return bias_a_; }
   const Eigen::Vector3d& gyroBias() const { return bias_g_; }
+  /// Keep every sample integrate() takes from now on, so that reintegrated()
+  /// can integrate them again at other biases (about 100 bytes a sample).
+  void keepSteps(bool keep = true) { keep_steps_ = keep; }
+  const std::vector<ImuStep>& steps() const { return steps_; }
+  /// The same samples integrated at other biases; empty (dt() == 0) unless
+  /// every sample was kept.
+  ImuPreintegration reintegrated(const Eigen::Vector3d& accel_bias, const Eigen::Vector3d& gyro_bias) const;
+
   /// Covariance of [δφ, δv, δp] (9 x 9).
   const Eigen::Matrix<double, 9, 9>& covariance() const { return cov_; }
 
@@ -53,6 +69,9 @@ class ImuPreintegration {
   Eigen::Matrix3d dV_dbg_ = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d dP_dba_ = Eigen::Matrix3d::Zero();
   Eigen::Matrix3d dP_dbg_ = Eigen::Matrix3d::Zero();
+  bool keep_steps_ = false;
+  bool all_kept_ = true;  ///< every integrated sample is in steps_
+  std::vector<ImuStep> steps_;
 };
 
 }  // namespace fixlag
