@@ -72,6 +72,19 @@ void printHuman(const eval::RunResult& r) {
     std::cout << "  group delays from " << r.group_delay->file << ": " << r.group_delay->corrected
               << " GPS pseudoranges corrected (" << r.group_delay->satellites << " satellites)\n";
   if (r.reader_issue_count) std::cout << "  " << r.reader_issue_count << " input lines skipped (see summary.json)\n";
+  if (r.inertial.is_object()) {  // gnss-imu (summary.json "imu", docs/imu.md)
+    const nlohmann::json& i = r.inertial;
+    std::cout << "  imu (" << i.value("grade", "") << "): " << i.value("zero_velocity_epochs", 0L) << " zero-velocity epochs, "
+              << i.value("gap_epochs", 0L) << " epochs from the IMU alone in GNSS gaps; events " << i["events"].dump()
+              << '\n';
+    if (i.contains("attitude_errors_deg"))
+      for (const char* k : {"roll", "pitch", "yaw_once_moving"})
+        if (i["attitude_errors_deg"][k].is_object())
+          std::cout << "    " << k << " error median " << std::setprecision(3)
+                    << i["attitude_errors_deg"][k]["median"].get<double>() << " deg\n";
+    std::cout << "    inside the 95 % ellipsoid: " << std::setprecision(3)
+              << i["consistency"]["share_inside_95"].get<double>() << " of the epochs with truth\n";
+  }
   if (r.options.output_dir) std::cout << "  outputs in " << *r.options.output_dir << '\n';
 }
 
