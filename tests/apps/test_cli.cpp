@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <fstream>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -253,3 +254,25 @@ TEST(Cli, SweepKernelsKeepListValuedParameters) {
 }
 
 }  // namespace
+
+// gnss-imu from the command line: auto picks it for a file with imu lines,
+// its options reach the run, a bad grade is a usage error. The simulated
+// drive is in ../shared (skipped when absent); the first 200 epochs.
+TEST(Cli, RunGnssImuWithTruthState) {
+  const std::string prefix = std::string(FIXLAG_SHARED_DIR) + "/data/sim/open-sky_s1_consumer";
+  if (!std::ifstream(prefix + "_Input.txt")) GTEST_SKIP() << "no " << prefix << "_Input.txt (../shared absent)";
+  const CliRun r = fixlag("run --json --max-epochs 200 --imu-grade tactical --data '" + prefix + "_Input.txt' --truth-state '" +
+                          prefix + "_truth.txt'");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("problem"), "gnss-imu");
+  EXPECT_EQ(j.at("imu").at("grade"), "tactical");
+  EXPECT_TRUE(j.at("imu").at("attitude_errors_deg").at("roll").is_object());
+  EXPECT_EQ(j.at("epochs").at("failed"), 0);
+  const CliRun human = fixlag("run --max-epochs 50 --data '" + prefix + "_Input.txt'");
+  ASSERT_EQ(human.status, 0) << human.err;
+  EXPECT_NE(human.out.find("problem gnss-imu"), std::string::npos) << human.out;
+  EXPECT_NE(human.out.find("zero-velocity epochs"), std::string::npos) << human.out;
+  EXPECT_EQ(fixlag("run --data '" + prefix + "_Input.txt' --imu-grade mems").status, 2);
+  EXPECT_EQ(fixlag("run --data '" + prefix + "_Input.txt' --imu-variances maybe").status, 2);
+}
