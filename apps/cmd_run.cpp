@@ -22,6 +22,7 @@ struct RunArgs {
   eval::RunOptions options;
   bool json = false;
   std::string truth, faults, nav, out, truth_state;
+  std::vector<double> lever_arm;
   long max_epochs = 0;
 };
 
@@ -98,6 +99,7 @@ void runCommand(RunArgs& a) {
   eval::RunOptions& o = a.options;
   if (!a.truth.empty()) o.truth_path = a.truth;
   if (!a.truth_state.empty()) o.truth_state_path = a.truth_state;
+  if (a.lever_arm.size() == 3) o.lever_arm = {a.lever_arm[0], a.lever_arm[1], a.lever_arm[2]};
   if (!a.faults.empty()) o.faults_path = a.faults;
   if (!a.nav.empty()) o.nav_path = a.nav;
   if (!a.out.empty()) o.output_dir = a.out;
@@ -148,6 +150,11 @@ void addRunCommand(CLI::App& app) {
   addTwoWordOption(cmd, "--imu-gap-epochs", a->options.imu_gap_epochs, "on", "off",
                    "gnss-imu: through a GNSS gap, make epochs at the GNSS rate from the IMU alone (flagged "
                    "imu_only in trajectory.csv)");
+  cmd->add_option("--lever-arm", a->lever_arm,
+                  "gnss-imu: the antenna in the body frame (x forward, y left, z up), m, as X,Y,Z (default 0,0,0: "
+                  "at the IMU); the trajectory is the IMU's")
+      ->delimiter(',')
+      ->expected(3);
   cmd->add_option("--truth-state", a->truth_state,
                   "gnss-imu: full-state truth (the simulator's _truth.txt) for attitude errors in summary.json")
       ->check(CLI::ExistingFile);

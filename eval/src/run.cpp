@@ -668,6 +668,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     }
     problem_options.imu.stream.noise = *noise;
     problem_options.imu.stream.use_sample_variances = opt.imu_sample_variances;
+    problem_options.imu.lever_arm = Eigen::Vector3d(opt.lever_arm[0], opt.lever_arm[1], opt.lever_arm[2]);
   }
   // Checked once here, so that start() (and every restart) gets a smoother.
   if (const Status valid = smoother_options.validate(); !valid.ok()) {

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "factor_checks.hpp"
+#include "fixlag/core/manifold.hpp"
 #include "fixlag/factors/pseudorange_model.hpp"
 
 namespace fixlag {
@@ -24,6 +25,11 @@ std::string commonProblem(const GnssStateLayout& layout, const Eigen::Vector3d& 
     return "PseudorangeFactor: the satellite position or the pseudorange is not finite; give "
            "finite numbers";
   return {};
+}
+
+std::vector<Key> keysWithAttitude(Key state, Key isb_key, Key attitude) {
+  if (isb_key != 0) return {state, isb_key, attitude};
+  return {state, attitude};
 }
 }  // namespace
 
@@ -56,6 +62,31 @@ PseudorangeFactor::PseudorangeFactor(Key state, Key isb_key, const GnssStateLayo
                " is outside the ISB variable; give an index in [0, n_isb)");
   if (state == isb_key)
     invalidate("PseudorangeFactor: the state and ISB keys coincide; give the ISB variable its own key");
+  separate_isb_ = true;
+}
+
+PseudorangeFactor::PseudorangeFactor(Key state, Key isb_key, Key attitude, const Eigen::Vector3d& lever_arm,
+                                     const GnssStateLayout& layout, const Eigen::Vector3d& satellite,
+                                     double pseudorange, double variance, int isb_index, RobustKernelPtr kernel)
+    : Factor(keysWithAttitude(state, isb_key, attitude), pseudorangeNoise(variance), std::move(kernel)),
+      layout_(layout),
+      satellite_(satellite),
+      pseudorange_(pseudorange),
+      isb_index_(isb_index),
+      separate_isb_(isb_key != 0),
+      has_attitude_(true),
+      lever_arm_(lever_arm) {
+  if (std::string why = commonProblem(layout, satellite, pseudorange); !why.empty()) invalidate(why);
+  if (separate_isb_ && (isb_index < 0 || isb_index >= layout.n_isb))
+    invalidate("PseudorangeFactor: ISB index " + std::to_string(isb_index) +
+               " is outside the ISB variable; give an index in [0, n_isb)");
+  if (!separate_isb_ && (isb_index < -1 || (isb_index >= 0 && (!layout.isbInState() || isb_index >= layout.n_isb))))
+    invalidate("PseudorangeFactor: ISB index " + std::to_string(isb_index) +
+               " is not inside the epoch state; give -1 (no ISB) or an index below the layout's n_isb");
+  if (!lever_arm.allFinite())
+    invalidate("PseudorangeFactor: the lever arm is not finite; give the antenna's body-frame offset in metres");
+  if (attitude == state || (separate_isb_ && (attitude == isb_key || state == isb_key)))
+    invalidate("PseudorangeFactor: the state, ISB and attitude keys must differ; give each variable its own key");
 }
 
 bool PseudorangeFactor::evaluate(std::span<const double* const> x,
@@ -63,11 +94,23 @@ bool PseudorangeFactor::evaluate(std::span<const double* const> x,
                                  std::span<Eigen::MatrixXd> jacobians) const {
   if (!status().ok()) return false;
   const bool separate = hasIsbKey();
-  const bool ok = separate ? detail::shapesMatch(x, residual, jacobians, 1, {layout_.dim, layout_.n_isb})
-                           : detail::shapesMatch(x, residual, jacobians, 1, {layout_.dim});
+  bool ok = false;
+  if (has_attitude_)
+    ok = separate ? detail::shapesMatch(x, residual, jacobians, 1, {layout_.dim, layout_.n_isb, 3})
+                  : detail::shapesMatch(x, residual, jacobians, 1, {layout_.dim, 3});
+  else
+    ok = separate ? detail::shapesMatch(x, residual, jacobians, 1, {layout_.dim, layout_.n_isb})
+                  : detail::shapesMatch(x, residual, jacobians, 1, {layout_.dim});
   if (!ok) return false;
   const double* s = x[0];
-  const Eigen::Vector3d p(s[layout_.position], s[layout_.position + 1], s[layout_.position + 2]);
+  Eigen::Vector3d p(s[layout_.position], s[layout_.position + 1], s[layout_.position + 2]);
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  if (has_attitude_) {
+    const double* q = x[x.size() - 1];
+    if (!manifold::isValid(VariableType::so3(), q)) return false;
+    R = manifold::quaternionToMatrix(q);
+    p += R * lever_arm_;  // the antenna
+  }
   const double clock = s[layout_.clock];
   double isb = 0;
   if (separate)
@@ -92,6 +135,8 @@ bool PseudorangeFactor::evaluate(std::span<const double* const> x,
     } else if (isb_index_ >= 0) {
       J(0, layout_.isb + isb_index_) = 1.0;
     }
+    // d(R Exp(δ) l)/dδ = -R [l]×
+    if (has_attitude_) jacobians[jacobians.size() - 1] = -grad.transpose() * R * manifold::hat(lever_arm_);
   }
   return true;
 }

@@ -41,6 +41,8 @@ Status ImuProblemOptions::validate() const {
   for (const auto& [name, v] : positive)
     if (!(v > 0) || !std::isfinite(v))
       return Status::invalidArgument(std::string("ImuProblemOptions::") + name + " must be positive and finite");
+  if (!lever_arm.allFinite() || lever_arm.norm() > 100)
+    return Status::invalidArgument("ImuProblemOptions::lever_arm must be finite and within 100 m (body frame)");
   if (!(zupt_speed_gate_mps >= 0) || !std::isfinite(zupt_speed_gate_mps))
     return Status::invalidArgument("ImuProblemOptions::zupt_speed_gate_mps must be >= 0 and finite");
   return Status::success();
@@ -216,7 +218,8 @@ class GnssImuProblem final : public GnssProblemBase {
 
     planIsbs(epoch, plan, index, x.segment<3>(imu_state::kPosition), x[imu_state::kClock], isbs_);
     if (!plan.imu_only) sampleGuardFix(epoch, plan);
-    if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout); !added.ok()) return refuse(plan, std::move(added));
+    if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout, leverArmKey(plan), leverArm(R, x.segment<3>(imu_state::kPosition)));
+        !added.ok()) return refuse(plan, std::move(added));
     return plan;
   }
 
@@ -261,6 +264,19 @@ class GnssImuProblem final : public GnssProblemBase {
   }
 
  private:
+  /// The attitude the pseudoranges read, 0 without a lever arm.
+  Key leverArmKey(const EpochPlan& plan) const { return imu_.lever_arm.isZero() ? 0 : plan.attitude_key; }
+  /// The lever arm the epoch's pseudoranges use. Until the heading is known
+  /// only its part along the vertical (body frame, from the attitude guess
+  /// R at p): the horizontal part would point wherever the guessed heading
+  /// does, up to twice its length off, and pull the start's positions and
+  /// biases with it; left out, the error is its length at most.
+  Eigen::Vector3d leverArm(const Eigen::Matrix3d& R, const Eigen::Vector3d& p) const {
+    if (heading_known_ || imu_.lever_arm.isZero()) return imu_.lever_arm;
+    const Eigen::Vector3d up_body = R.transpose() * upAt(p);
+    return up_body * up_body.dot(imu_.lever_arm);
+  }
+
   void event(EpochPlan& plan, const std::string& name, int n = 1) {
     for (auto& [k, v] : plan.imu_events)
       if (k == name) {
@@ -320,7 +336,8 @@ class GnssImuProblem final : public GnssProblemBase {
         std::make_shared<AttitudePriorFactor>(plan.attitude_key, R, Eigen::Vector3d(tilt, tilt, std::numbers::pi)));
     plan.clock_correction_m = clock_correction_;
     planFirstIsbs(epoch, plan, index, fix, isbs_);
-    if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout); !added.ok()) return refuse(plan, std::move(added));
+    if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout, leverArmKey(plan), leverArm(R, fix.position));
+        !added.ok()) return refuse(plan, std::move(added));
     return plan;
   }
 

@@ -134,7 +134,8 @@ double GnssProblemBase::isbGuess(const Epoch& epoch, int system, const Eigen::Ve
 }
 
 Status GnssProblemBase::addPseudorange(EpochPlan& plan, const PseudorangeRecord& m, double correction,
-                                       Key state, Key isb_key, const GnssStateLayout& layout) {
+                                       Key state, Key isb_key, const GnssStateLayout& layout, Key attitude_key,
+                                       const Eigen::Vector3d& lever_arm) {
   const Eigen::Vector3d s(m.satellite[0], m.satellite[1], m.satellite[2]);
   const double rho = m.pseudorange - correction;
   KernelProposals proposals;
@@ -151,6 +152,8 @@ Status GnssProblemBase::addPseudorange(EpochPlan& plan, const PseudorangeRecord&
   target.isb_index = isb_key != 0 ? 0 : -1;
   target.isb_key = isb_key;
   target.time = plan.time;
+  target.attitude_key = attitude_key;
+  target.lever_arm = lever_arm;
   const Result<AddedPseudorange> added =
       decision.switched() ? gnss::addPseudorange(plan.request, target, s, rho, m.variance, options_.kernel,
                                                  symbol('s', switch_counter_))
@@ -278,14 +281,17 @@ void GnssProblemBase::acceptIsbs(const EpochPlan& plan, const Smoother& smoother
 }
 
 Status GnssProblemBase::addEpochPseudoranges(const Epoch& epoch, EpochPlan& plan, const IsbChain& chain,
-                                             const GnssStateLayout& range_layout) {
+                                             const GnssStateLayout& range_layout, Key attitude_key,
+                                             const Eigen::Vector3d& lever_arm) {
   for (const auto& m : epoch.pseudoranges) {
     const int slot = slotOf(static_cast<int>(m.system));
     Status added;
     if (slot == -1) {
-      added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, 0, range_layout);
+      added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, 0, range_layout, attitude_key,
+                             lever_arm);
     } else if (slot >= 0 && slot < static_cast<int>(chain.pending.size()) && chain.pending[slot] != 0) {
-      added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, chain.pending[slot], range_layout);
+      added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, chain.pending[slot], range_layout,
+                             attitude_key, lever_arm);
     }
     if (!added.ok()) return added;
   }

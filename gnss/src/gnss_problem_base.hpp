@@ -69,8 +69,10 @@ class GnssProblemBase : public Problem {
   /// records it in plan.measurements. `isb_key` 0: the constellation is the
   /// reference; else its ISB is component 0 of that variable. On refused data
   /// the plan is left as it was and the Status says why.
+  /// `attitude_key` non-zero: the antenna is at p + R·lever_arm (gnss-imu).
   Status addPseudorange(EpochPlan& plan, const PseudorangeRecord& m, double correction, Key state,
-                        Key isb_key, const GnssStateLayout& layout);
+                        Key isb_key, const GnssStateLayout& layout, Key attitude_key = 0,
+                        const Eigen::Vector3d& lever_arm = Eigen::Vector3d::Zero());
 
   /// The per-epoch ISB variables of gnss-cv and gnss-imu: one 1-D variable
   /// per epoch and non-reference constellation ('i', epoch · 64 + slot),
@@ -99,7 +101,8 @@ class GnssProblemBase : public Problem {
   /// in this plan (or is the reference), on `plan.state_key` with
   /// `range_layout` (the ISB in a separate variable); stops at the first refused.
   Status addEpochPseudoranges(const Epoch& epoch, EpochPlan& plan, const IsbChain& chain,
-                              const GnssStateLayout& range_layout);
+                              const GnssStateLayout& range_layout, Key attitude_key = 0,
+                              const Eigen::Vector3d& lever_arm = Eigen::Vector3d::Zero());
 
   /// Every fix_interval_epochs epochs: the epoch's own fix, for the guard.
   void sampleGuardFix(const Epoch& epoch, EpochPlan& plan);

@@ -28,6 +28,10 @@ Status checkTarget(const PseudorangeTarget& t, const Eigen::Vector3d& satellite,
     return Status::invalidArgument(
         "state layout is invalid: position (3) and clock must lie inside the state dimension " +
         std::to_string(t.layout.dim));
+  if (t.attitude_key != 0 && (t.attitude_key == t.state || t.attitude_key == t.isb_key))
+    return Status::invalidArgument("attitude_key " + keyToString(t.attitude_key) +
+                                   " is the state's or the ISB's key; give the attitude variable its own key");
+  if (!t.lever_arm.allFinite()) return Status::invalidArgument("lever arm must be finite (body frame m)");
   if (t.isb_key != 0) {
     if (t.isb_index < 0 || t.isb_index >= t.layout.n_isb)
       return Status::invalidArgument("isb_index " + std::to_string(t.isb_index) +
@@ -52,7 +56,10 @@ Result<std::shared_ptr<const PseudorangeFactor>> makeFactor(const PseudorangeTar
                                                             RobustKernelPtr kernel) {
   try {
     std::shared_ptr<const PseudorangeFactor> f =
-        t.isb_key != 0 ? std::make_shared<PseudorangeFactor>(t.state, t.isb_key, t.layout, satellite, pseudorange,
+        t.attitude_key != 0
+            ? std::make_shared<PseudorangeFactor>(t.state, t.isb_key, t.attitude_key, t.lever_arm, t.layout, satellite,
+                                                  pseudorange, variance, t.isb_index, std::move(kernel))
+        : t.isb_key != 0 ? std::make_shared<PseudorangeFactor>(t.state, t.isb_key, t.layout, satellite, pseudorange,
                                                              variance, t.isb_index, std::move(kernel))
                        : std::make_shared<PseudorangeFactor>(t.state, t.layout, satellite, pseudorange, variance,
                                                              t.isb_index, std::move(kernel));
@@ -92,7 +99,8 @@ Result<AddedPseudorange> addPseudorange(UpdateRequest& request, const Pseudorang
   if (switch_key == 0)
     return Status::invalidArgument("kernel '" + kname +
                                    "' needs a switch variable: pass a non-zero switch_key");
-  if (switch_key == target.state || (target.isb_key != 0 && switch_key == target.isb_key))
+  if (switch_key == target.state || (target.isb_key != 0 && switch_key == target.isb_key) ||
+      (target.attitude_key != 0 && switch_key == target.attitude_key))
     return Status::invalidArgument("switch_key " + keyToString(switch_key) +
                                    " is one of the pseudorange's own keys; give the switch its own key");
   if (!std::isfinite(sp.gamma))

@@ -17,6 +17,8 @@
 #include "fixlag/eval/inertial.hpp"
 #include "fixlag/eval/run.hpp"
 #include "fixlag/eval/run_output.hpp"
+#include "fixlag/eval/scoring.hpp"
+#include "fixlag/factors/pseudorange_model.hpp"
 #include "run_test_util.hpp"
 
 namespace fixlag::eval {
@@ -160,6 +162,61 @@ TEST(RunImu, GnssGapIsBridgedByTheImu) {
   EXPECT_LT(g["max"].get<double>(), 5.0);
   EXPECT_LT(last_second_max, 10.0);
   EXPECT_LT(after, 1.0) << "2 s after the gap the pseudoranges hold it again";
+}
+
+// A lever arm made here: every pseudorange of the open-sky drive moved to an
+// antenna at p + R l (truth position and attitude), l = (0.8, 0.3, 1.2) m.
+// With --lever-arm the IMU's position is found as without one; ignoring it
+// leaves the antenna's horizontal offset (0.85 m) in the error.
+TEST(RunImu, LeverArmMovesThePseudorangesToTheAntenna) {
+  REQUIRE_SIM("open-sky_s1_consumer");
+  const std::string prefix = simPrefix("open-sky_s1_consumer");
+  const Result<std::vector<StateTruth>> truth = loadStateTruth(prefix + "_truth.txt");
+  ASSERT_TRUE(truth.ok()) << truth.status().message();
+  const Eigen::Vector3d l(0.8, 0.3, 1.2);
+  const std::string path = test::tempPath("imu_lever_Input.txt");
+  long moved = 0;
+  test::copyEdited(prefix + "_Input.txt", path, [&](const std::string& line, int) {
+    if (line.rfind("pseudorange3 ", 0) != 0) return line;
+    std::istringstream w(line.substr(13));
+    double t, rho, var, sx, sy, sz;
+    std::string rest;
+    w >> t >> rho >> var >> sx >> sy >> sz;
+    std::getline(w, rest);
+    const StateTruth* st = nearestState(*truth, t);
+    if (!st) return line;
+    const Eigen::Vector3d sat(sx, sy, sz);
+    const double d = sagnacRange(sat, st->position + st->attitude * l) - sagnacRange(sat, st->position);
+    ++moved;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "pseudorange3 %.6f %.4f %.6g %.4f %.4f %.4f", t, rho + d, var, sx, sy, sz);
+    return std::string(buf) + rest;
+  });
+  ASSERT_GT(moved, 10000);
+  RunOptions o = imuOptions(prefix, "l2");
+  o.data_path = path;
+  o.max_epochs = 1200;
+  o.lever_arm = {l.x(), l.y(), l.z()};
+  const RunResult with = run(o, test::registry());
+  o.lever_arm = {0, 0, 0};
+  const RunResult without = run(o, test::registry());
+  ASSERT_TRUE(with.ok && without.ok) << with.error << without.error;
+  // From 40 s on: before the heading is known (about 20 s) only the lever
+  // arm's vertical part is used, and the start's transient takes ~10 s.
+  const auto medianFrom = [](const RunResult& r, double t0) {
+    std::vector<double> e;
+    for (const EpochOutcome& x : r.epochs)
+      if (x.solved && x.truth && x.time >= t0) e.push_back(truthError(x.filtered, *x.truth).horizontal_m);
+    return median(e);
+  };
+  EXPECT_LE(medianFrom(with, 40), 0.3);
+  EXPECT_GT(medianFrom(without, 40), 0.5);
+  // Before the heading: off by about the horizontal lever arm (0.85 m), not twice it.
+  std::vector<double> standing;
+  for (const EpochOutcome& x : with.epochs)
+    if (x.solved && x.truth && x.time > 5 && x.time < 15) standing.push_back(truthError(x.filtered, *x.truth).horizontal_m);
+  EXPECT_LT(median(standing), 1.3);
+  EXPECT_LE(with.inertial["attitude_errors_deg"]["yaw_once_moving"]["median"].get<double>(), 1.0);
 }
 
 // Faulty IMU data: a saturated sample, a duplicate and a time going back, a

@@ -16,6 +16,8 @@
 #include "fixlag/factors/attitude_factors.hpp"
 #include "fixlag/factors/imu_factor.hpp"
 #include "fixlag/factors/imu_noise.hpp"
+#include "fixlag/factors/pseudorange_factor.hpp"
+#include "fixlag/factors/pseudorange_model.hpp"
 
 namespace fixlag {
 namespace {
@@ -372,6 +374,62 @@ TEST(AttitudeFactors, ResidualsAndJacobians) {
   EXPECT_LE((test::residualAt(zero, {quat(A), quat(B)}) - Eigen::Vector3d(0.01, 0.02, -0.3)).norm(), 1e-12);
   EXPECT_LE(test::residualAt(zero, {quat(A), quat(A)}).norm(), 1e-12);
   expectSo3JacobiansMatch(zero, {quat(A), quat(B)});
+}
+
+// The pseudorange at the antenna p + R l: zero residual for a range made
+// there, Jacobians (state, ISB variable, attitude) against central
+// differences on the manifold.
+TEST(PseudorangeLeverArm, ResidualAndJacobians) {
+  std::mt19937 rng(8);
+  const Eigen::Vector3d p = test::receiverNearBerlin(rng);
+  const Eigen::Vector3d sat = test::satelliteAbove(rng, p);
+  const Eigen::Matrix3d R = manifold::expSO3(Eigen::Vector3d(0.05, -0.1, 1.2));
+  const Eigen::Vector3d l(1.2, -0.4, 1.5);
+  const GnssStateLayout L{imu_state::dim(0), imu_state::kPosition, imu_state::kVelocity, -1, imu_state::kClock,
+                          imu_state::kDrift, -1, 1, imu_state::kAccelBias, imu_state::kGyroBias};
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(L.dim);
+  x.head<3>() = p;
+  x[imu_state::kClock] = 1234.5;
+  const Eigen::VectorXd isb = Eigen::VectorXd::Constant(1, -7.0);
+  const double rho = predictPseudorange(sat, p + R * l, 1234.5, -7.0);
+  PseudorangeFactor f(1, 2, 3, l, L, sat, rho, 4.0, 0);
+  ASSERT_TRUE(f.status().ok()) << f.status().message();
+  EXPECT_EQ(f.keys().size(), 3u);
+  EXPECT_TRUE(f.hasIsbKey() && f.hasAttitude());
+  EXPECT_LE(std::abs(test::residualAt(f, {x, isb, quat(R)})[0]), 1e-6);
+  // Ignoring the lever arm is off by about its projection on the line of sight.
+  PseudorangeFactor plain(1, 2, L, sat, rho, 4.0, 0);
+  EXPECT_GT(std::abs(test::residualAt(plain, {x, isb})[0]), 0.1);
+  std::vector<Eigen::MatrixXd> Ja{Eigen::MatrixXd(1, L.dim), Eigen::MatrixXd(1, 1), Eigen::MatrixXd(1, 3)};
+  Eigen::VectorXd r(1);
+  const test::Point pt{x, isb, quat(R)};
+  const auto ptrs = test::pointers(pt);
+  ASSERT_TRUE(f.evaluate(ptrs, r, Ja));
+  // Steps large enough that the 2e7 m range's round-off (4e-9 m) stays small.
+  for (int j = 0; j < 3; ++j) {  // attitude, on the manifold
+    const double h = 1e-3;
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    test::Point xp = pt, xm = pt;
+    d[j] = h;
+    manifold::retract(VariableType::so3(), pt[2].data(), d.data(), xp[2].data());
+    d[j] = -h;
+    manifold::retract(VariableType::so3(), pt[2].data(), d.data(), xm[2].data());
+    const double fd = (test::residualAt(f, xp)[0] - test::residualAt(f, xm)[0]) / (2 * h);
+    EXPECT_NEAR(Ja[2](0, j), fd, 1e-5) << j;  // truncation ~ h² |l|
+  }
+  for (int j = 0; j < 3; ++j) {  // position
+    test::Point xp = pt, xm = pt;
+    xp[0][j] += 0.1;
+    xm[0][j] -= 0.1;
+    EXPECT_NEAR(Ja[0](0, j), (test::residualAt(f, xp)[0] - test::residualAt(f, xm)[0]) / 0.2, 1e-7) << j;
+  }
+  EXPECT_EQ(Ja[0](0, imu_state::kClock), 1.0);
+  EXPECT_EQ(Ja[1](0, 0), 1.0);
+  // The reference constellation: no ISB variable, keys (state, attitude).
+  PseudorangeFactor ref(1, 0, 3, l, L, sat, predictPseudorange(sat, p + R * l, 1234.5), 4.0, -1);
+  ASSERT_TRUE(ref.status().ok()) << ref.status().message();
+  EXPECT_LE(std::abs(test::residualAt(ref, {x, quat(R)})[0]), 1e-6);
+  test::expectInvalid(PseudorangeFactor(1, 0, 1, l, L, sat, rho, 4.0, -1), "PseudorangeFactor", "keys must differ");
 }
 
 TEST(AttitudeFactors, RejectBadConstruction) {

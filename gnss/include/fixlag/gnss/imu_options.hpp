@@ -2,6 +2,8 @@
 // Figures and their reasons: docs/imu.md.
 #pragma once
 
+#include <Eigen/Core>
+
 #include "fixlag/common/status.hpp"
 #include "fixlag/factors/imu_stream.hpp"
 
@@ -12,6 +14,11 @@ struct ImuProblemOptions {
   /// and the turn-on bias priors) and the fault limits of the sample stream;
   /// stream.noise is the consumer preset unless changed (imuNoisePreset()).
   ImuStreamOptions stream;
+  /// The antenna in the body frame (x forward, y left, z up), m: the
+  /// pseudoranges are taken at p + R·lever_arm, p being the IMU (the body
+  /// origin, what the trajectory reports). Zero: the antenna is at the IMU
+  /// (the simulator's set-up), and the pseudorange factors do not read the attitude.
+  Eigen::Vector3d lever_arm = Eigen::Vector3d::Zero();
 
   // Zero-velocity detection over the samples of the last zupt_window_s:
   // stationary when the scatter of the specific force and of the angular

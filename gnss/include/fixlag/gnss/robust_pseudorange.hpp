@@ -24,6 +24,10 @@ struct PseudorangeTarget {
   int isb_index = -1;       ///< -1: the clock-reference constellation
   Key isb_key = 0;          ///< 0: the ISB (if any) is inside the state; else the static ISB variable
   double time = 0;          ///< the epoch's time (a switch variable gets it)
+  /// Non-zero: the antenna is at p + R·lever_arm with R this attitude
+  /// variable (SO3, body to ECEF; gnss-imu), lever_arm in the body frame (m).
+  Key attitude_key = 0;
+  Eigen::Vector3d lever_arm = Eigen::Vector3d::Zero();
 };
 
 /// What addPseudorange added to the request.
