@@ -42,6 +42,19 @@ RunOptions imuOptions(const std::string& prefix, const std::string& kernel) {
   return o;
 }
 
+/// A copy of the simulated drive `set` without the pseudoranges whose time satisfies `drop`.
+template <class Drop>
+std::string withoutPseudoranges(const std::string& set, const std::string& name, Drop drop) {
+  const std::string path = test::tempPath(name);
+  test::copyEdited(simPrefix(set) + "_Input.txt", path, [&drop](const std::string& line, int) {
+    double t = 0;
+    if (line.rfind("pseudorange3 ", 0) == 0 && std::sscanf(line.c_str() + 13, "%lf", &t) == 1 && drop(t))
+      return std::string();
+    return line;
+  });
+  return path;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? NAN : v[v.size() / 2];
@@ -120,13 +133,8 @@ TEST(RunImu, OpenSkyTracksTruthAndDetectsStandstills) {
 TEST(RunImu, GnssGapIsBridgedByTheImu) {
   REQUIRE_SIM("open-sky_s1_consumer");
   const std::string prefix = simPrefix("open-sky_s1_consumer");
-  const std::string gap = test::tempPath("imu_gap_Input.txt");
-  test::copyEdited(prefix + "_Input.txt", gap, [](const std::string& line, int) {
-    double t = 0;
-    if (line.rfind("pseudorange3 ", 0) == 0 && std::sscanf(line.c_str() + 13, "%lf", &t) == 1 && t >= 120 && t < 150)
-      return std::string();
-    return line;
-  });
+  const std::string gap =
+      withoutPseudoranges("open-sky_s1_consumer", "imu_gap_Input.txt", [](double t) { return t >= 120 && t < 150; });
   RunOptions o = imuOptions(prefix, "l2");
   o.data_path = gap;
   o.max_epochs = 1700;  // to 200 s
@@ -257,13 +265,8 @@ TEST(RunImu, ImuFaultsAreNamedAndSurvived) {
 
 TEST(RunImu, ImuBeforeGnssIsCounted) {
   REQUIRE_SIM("open-sky_s1_consumer");
-  const std::string path = test::tempPath("imu_early_Input.txt");
-  test::copyEdited(simPrefix("open-sky_s1_consumer") + "_Input.txt", path, [](const std::string& line, int) {
-    double t = 0;
-    if (line.rfind("pseudorange3 ", 0) == 0 && std::sscanf(line.c_str() + 13, "%lf", &t) == 1 && t < 1.0)
-      return std::string();
-    return line;
-  });
+  const std::string path =
+      withoutPseudoranges("open-sky_s1_consumer", "imu_early_Input.txt", [](double t) { return t < 1.0; });
   RunOptions o = imuOptions(simPrefix("open-sky_s1_consumer"), "l2");
   o.data_path = path;
   o.max_epochs = 50;
