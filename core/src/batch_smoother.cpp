@@ -68,9 +68,11 @@ class BatchSmoother final : public Smoother {
  public:
   explicit BatchSmoother(const SmootherOptions& options) : options_(options) {}
 
-  UpdateResult update(const UpdateRequest& request) noexcept override {
+  using Smoother::update;
+  // The reference smoother: a fresh result each update (it allocates anyway).
+  void update(const UpdateRequest& request, UpdateResult& res) noexcept override {
     const auto t0 = Clock::now();
-    UpdateResult res;
+    res = UpdateResult{};
     try {
       res = updateImpl(request);
     } catch (const std::exception& e) {
@@ -83,7 +85,6 @@ class BatchSmoother final : public Smoother {
       res.message = "internal error, state unchanged";
     }
     res.stats.total_us = usSince(t0);
-    return res;
   }
 
   std::optional<Eigen::VectorXd> estimate(Key key) const override {

@@ -30,8 +30,16 @@ double microsecondsSince(Clock::time_point t0) {
 
 }  // namespace
 
-UpdateResult BayesTreeSmoother::update(const UpdateRequest& request) noexcept {
-  UpdateResult result;
+void BayesTreeSmoother::update(const UpdateRequest& request, UpdateResult& result) noexcept {
+  // Emptied with their storage kept; marginalized_variables is sized by
+  // marginalize(), so that its estimates keep their storage too.
+  result.status = UpdateStatus::kOk;
+  result.message.clear();
+  result.involved.clear();
+  result.factor_ids.clear();
+  result.stats = UpdateStats{};
+  result.newest.reset();
+  result.marginalized_factors.clear();
   const auto t0 = Clock::now();
   bool started = false;  // the journal is ready: from here on a failure is undone
   try {
@@ -72,7 +80,6 @@ UpdateResult BayesTreeSmoother::update(const UpdateRequest& request) noexcept {
   result.stats.factors_in_window = factors_.live();
   result.stats.cliques_in_tree = cliques_.live();
   result.stats.slots_allocated = vars_.capacity() + factors_.capacity() + cliques_.capacity();
-  return result;
 }
 
 // An exception from a factor, a kernel or an allocation: the update was
@@ -105,9 +112,10 @@ std::optional<Failure> BayesTreeSmoother::run(const UpdateRequest& request, Upda
   double newest_time = -std::numeric_limits<double>::infinity();
   int newest_var = -1;
   for (const NewVariable& nv : request.variables) {
-    const int v = vars_.acquire();
+    const int v = vars_.acquireFitting([&](const Variable& x) { return x.delta.size() == nv.type.dim; });
     journal_.added_vars.push_back(v);
     Variable& x = vars_[v];
+    reserveList(x.factors);
     x.key = nv.key;
     x.type = nv.type;
     x.is_static = nv.is_static;
@@ -125,7 +133,7 @@ std::optional<Failure> BayesTreeSmoother::run(const UpdateRequest& request, Upda
     x.clique = -1;
     x.order = 0;
     x.mark_stamp = pass_;
-    var_by_key_[nv.key] = v;
+    var_by_key_.assign(nv.key, v);
     if (!nv.is_static) {
       by_time_.insert({x.time, v});
       if (nv.time > newest_time) {
@@ -174,8 +182,8 @@ std::optional<Failure> BayesTreeSmoother::run(const UpdateRequest& request, Upda
 
   if (newest_var >= 0) {
     result.newest = vars_[newest_var].key;
-    result.newest_estimate = estimateOf(newest_var);
-    result.newest_covariance = covarianceOf(newest_var);
+    estimateInto(newest_var, result.newest_estimate);
+    covarianceInto(newest_var, result.newest_covariance);
   }
   if (std::isfinite(newest_time)) newest_time_ = std::max(newest_time_, newest_time);
   // 8. Marginalization prepares everything that can fail first; then it
@@ -202,7 +210,7 @@ void BayesTreeSmoother::resetFromNewestMarginal() noexcept {
 
 void BayesTreeSmoother::rebuildFromNewestMarginal() {
   if (by_time_.empty()) return;
-  const double newest = by_time_.rbegin()->first;
+  const double newest = by_time_.newest().first;
   std::vector<int> keep;
   for (int v = 0; v < vars_.capacity(); ++v)
     if (vars_[v].alive && (vars_[v].is_static || vars_[v].time == newest)) keep.push_back(v);
@@ -231,7 +239,7 @@ void BayesTreeSmoother::rebuildFromNewestMarginal() {
   journal_.reset();
   ++pass_;
   for (const NewVariable& nv : survivors) {
-    const int v = vars_.acquire();
+    const int v = vars_.acquireFitting([&](const Variable& x) { return x.delta.size() == nv.type.dim; });
     Variable& x = vars_[v];
     x.key = nv.key;
     x.type = nv.type;
@@ -243,7 +251,7 @@ void BayesTreeSmoother::rebuildFromNewestMarginal() {
     x.wildfire = nv.wildfire_threshold;
     x.delta_sent = Eigen::VectorXd::Constant(nv.type.dim, kUnknownDelta);
     x.mark_stamp = pass_;
-    var_by_key_[nv.key] = v;
+    var_by_key_.assign(nv.key, v);
     if (!nv.is_static) by_time_.insert({x.time, v});
     extra_marked_.push_back(v);
   }
@@ -270,10 +278,10 @@ std::optional<Eigen::MatrixXd> BayesTreeSmoother::marginalCovariance(Key key) co
 }
 
 std::optional<FactorState> BayesTreeSmoother::factorState(FactorId id) const {
-  auto it = factor_by_id_.find(id);
-  if (it == factor_by_id_.end()) return std::nullopt;
+  const int fi = factor_by_id_.find(id);
+  if (fi < 0) return std::nullopt;
   FactorState s;
-  if (!stateAtEstimate(it->second, s, true)) return std::nullopt;
+  if (!stateAtEstimate(fi, s, true)) return std::nullopt;
   return s;
 }
 

@@ -19,9 +19,12 @@
 #include <Eigen/Core>
 
 #include "bayes_tree_storage.hpp"
+#include "flat_index.hpp"
 #include "key_interval_set.hpp"
+#include "ordering.hpp"
 #include "fixlag/core/smoother.hpp"
 #include "slot_pool.hpp"
+#include "time_index.hpp"
 #include "update_journal.hpp"
 
 namespace fixlag::bayes_tree {
@@ -53,7 +56,8 @@ class BayesTreeSmoother final : public Smoother {
   explicit BayesTreeSmoother(const SmootherOptions& options) : options_(options) {}
 
   // bayes_tree_smoother.cpp: the Smoother interface.
-  UpdateResult update(const UpdateRequest& request) noexcept override;
+  using Smoother::update;
+  void update(const UpdateRequest& request, UpdateResult& result) noexcept override;
   std::optional<Eigen::VectorXd> estimate(Key key) const override;
   bool contains(Key key) const override;
   std::optional<Eigen::MatrixXd> marginalCovariance(Key key) const override;
@@ -77,6 +81,7 @@ class BayesTreeSmoother final : public Smoother {
   // bayes_tree_storage.cpp: lookups, adding and removing factors, emptying.
   int find(Key key) const;
   Eigen::VectorXd estimateOf(int v) const;       // θ ⊕ δ, δ as back-substitution left it
+  void estimateInto(int v, Eigen::VectorXd& out) const;  // the same, into out's storage
   Eigen::VectorXd exactEstimateOf(int v) const;  // θ ⊕ exactDelta(v)
   int addFactor(const FactorPtr& f);
   void removeFactor(int fi);
@@ -127,7 +132,6 @@ class BayesTreeSmoother final : public Smoother {
   bool factorPD(Eigen::MatrixXd& R, double max_diag) const;
   Failure rankDeficient(const Clique& q);
   void commit(Staged& st) noexcept;
-  static void resizeNested(std::vector<std::vector<int>>& v, std::size_t n);
 
   // back_substitution.cpp: partial back-substitution, and the exact
   // solution of frozen cliques on demand.
@@ -143,6 +147,10 @@ class BayesTreeSmoother final : public Smoother {
 
   // marginal_covariance.cpp
   Eigen::MatrixXd covarianceOf(int v) const;
+  // The same into out's storage; without allocating for a variable of a root
+  // clique (the newest state).
+  void covarianceInto(int v, Eigen::MatrixXd& out) const;
+  mutable Eigen::MatrixXd cov_scratch_;
 
   // marginalization.cpp: what leaves the window, and the whole-tree fallback.
   std::optional<Failure> marginalize(UpdateResult& result);
@@ -163,9 +171,9 @@ class BayesTreeSmoother final : public Smoother {
   detail::SlotPool<Variable> vars_;
   detail::SlotPool<FactorSlot> factors_;
   detail::SlotPool<Clique> cliques_;
-  std::unordered_map<Key, int> var_by_key_;
-  std::unordered_map<FactorId, int> factor_by_id_;
-  std::set<std::pair<double, int>> by_time_;
+  detail::FlatIndex var_by_key_;    // key → variable slot
+  detail::FlatIndex factor_by_id_;  // factor id → factor slot
+  detail::TimeIndex by_time_;       // non-static variables by (time, slot)
   detail::KeyIntervalSet marginalized_;  // every key that left the window
   std::vector<int> roots_;
   std::vector<int> unassigned_;  // factors added this update, not yet in a clique
@@ -200,10 +208,21 @@ class BayesTreeSmoother final : public Smoother {
   std::vector<double> estimate_values_;  // ambient values, one factor's variables after another
   Eigen::VectorXd rhs_, g_;
   Eigen::MatrixXd H_, Hff_;
-  std::vector<std::vector<int>> structures_, adjacency_, separators_;
+  detail::NestedRows structures_, adjacency_, separators_;
+  detail::ConstrainedOrdering ordering_;
   Staged staged_;
   std::vector<int> marked_, dirty_, groups_, position_, merge_scratch_, bs_stack_;
   std::vector<double> times_;
+  // marginalization.cpp: the leaving variables and cliques, the priors made,
+  // and the marginal priors kept for reuse (refilled in place once nothing
+  // but the pool holds them).
+  std::vector<int> marg_old_, marg_cliques_;
+  std::vector<std::pair<int, int>> marg_priors_;  // (clique leaving, prior's slot)
+  std::vector<Key> prior_keys_;
+  std::vector<VariableType> prior_types_;
+  std::vector<const double*> prior_lin_;
+  std::vector<std::shared_ptr<LinearFactor>> prior_pool_;
+  std::shared_ptr<LinearFactor> makePrior(const Clique& q);
 };
 
 }  // namespace fixlag::bayes_tree

@@ -11,8 +11,7 @@
 namespace fixlag::bayes_tree {
 
 int BayesTreeSmoother::find(Key key) const {
-  auto it = var_by_key_.find(key);
-  return it == var_by_key_.end() ? -1 : it->second;
+  return var_by_key_.find(key);
 }
 
 Eigen::VectorXd BayesTreeSmoother::estimateOf(int v) const {
@@ -20,6 +19,12 @@ Eigen::VectorXd BayesTreeSmoother::estimateOf(int v) const {
   Eigen::VectorXd out(x.type.ambientDim());
   manifold::retract(x.type, x.theta.data(), x.delta.data(), out.data());
   return out;
+}
+
+void BayesTreeSmoother::estimateInto(int v, Eigen::VectorXd& out) const {
+  const Variable& x = vars_[v];
+  out.resize(x.type.ambientDim());
+  manifold::retract(x.type, x.theta.data(), x.delta.data(), out.data());
 }
 
 Eigen::VectorXd BayesTreeSmoother::exactEstimateOf(int v) const {
@@ -30,9 +35,21 @@ Eigen::VectorXd BayesTreeSmoother::exactEstimateOf(int v) const {
 }
 
 int BayesTreeSmoother::addFactor(const FactorPtr& f) {
-  const int fi = factors_.acquire();
+  // A slot whose Jacobian blocks had this factor's shape (they outlive the
+  // factor), so that none is resized.
+  const int fi = factors_.acquireFitting([&](const FactorSlot& s) {
+    const auto& keys = f->keys();
+    if (s.jacobian_blocks.size() != keys.size() || s.residual.size() != f->residualDim()) return false;
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      const int v = find(keys[i]);
+      if (v < 0 || s.jacobian_blocks[i].cols() != vars_[v].type.dim) return false;
+    }
+    return true;
+  });
   journal_.added_factors.push_back(fi);  // first, so that an undo finds a half-added factor
   FactorSlot& s = factors_[fi];
+  reserveList(s.vars);
+  reserveList(s.offsets);
   s.factor = f;
   s.linear = f->isLinear() ? dynamic_cast<const LinearFactor*>(f.get()) : nullptr;
   s.id = next_factor_id_++;
@@ -56,7 +73,7 @@ int BayesTreeSmoother::addFactor(const FactorPtr& f) {
     s.jacobian_blocks.resize(s.vars.size());
     for (std::size_t i = 0; i < s.vars.size(); ++i) s.jacobian_blocks[i].resize(m, vars_[s.vars[i]].type.dim);
   }
-  factor_by_id_[s.id] = fi;
+  factor_by_id_.assign(s.id, fi);
   unassigned_.push_back(fi);
   return fi;
 }

@@ -20,6 +20,14 @@ namespace fixlag::bayes_tree {
 // A delta_sent that no solve can match: the next solve counts as a change.
 constexpr double kUnknownDelta = std::numeric_limits<double>::infinity();
 
+// Lists of a slot get at least this capacity when the slot is acquired
+// (once per slot: released slots keep theirs), so that a slot reused for a
+// slightly larger use does not reallocate in a warm update.
+constexpr std::size_t kMinListCapacity = 32;
+inline void reserveList(std::vector<int>& list) {
+  if (list.capacity() < kMinListCapacity) list.reserve(kMinListCapacity);
+}
+
 struct Variable {
   bool alive = false;
   Key key = 0;

@@ -15,7 +15,7 @@
 #include <Eigen/Dense>
 
 #include "bayes_tree_smoother.hpp"
-#include "ordering.hpp"
+
 
 namespace fixlag::bayes_tree {
 
@@ -117,7 +117,7 @@ std::optional<Failure> BayesTreeSmoother::eliminate(Staged& st, UpdateStats& sta
 
   // Scratch containers are members so that their memory is reused.
   auto& structures = structures_;
-  resizeNested(structures, gathered_.size() + st.orphans.size());
+  structures.reset(gathered_.size() + st.orphans.size());
   std::size_t row = 0;
   for (int fi : gathered_) {
     for (int v : factors_[fi].vars) structures[row].push_back(vars_[v].local);
@@ -152,20 +152,20 @@ std::optional<Failure> BayesTreeSmoother::eliminate(Staged& st, UpdateStats& sta
       groups[i] = 2 * static_cast<int>(rank);
     }
   }
-  const std::vector<int> order = detail::constrainedOrdering(m, structures, groups);
+  const std::vector<int>& order = ordering_.compute(m, structures, groups);
   std::vector<int>& position = position_;
   position.assign(m, 0);
   for (int k = 0; k < m; ++k) position[order[k]] = k;
 
   // Symbolic elimination: separators and elimination-tree parents.
   auto& adjacency = adjacency_;
-  resizeNested(adjacency, m);
+  adjacency.reset(static_cast<std::size_t>(m));
   for (const auto& s : structures)
     for (int a : s)
       for (int b : s)
         if (position[b] > position[a]) adjacency[a].push_back(position[b]);
   auto& sep = separators_;  // by position, holds positions
-  resizeNested(sep, m);
+  sep.reset(static_cast<std::size_t>(m));
   for (int k = 0; k < m; ++k) {
     auto& adj = adjacency[order[k]];
     std::sort(adj.begin(), adj.end());
@@ -198,6 +198,7 @@ std::optional<Failure> BayesTreeSmoother::eliminate(Staged& st, UpdateStats& sta
     if (c < 0) {
       c = cliques_.acquire();
       Clique& q = cliques_[c];
+      for (auto* list : {&q.frontals, &q.separator, &q.factors, &q.children}) reserveList(*list);
       q.stamp = pass_;
       st.created.push_back(c);
       q.separator.clear();
@@ -407,11 +408,6 @@ void BayesTreeSmoother::commit(Staged& st) noexcept {
   for (int r : st.roots) roots_.push_back(r);
   unassigned_.clear();
   extra_marked_.clear();
-}
-
-void BayesTreeSmoother::resizeNested(std::vector<std::vector<int>>& v, std::size_t n) {
-  v.resize(n);  // exact size: callers iterate the whole vector
-  for (std::size_t i = 0; i < n; ++i) v[i].clear();
 }
 
 }  // namespace fixlag::bayes_tree

@@ -19,7 +19,11 @@ class KeyIntervalSet {
     return it != runs_.begin() && std::prev(it)->last >= k;
   }
   /// Room for n more inserts that cannot allocate (each adds at most one run).
-  void reserve(std::size_t n) { runs_.reserve(runs_.size() + n); }
+  void reserve(std::size_t n) {
+    // Geometric: a key pattern that adds a run per update must not copy the
+    // whole set every update.
+    if (runs_.capacity() < runs_.size() + n) runs_.reserve(std::max(2 * runs_.capacity(), runs_.size() + n));
+  }
   /// Never throws once reserve() made room.
   void insert(Key k) {
     auto it = upperBound(k);  // first run starting after k

@@ -23,6 +23,11 @@ LinearFactor::LinearFactor(std::vector<Key> keys, std::vector<VariableType> type
                " linearization values; give one type and one linearization value per key");
     return;
   }
+  computeOffsets();
+}
+
+void LinearFactor::computeOffsets() {
+  offsets_.clear();
   int n = 0;
   for (const auto& t : types_) {
     offsets_.push_back(n);
@@ -32,6 +37,33 @@ LinearFactor::LinearFactor(std::vector<Key> keys, std::vector<VariableType> type
     invalidate("LinearFactor: H is " + std::to_string(H_.rows()) + " x " +
                std::to_string(H_.cols()) + " and g has " + std::to_string(g_.size()) +
                " entries; give both the keys' stacked tangent dimension (" + std::to_string(n) + ")");
+}
+
+void LinearFactor::refill(std::span<const Key> keys, std::span<const VariableType> types,
+                          std::span<const double* const> linearization_point, const Eigen::MatrixXd& H,
+                          const Eigen::VectorXd& g) {
+  assignKeys(keys);
+  if (noise().dim() != std::max<Eigen::Index>(H.rows(), 1)) {
+    Result<NoiseModelPtr> noise = unitNoise(H);
+    if (noise.ok()) assignNoise(std::move(noise).value());
+  }
+  types_.assign(types.begin(), types.end());
+  if (types.size() != keys.size() || linearization_point.size() != keys.size()) {
+    invalidate("LinearFactor: " + std::to_string(keys.size()) + " keys but " + std::to_string(types.size()) +
+               " types and " + std::to_string(linearization_point.size()) +
+               " linearization values; give one type and one linearization value per key");
+    return;
+  }
+  lin_.resize(types_.size());
+  for (std::size_t i = 0; i < types_.size(); ++i)
+    lin_[i] = Eigen::Map<const Eigen::VectorXd>(linearization_point[i], types_[i].ambientDim());
+  H_ = H;
+  g_ = g;
+  {
+    std::lock_guard<std::mutex> lock(sqrt_mutex_);
+    sqrt_ready_ = false;
+  }
+  computeOffsets();
 }
 
 void LinearFactor::computeSquareRoot() const {
@@ -60,7 +92,11 @@ Eigen::VectorXd LinearFactor::delta(std::span<const double* const> x) const {
 bool LinearFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,
                             std::span<Eigen::MatrixXd> jacobians) const {
   if (!status().ok() || x.size() != types_.size()) return false;
-  std::call_once(sqrt_once_, [this] { computeSquareRoot(); });
+  {
+    std::lock_guard<std::mutex> lock(sqrt_mutex_);
+    if (!sqrt_ready_) computeSquareRoot();
+    sqrt_ready_ = true;
+  }
   residual = A_ * delta(x) - b_;
   if (!jacobians.empty()) {
     for (std::size_t i = 0; i < types_.size(); ++i) {

@@ -12,21 +12,34 @@ namespace fixlag::bayes_tree {
 
 // Marginal covariance of a variable: from the root clique down the path,
 // Σ_F = R⁻¹R⁻ᵀ + (R⁻¹S) Σ_S (R⁻¹S)ᵀ.
+void BayesTreeSmoother::covarianceInto(int v, Eigen::MatrixXd& out) const {
+  const Clique& own = cliques_[vars_[v].clique];
+  if (own.parent >= 0) {
+    out = covarianceOf(v);
+    return;
+  }
+  // In a root, Σ = R⁻¹R⁻ᵀ, and the rows of R⁻¹ from v's offset on involve
+  // only the trailing block T of R (upper triangular): Σ_vv is the leading
+  // block of T⁻¹T⁻ᵀ. The newest state is eliminated last, so T is small.
+  int o = 0;
+  for (int f : own.frontals) {
+    if (f == v) break;
+    o += vars_[f].type.dim;
+  }
+  const int n = own.frontal_dim - o, d = vars_[v].type.dim;
+  Eigen::MatrixXd& Tinv = cov_scratch_;
+  Tinv.setIdentity(n, n);
+  own.R.bottomRightCorner(n, n).triangularView<Eigen::Upper>().solveInPlace(Tinv);
+  out.resize(d, d);
+  out.noalias() = Tinv.topRows(d) * Tinv.topRows(d).transpose();
+}
+
 Eigen::MatrixXd BayesTreeSmoother::covarianceOf(int v) const {
   const Clique& own = cliques_[vars_[v].clique];
   if (own.parent < 0) {
-    // In a root, Σ = R⁻¹R⁻ᵀ, and the rows of R⁻¹ from v's offset on involve
-    // only the trailing block T of R (upper triangular): Σ_vv is the leading
-    // block of T⁻¹T⁻ᵀ. The newest state is eliminated last, so T is small.
-    int o = 0;
-    for (int f : own.frontals) {
-      if (f == v) break;
-      o += vars_[f].type.dim;
-    }
-    const int n = own.frontal_dim - o, d = vars_[v].type.dim;
-    const Eigen::MatrixXd Tinv = own.R.bottomRightCorner(n, n).triangularView<Eigen::Upper>().solve(
-        Eigen::MatrixXd::Identity(n, n));
-    return Tinv.topRows(d) * Tinv.topRows(d).transpose();
+    Eigen::MatrixXd out;
+    covarianceInto(v, out);
+    return out;
   }
   std::vector<int> path;
   for (int c = vars_[v].clique; c >= 0; c = cliques_[c].parent) path.push_back(c);

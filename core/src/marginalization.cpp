@@ -17,20 +17,33 @@
 namespace fixlag::bayes_tree {
 
 std::optional<Failure> BayesTreeSmoother::marginalize(UpdateResult& result) {
-  if (!std::isfinite(newest_time_)) return std::nullopt;
+  // marginalized_variables is resized below (its estimates keep their
+  // storage when the count stays), and emptied where nothing leaves.
+  if (!std::isfinite(newest_time_)) {
+    result.marginalized_variables.clear();
+    return std::nullopt;
+  }
   const double cutoff = newest_time_ - options_.lag;
-  std::vector<int> old;
+  std::vector<int>& old = marg_old_;
+  old.clear();
   for (auto it = by_time_.begin(); it != by_time_.end() && it->first < cutoff; ++it)
     old.push_back(it->second);
-  if (old.empty()) return std::nullopt;
+  if (old.empty()) {
+    result.marginalized_variables.clear();
+    return std::nullopt;
+  }
   if (!marginalizable(old)) {
     rebuildWholeTree();
     result.stats.full_rebuild = true;
-    if (!marginalizable(old)) return std::nullopt;  // keep them; try again next update
+    if (!marginalizable(old)) {  // keep them; try again next update
+      result.marginalized_variables.clear();
+      return std::nullopt;
+    }
   }
   ++scratch_stamp_;
   const std::uint64_t gone = scratch_stamp_;
-  std::vector<int> old_cliques;
+  std::vector<int>& old_cliques = marg_cliques_;
+  old_cliques.clear();
   for (int v : old) {
     const int c = vars_[v].clique;
     if (cliques_[c].stamp != gone) {
@@ -44,7 +57,8 @@ std::optional<Failure> BayesTreeSmoother::marginalize(UpdateResult& result) {
   // The tops of the marginalized region leave their caches behind as
   // linear factors on their separators, assigned to the parent clique: the
   // parent's elimination is unchanged, so nothing is re-eliminated.
-  std::vector<std::pair<int, int>> priors;  // (clique leaving, prior's slot)
+  std::vector<std::pair<int, int>>& priors = marg_priors_;
+  priors.clear();
   for (int c : old_cliques) {
     const Clique& q = cliques_[c];
     if (q.parent < 0 || cliques_[q.parent].stamp == gone) continue;
@@ -54,17 +68,9 @@ std::optional<Failure> BayesTreeSmoother::marginalize(UpdateResult& result) {
                      "internal error: a clique leaving the window is not among its parent's children; "
                      "the update was undone",
                      {}};
-    std::vector<Key> keys;
-    std::vector<VariableType> types;
-    std::vector<Eigen::VectorXd> lin;
-    for (int v : q.separator) {
-      keys.push_back(vars_[v].key);
-      types.push_back(vars_[v].type);
-      lin.push_back(vars_[v].theta);
-    }
-    auto prior = std::make_shared<LinearFactor>(keys, types, lin, q.cache_H, q.cache_g);
+    std::shared_ptr<LinearFactor> prior = makePrior(q);
     journal_.added_factors.reserve(journal_.added_factors.size() + 1);
-    const int fi = factors_.acquire();
+    const int fi = factors_.acquireFitting([&](const FactorSlot& s) { return s.A.rows() == q.cache_H.rows(); });
     journal_.added_factors.push_back(fi);
     FactorSlot& s = factors_[fi];
     s.factor = prior;
@@ -85,7 +91,8 @@ std::optional<Failure> BayesTreeSmoother::marginalize(UpdateResult& result) {
     s.vars.reserve(q.separator.size());
     for (int v : q.separator) vars_[v].factors.reserve(vars_[v].factors.size() + 1);
     parent.factors.reserve(parent.factors.size() + 1);
-    factor_by_id_[s.id] = fi;
+    factor_by_id_.assign(s.id, fi);
+    priors.reserve(old_cliques.size());
     priors.push_back({c, fi});
   }
   for (int c : old_cliques) {
@@ -98,9 +105,13 @@ std::optional<Failure> BayesTreeSmoother::marginalize(UpdateResult& result) {
       result.marginalized_factors.push_back(mf);
     }
   }
-  for (int v : old) {
-    const Variable& x = vars_[v];
-    result.marginalized_variables.push_back({x.key, x.time, estimateOf(v)});
+  result.marginalized_variables.resize(old.size());  // same count each update: the estimates keep their storage
+  for (std::size_t i = 0; i < old.size(); ++i) {
+    const Variable& x = vars_[old[i]];
+    MarginalizedVariable& out = result.marginalized_variables[i];
+    out.key = x.key;
+    out.time = x.time;
+    estimateInto(old[i], out.value);
   }
   marginalized_.reserve(old.size());
 
@@ -164,6 +175,33 @@ void BayesTreeSmoother::rebuildWholeTree() {
   if (!reeliminate(ignored)) backSubstitute(ignored);
   extra_marked_.clear();
   ++pass_;
+}
+
+// The clique's cached separator information as a LinearFactor at the
+// separator's linearization point: a pooled one that nothing else holds any
+// more, refilled in place (no allocation once warm), or a new one.
+std::shared_ptr<LinearFactor> BayesTreeSmoother::makePrior(const Clique& q) {
+  prior_keys_.clear();
+  prior_types_.clear();
+  prior_lin_.clear();
+  for (int v : q.separator) {
+    prior_keys_.push_back(vars_[v].key);
+    prior_types_.push_back(vars_[v].type);
+    prior_lin_.push_back(vars_[v].theta.data());
+  }
+  for (const auto& pooled : prior_pool_)
+    if (pooled.use_count() == 1) {
+      pooled->refill(prior_keys_, prior_types_, prior_lin_, q.cache_H, q.cache_g);
+      return pooled;
+    }
+  std::vector<Eigen::VectorXd> lin;
+  for (int v : q.separator) lin.push_back(vars_[v].theta);
+  auto prior = std::make_shared<LinearFactor>(prior_keys_, prior_types_, std::move(lin), q.cache_H, q.cache_g);
+  // A bounded pool: priors the caller keeps (Smoother::factors()) are not
+  // reused, and past the bound new ones are simply not pooled.
+  constexpr std::size_t kMaxPooled = 64;
+  if (prior_pool_.size() < kMaxPooled) prior_pool_.push_back(prior);
+  return prior;
 }
 
 }  // namespace fixlag::bayes_tree

@@ -31,6 +31,25 @@ class SlotPool {
     (*this)[i].alive = true;
     return i;
   }
+  /// As acquire(), but takes a freed slot for which `fits(slot)` holds when
+  /// there is one (the most recently freed first): a slot then comes back to
+  /// the same shape of use (a pseudorange's, a state's), and its vectors and
+  /// matrices need no reallocation. Without one, any freed slot (a new slot
+  /// for every miss would let the pool grow without bound).
+  template <typename Fits>
+  int acquireFitting(const Fits& fits) {
+    const std::size_t n = free_.size();
+    const std::size_t lo = n > kFitWindow ? n - kFitWindow : 0;
+    for (std::size_t j = n; j-- > lo;) {
+      const int i = free_[j];
+      if (!fits((*this)[i])) continue;
+      free_[j] = free_.back();
+      free_.pop_back();
+      (*this)[i].alive = true;
+      return i;
+    }
+    return acquire();
+  }
   void release(int i) noexcept {
     (*this)[i].alive = false;
     (*this)[i].reset();
@@ -48,6 +67,7 @@ class SlotPool {
 
  private:
   static constexpr int kBlock = 256;
+  static constexpr std::size_t kFitWindow = 256;  // bounds the search per acquire
   std::vector<std::unique_ptr<T[]>> blocks_;
   std::vector<int> free_;
   int size_ = 0;  // slots handed out so far (live or free)

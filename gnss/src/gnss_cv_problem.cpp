@@ -39,7 +39,7 @@ class GnssCvProblem final : public GnssProblemBase {
     registerConstellations(epoch);
     const std::uint64_t index = epoch_counter_++;
     plan.state_key = symbol('x', index);
-    if (!last_state_) return first(epoch, plan, index);
+    if (!last_state_) return first(epoch, plan);
 
     const double dt = epoch.time - last_time_;
     if (!(dt > 0)) {
@@ -59,7 +59,7 @@ class GnssCvProblem final : public GnssProblemBase {
     addState(plan, x);
     plan.request.addFactor(std::make_shared<ConstantVelocityFactor>(last_key_, plan.state_key, kMotionLayout, dt, noise));
 
-    planIsbs(epoch, plan, index, x.head<3>(), x[cv_state::kClock], isbs_);
+    planIsbs(epoch, plan, x.head<3>(), x[cv_state::kClock], isbs_);
     sampleGuardFix(epoch, plan);
     if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout); !added.ok()) return refuse(plan, std::move(added));
     return plan;
@@ -80,7 +80,7 @@ class GnssCvProblem final : public GnssProblemBase {
   void reject(const EpochPlan&, const Epoch&) override { isbs_.pending.clear(); }
 
  private:
-  EpochPlan& first(const Epoch& epoch, EpochPlan& plan, std::uint64_t index) {
+  EpochPlan& first(const Epoch& epoch, EpochPlan& plan) {
     const SingleEpochFix fix = solveFix(epoch);
     if (!fix.ok()) {
       return refuse(plan, Status::numerical("no initial single-epoch fix yet (" + toString(fix.status) + ")"));
@@ -93,7 +93,7 @@ class GnssCvProblem final : public GnssProblemBase {
     sigma << 100, 100, 100, 10, 10, 10, 1000, 100;
     plan.request.addFactor(std::make_shared<PriorFactor>(plan.state_key, x, NoiseModel::diagonal(sigma)));
     plan.clock_correction_m = clock_correction_;
-    planFirstIsbs(epoch, plan, index, fix, isbs_);
+    planFirstIsbs(epoch, plan, fix, isbs_);
     if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout); !added.ok()) return refuse(plan, std::move(added));
     return plan;
   }

@@ -140,7 +140,7 @@ class GnssImuProblem final : public GnssProblemBase {
     const std::uint64_t index = epoch_counter_++;
     plan.state_key = symbol('x', index);
     plan.attitude_key = symbol('r', index);
-    if (!last_state_) return first(epoch, plan, index);
+    if (!last_state_) return first(epoch, plan);
 
     const double dt = epoch.time - last_time_;
     if (!(dt > 0)) return refuse(plan, Status::invalidArgument("epoch time not after the previous epoch"));
@@ -216,7 +216,7 @@ class GnssImuProblem final : public GnssProblemBase {
       heading_pending_ = true;
     }
 
-    planIsbs(epoch, plan, index, x.segment<3>(imu_state::kPosition), x[imu_state::kClock], isbs_);
+    planIsbs(epoch, plan, x.segment<3>(imu_state::kPosition), x[imu_state::kClock], isbs_);
     if (!plan.imu_only) sampleGuardFix(epoch, plan);
     if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout, leverArmKey(plan), leverArm(R, x.segment<3>(imu_state::kPosition)));
         !added.ok()) return refuse(plan, std::move(added));
@@ -302,7 +302,7 @@ class GnssImuProblem final : public GnssProblemBase {
     if (before > 0 && !last_state_) event(plan, "before_gnss", before);
   }
 
-  EpochPlan& first(const Epoch& epoch, EpochPlan& plan, std::uint64_t index) {
+  EpochPlan& first(const Epoch& epoch, EpochPlan& plan) {
     if (epoch.pseudoranges.empty()) return refuse(plan, Status::numerical("no initial single-epoch fix yet (no pseudorange)"));
     const SingleEpochFix fix = solveFix(epoch);
     if (!fix.ok()) {
@@ -335,7 +335,7 @@ class GnssImuProblem final : public GnssProblemBase {
     plan.request.addFactor(
         std::make_shared<AttitudePriorFactor>(plan.attitude_key, R, Eigen::Vector3d(tilt, tilt, std::numbers::pi)));
     plan.clock_correction_m = clock_correction_;
-    planFirstIsbs(epoch, plan, index, fix, isbs_);
+    planFirstIsbs(epoch, plan, fix, isbs_);
     if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout, leverArmKey(plan), leverArm(R, fix.position));
         !added.ok()) return refuse(plan, std::move(added));
     return plan;

@@ -208,7 +208,6 @@ void GnssProblemBase::sampleGuardFix(const Epoch& epoch, EpochPlan& plan) {
 namespace {
 
 constexpr double kQIsb = 1e-4;  // m²/s, ISB random walk
-constexpr int kMaxSlots = 64;   // ISB key index = epoch · kMaxSlots + slot
 
 void addIsbVariable(EpochPlan& plan, Key key, double value) {
   plan.request.addVector(key, Eigen::VectorXd::Constant(1, value), plan.time);
@@ -221,8 +220,6 @@ void addIsbPrior(EpochPlan& plan, Key key, double value) {
       std::make_shared<PriorFactor>(key, Eigen::VectorXd::Constant(1, value), NoiseModel::isotropic(1, 1000.0)));
 }
 
-Key isbKey(std::uint64_t index, int slot) { return symbol('i', index * kMaxSlots + static_cast<std::uint64_t>(slot)); }
-
 }  // namespace
 
 int GnssProblemBase::systemOfSlot(const Epoch& epoch, int slot) const {
@@ -231,8 +228,8 @@ int GnssProblemBase::systemOfSlot(const Epoch& epoch, int slot) const {
   return -1;
 }
 
-void GnssProblemBase::planFirstIsbs(const Epoch& epoch, EpochPlan& plan, std::uint64_t index,
-                                    const SingleEpochFix& fix, IsbChain& chain) const {
+void GnssProblemBase::planFirstIsbs(const Epoch& epoch, EpochPlan& plan, const SingleEpochFix& fix,
+                                    IsbChain& chain) const {
   chain.pending.assign(numSlots(), 0);
   for (int c = 0; c < numSlots(); ++c) {
     const int system = systemOfSlot(epoch, c);
@@ -241,25 +238,26 @@ void GnssProblemBase::planFirstIsbs(const Epoch& epoch, EpochPlan& plan, std::ui
     for (std::size_t j = 0; j < fix.isb_constellations.size(); ++j)
       if (fix.isb_constellations[j] == system && fix.isb_observed[j]) isb = fix.isb[j];
     if (!std::isfinite(isb)) isb = isbGuess(epoch, system, fix.position, fix.clock, clock_correction_);
-    const Key key = isbKey(index, c);
+    const Key key = nextIsbKey();
     addIsbVariable(plan, key, isb);
     addIsbPrior(plan, key, isb);
     chain.pending[c] = key;
   }
 }
 
-void GnssProblemBase::planIsbs(const Epoch& epoch, EpochPlan& plan, std::uint64_t index, const Eigen::Vector3d& p,
-                               double b, IsbChain& chain) const {
+void GnssProblemBase::planIsbs(const Epoch& epoch, EpochPlan& plan, const Eigen::Vector3d& p, double b,
+                               IsbChain& chain) const {
   chain.pending.assign(numSlots(), 0);
   for (int c = 0; c < numSlots(); ++c) {
-    const Key key = isbKey(index, c);
     if (c < static_cast<int>(chain.keys.size()) && chain.keys[c] != 0) {
+      const Key key = nextIsbKey();
       addIsbVariable(plan, key, chain.values[c]);
       plan.request.addFactor(std::make_shared<RandomWalkFactor>(chain.keys[c], key, 1, 0,
                                                                 Eigen::VectorXd::Constant(1, kQIsb),
                                                                 plan.time - chain.times[c]));
       chain.pending[c] = key;
     } else if (const int system = systemOfSlot(epoch, c); system >= 0) {
+      const Key key = nextIsbKey();
       const double guess = isbGuess(epoch, system, p, b, plan.clock_correction_m);
       addIsbVariable(plan, key, guess);
       addIsbPrior(plan, key, guess);

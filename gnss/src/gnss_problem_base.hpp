@@ -87,12 +87,10 @@ class GnssProblemBase : public Problem {
   };
   /// Epoch 0: an ISB for every constellation of the epoch, from the fix
   /// (or isbGuess() where the fix has none).
-  void planFirstIsbs(const Epoch& epoch, EpochPlan& plan, std::uint64_t index, const SingleEpochFix& fix,
-                     IsbChain& chain) const;
+  void planFirstIsbs(const Epoch& epoch, EpochPlan& plan, const SingleEpochFix& fix, IsbChain& chain) const;
   /// A later epoch: the chain carried on, new constellations started from
   /// isbGuess() at the predicted position `p` and clock `b`.
-  void planIsbs(const Epoch& epoch, EpochPlan& plan, std::uint64_t index, const Eigen::Vector3d& p, double b,
-                IsbChain& chain) const;
+  void planIsbs(const Epoch& epoch, EpochPlan& plan, const Eigen::Vector3d& p, double b, IsbChain& chain) const;
   /// After an accepted epoch: the pending ISBs become the newest, with their estimates.
   void acceptIsbs(const EpochPlan& plan, const Smoother& smoother, IsbChain& chain) const;
   /// The constellation of `slot` among the epoch's pseudoranges, -1 without one.
@@ -115,6 +113,10 @@ class GnssProblemBase : public Problem {
   ProblemOptions options_;
   double clock_correction_ = 0;  ///< m, whole-ms jumps removed so far
   std::uint64_t epoch_counter_ = 0;
+  // Per-epoch ISB keys one after another (not epoch · slots + slot): the
+  // smoother remembers marginalized keys as runs of consecutive ones.
+  mutable std::uint64_t isb_key_counter_ = 0;
+  Key nextIsbKey() const { return symbol('i', isb_key_counter_++); }
   std::uint64_t switch_counter_ = 0;
 
  private:

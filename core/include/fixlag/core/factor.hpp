@@ -66,6 +66,11 @@ class Factor {
   /// Marks the factor invalid with `why` ("<Class>: <what is wrong>; <what to
   /// give>"); the first reason is kept. For derived constructors.
   void invalidate(std::string why);
+  /// For a derived factor that is re-filled in place by the one owner that
+  /// holds it (LinearFactor::refill): new keys and noise model, reusing the
+  /// key storage.
+  void assignKeys(std::span<const Key> keys) { keys_.assign(keys.begin(), keys.end()); }
+  void assignNoise(NoiseModelPtr noise) { noise_ = std::move(noise); }
 
  private:
   Status status_;

@@ -23,6 +23,16 @@ class LinearFactor final : public Factor {
                std::vector<Eigen::VectorXd> linearization_point, Eigen::MatrixXd H,
                Eigen::VectorXd g);
 
+  /// Re-fills this factor in place with new keys, linearization point
+  /// (ambient values, one pointer per key) and information, reusing its
+  /// storage: no allocation when the sizes are those it had. For an owner
+  /// that holds the only reference (the smoother's pool of marginal priors);
+  /// not safe while anything else reads the factor. Same checks as the
+  /// constructor (invalid on a mismatch).
+  void refill(std::span<const Key> keys, std::span<const VariableType> types,
+              std::span<const double* const> linearization_point, const Eigen::MatrixXd& H,
+              const Eigen::VectorXd& g);
+
   const Eigen::MatrixXd& information() const { return H_; }
   const Eigen::VectorXd& informationVector() const { return g_; }
   const std::vector<Eigen::VectorXd>& linearizationPoint() const { return lin_; }
@@ -42,6 +52,7 @@ class LinearFactor final : public Factor {
 
  private:
   static Result<NoiseModelPtr> unitNoise(const Eigen::MatrixXd& H);
+  void computeOffsets();
   void computeSquareRoot() const;
   std::vector<VariableType> types_;
   std::vector<Eigen::VectorXd> lin_;
@@ -50,7 +61,8 @@ class LinearFactor final : public Factor {
   Eigen::VectorXd g_;
   // A and b are needed only when the factor is evaluated as a residual (a
   // batch solve of the window); the smoother uses H and g. Made on first use.
-  mutable std::once_flag sqrt_once_;
+  mutable std::mutex sqrt_mutex_;
+  mutable bool sqrt_ready_ = false;
   mutable Eigen::MatrixXd A_;
   mutable Eigen::VectorXd b_;
 };

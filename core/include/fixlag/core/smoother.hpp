@@ -208,7 +208,16 @@ class Smoother {
   virtual ~Smoother() = default;
 
   /// Adds one epoch and re-solves. Never throws.
-  virtual UpdateResult update(const UpdateRequest& request) noexcept = 0;
+  UpdateResult update(const UpdateRequest& request) noexcept {
+    UpdateResult result;
+    update(request, result);
+    return result;
+  }
+  /// The same, into `result`, which is overwritten. Its vectors and
+  /// matrices keep their storage from one call to the next, so that a warm
+  /// update of the incremental smoother allocates nothing: the form for a
+  /// real-time loop that keeps one UpdateResult. Never throws.
+  virtual void update(const UpdateRequest& request, UpdateResult& result) noexcept = 0;
 
   /// Current estimate (ambient numbers) of a variable in the window.
   virtual std::optional<Eigen::VectorXd> estimate(Key key) const = 0;
