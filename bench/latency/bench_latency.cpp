@@ -290,65 +290,94 @@ double residentKb() {
   return n == 2 ? double(resident) * double(sysconf(_SC_PAGESIZE)) / 1024.0 : kNaN;
 }
 
-Figures figuresOf(const eval::RunResult& r) {
-  Figures f;
-  f.epochs_read = double(r.epoch_records.size());
-  std::vector<double> lat, cl, fr, bs;
-  double ranges = 0;
-  for (const auto& e : r.epoch_records) {
-    ranges += e.n_pseudoranges;
-    if (!e.solved) continue;
-    lat.push_back(e.latency_us);
-    cl.push_back(e.cliques_reeliminated);
-    fr.push_back(e.factors_relinearized);
-    bs.push_back(e.cliques_backsubstituted);
+// The figures of a run: its streamed statistics (RunResult::statistics)
+// and, from each epoch's record as the run hands it on, the work per update,
+// in memory that does not grow with the drive (this process's resident
+// memory is what --per-minute measures).
+class FigureStream {
+ public:
+  void epoch(const eval::EpochRecord& e) {
+    ++records_;
+    if (!e.solved) return;
+    cliques_.add(e.cliques_reeliminated);
+    factors_.add(e.factors_relinearized);
+    backsub_.add(e.cliques_backsubstituted);
   }
-  f.epochs_solved = double(lat.size());
-  f.ranges_per_epoch = r.epoch_records.empty() ? kNaN : ranges / double(r.epoch_records.size());
-  f.p50 = quantile(lat, 0.5);
-  f.p90 = quantile(lat, 0.9);
-  f.p99 = quantile(lat, 0.99);
-  f.p999 = quantile(lat, 0.999);
-  f.max = quantile(lat, 1.0);
-  f.cliques_p50 = quantile(cl, 0.5);
-  f.cliques_p99 = quantile(cl, 0.99);
-  f.factors_p50 = quantile(fr, 0.5);
-  f.factors_p99 = quantile(fr, 0.99);
-  f.backsub_p50 = quantile(bs, 0.5);
-  f.backsub_p99 = quantile(bs, 0.99);
-  if (r.filtered_errors.horizontal) f.err2d_median = r.filtered_errors.horizontal->median;
-  if (r.filtered_errors.spatial) f.err3d_median = r.filtered_errors.spatial->median;
-  return f;
-}
+  Figures figures(const eval::RunResult& r) const {
+    Figures f;
+    const eval::StreamingQuantiles& lat = r.statistics.latency_us;
+    f.epochs_read = double(records_);
+    f.epochs_solved = double(lat.count());
+    f.ranges_per_epoch = records_ ? double(r.statistics.pseudoranges_read) / double(records_) : kNaN;
+    f.p50 = lat.quantile(0.5);
+    f.p90 = lat.quantile(0.9);
+    f.p99 = lat.quantile(0.99);
+    f.p999 = lat.quantile(0.999);
+    f.max = lat.max();
+    f.cliques_p50 = cliques_.quantile(0.5);
+    f.cliques_p99 = cliques_.quantile(0.99);
+    f.factors_p50 = factors_.quantile(0.5);
+    f.factors_p99 = factors_.quantile(0.99);
+    f.backsub_p50 = backsub_.quantile(0.5);
+    f.backsub_p99 = backsub_.quantile(0.99);
+    if (r.filtered_errors.horizontal) f.err2d_median = r.filtered_errors.horizontal->median;
+    if (r.filtered_errors.spatial) f.err3d_median = r.filtered_errors.spatial->median;
+    return f;
+  }
 
-// Minute m holds the epochs with t in [t0 + 60 m, t0 + 60 (m + 1)), t0 the
-// first epoch's time; `rss` are (epochs done, kB) samples of the progress callback.
-std::vector<Minute> minutesOf(const eval::RunResult& r, const std::vector<std::pair<long, double>>& rss) {
-  std::vector<Minute> out;
-  if (r.epoch_records.empty()) return out;
-  const double t0 = r.epoch_records.front().time;
-  auto minuteOf = [&](double t) { return static_cast<std::size_t>(std::floor((t - t0) / 60.0)); };
-  std::vector<std::vector<double>> lat(minuteOf(r.epoch_records.back().time) + 1);
-  out.resize(lat.size());
-  for (const auto& e : r.epoch_records) {
-    const std::size_t m = minuteOf(e.time);
-    out[m].epochs += 1;
-    if (e.solved) lat[m].push_back(e.latency_us);
+ private:
+  long records_ = 0;
+  eval::StreamingQuantiles cliques_, factors_, backsub_;
+};
+
+// --per-minute: minute m holds the epochs with t in [t0 + 60 m, t0 + 60 (m + 1)),
+// t0 the first epoch's time. Each record comes as the run hands it on (once
+// its state left the window); every 10th one (1 s at 10 Hz) samples VmRSS
+// into its minute. Only the current minute's latencies are held.
+class MinuteStream {
+ public:
+  MinuteStream() { latencies_.reserve(1 << 13); }
+  void epoch(const eval::EpochRecord& e) {
+    if (minutes_.empty()) {
+      t0_ = e.time;
+      open(0);
+    }
+    const auto m = static_cast<std::size_t>(std::max(0.0, std::floor((e.time - t0_) / 60.0)));
+    while (m > minutes_.size() - 1) {
+      close();
+      open(minutes_.size());
+    }
+    Minute& cur = minutes_.back();
+    cur.epochs += 1;
+    if (e.solved) latencies_.push_back(e.latency_us);
+    if (++records_ % 10 == 0) {
+      const double mb = residentKb() / 1024.0;
+      if (std::isnan(cur.rss_mb) || mb > cur.rss_mb) cur.rss_mb = mb;
+    }
   }
-  for (const auto& [done, kb] : rss) {
-    if (done < 1 || done > long(r.epoch_records.size())) continue;
-    Minute& m = out[minuteOf(r.epoch_records[std::size_t(done - 1)].time)];
-    if (std::isnan(m.rss_mb) || kb / 1024.0 > m.rss_mb) m.rss_mb = kb / 1024.0;
+  std::vector<Minute> finish() {
+    if (!minutes_.empty()) close();
+    return minutes_;
   }
-  for (std::size_t m = 0; m < out.size(); ++m) {
-    out[m].index = double(m);
-    out[m].t_start = t0 + 60.0 * double(m);
-    out[m].p50 = quantile(lat[m], 0.5);
-    out[m].p99 = quantile(lat[m], 0.99);
-    out[m].max = quantile(lat[m], 1.0);
+
+ private:
+  void open(std::size_t index) {
+    Minute& m = minutes_.emplace_back();
+    m.index = double(index);
+    m.t_start = t0_ + 60.0 * double(index);
+    latencies_.clear();
   }
-  return out;
-}
+  void close() {
+    Minute& m = minutes_.back();
+    m.p50 = quantile(latencies_, 0.5);
+    m.p99 = quantile(latencies_, 0.99);
+    m.max = quantile(latencies_, 1.0);
+  }
+  double t0_ = 0;
+  long records_ = 0;
+  std::vector<double> latencies_;
+  std::vector<Minute> minutes_;
+};
 
 // The drift check of the one-hour drive: the first minute that starts once
 // the window is full (t0 + lag) against the last complete minute.
@@ -383,8 +412,8 @@ int childMain(const Options& o) {
   ro.kernel = o.kernels.at(0);
   ro.lag = o.lags.at(0);
   ro.relinearize_horizon = o.relinearize_horizon;
-  std::vector<std::pair<long, double>> rss;
-  rss.reserve(1 << 16);
+  FigureStream figures;
+  MinuteStream minutes;
   // Under a real-time policy (--fifo) the kernel throttles a task that runs
   // longer than sched_rt_runtime_us (0.95 s) of every second, for the rest
   // of the second: a 50 ms stall inside some update. The run pauses 5 ms
@@ -394,9 +423,7 @@ int childMain(const Options& o) {
   const bool realtime = policy == SCHED_FIFO || policy == SCHED_RR;
   auto last_pause = std::chrono::steady_clock::now();
   const bool per_minute = o.per_minute;
-  eval::ProgressCallback progress = [&, per_minute, realtime](long done) {
-    // every 10th epoch (1 s at 10 Hz); reading statm costs a few µs, outside the timed update
-    if (per_minute && done % 10 == 0) rss.emplace_back(done, residentKb());
+  eval::ProgressCallback progress = [&, realtime](long) {
     if (realtime) {
       const auto now = std::chrono::steady_clock::now();
       if (now - last_pause > std::chrono::milliseconds(50)) {
@@ -408,7 +435,12 @@ int childMain(const Options& o) {
   };
   const double base_kb = statusKb("VmHWM");
   const auto start = std::chrono::steady_clock::now();
-  const eval::RunResult r = eval::run(ro, loaded.registry, progress);
+  // Outside the timed update; reading statm costs a few µs.
+  const eval::EpochCallback on_epoch = [&](const eval::EpochRecord& e) {
+    figures.epoch(e);
+    if (per_minute) minutes.epoch(e);
+  };
+  const eval::RunResult r = eval::run(ro, loaded.registry, progress, on_epoch);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double peak_kb = statusKb("VmHWM");
   std::ofstream out(o.child_out);
@@ -416,7 +448,7 @@ int childMain(const Options& o) {
     out << "error " << r.error << "\n";
     return 2;
   }
-  Figures f = figuresOf(r);
+  Figures f = figures.figures(r);
   f.rss_peak_mb = peak_kb / 1024.0;
   f.rss_base_mb = base_kb / 1024.0;
   f.wall_s = wall;
@@ -426,7 +458,7 @@ int childMain(const Options& o) {
     out << "figure " << field.name << " " << buf << "\n";
   }
   if (o.per_minute)
-    for (const auto& m : minutesOf(r, rss)) {
+    for (const auto& m : minutes.finish()) {
       out << "minute";
       for (double v : {m.index, m.t_start, m.epochs, m.p50, m.p99, m.max, m.rss_mb}) {
         std::snprintf(buf, sizeof buf, " %.17g", v);

@@ -110,16 +110,14 @@ class FaultScorer {
 };
 
 /// Where every epoch and measurement goes once final, in file order: the
-/// statistics (RunResult's counters, epoch_records), the streamed files,
+/// statistics (RunResult's counters and RunStatistics; the EpochCallback), the streamed files,
 /// the fault scores and, with RunOptions::keep_outcomes, RunResult::epochs
 /// and measurements.
-static_assert(sizeof(EpochRecord) <= 80, "EpochRecord is what grows with the drive: keep it small");
-
 class RunSink {
  public:
   RunSink(RunResult& result, const io::Truth& truth, FaultScorer* faults, RunOutputStream* files,
-          InertialScorer* inertial = nullptr)
-      : result_(result), truth_(truth), faults_(faults), files_(files), inertial_(inertial),
+          InertialScorer* inertial, const EpochCallback& on_epoch)
+      : result_(result), truth_(truth), faults_(faults), files_(files), inertial_(inertial), on_epoch_(on_epoch),
         keep_(result.options.keep_outcomes) {}
 
   /// gnss-imu: the IMU events of one planned epoch (solved or not).
@@ -151,7 +149,20 @@ class RunSink {
     }
     if (e.solved) result_.updates.add(e.stats);
     if (inertial_) inertial_->add(e.time, e.solved, e.filtered, e.truth, e.inertial);
-    result_.epoch_records.push_back(r);
+    RunStatistics& st = result_.statistics;
+    st.pseudoranges_read += r.n_pseudoranges;
+    if (r.solved) {
+      st.latency_us.add(r.latency_us);
+      st.update_us.add(r.update_us);
+    }
+    if (r.solved && r.has_truth) {
+      ++st.epochs_with_truth;
+      st.filtered_2d_m.add(r.filtered_2d_m);
+      st.filtered_3d_m.add(r.filtered_3d_m);
+      st.smoothed_2d_m.add(r.smoothed_2d_m);
+      st.smoothed_3d_m.add(r.smoothed_3d_m);
+    }
+    if (on_epoch_) on_epoch_(r);
     if (files_) files_->addEpoch(e);
     if (keep_) result_.epochs.push_back(std::move(e));
   }
@@ -178,6 +189,7 @@ class RunSink {
   FaultScorer* faults_;
   RunOutputStream* files_;
   InertialScorer* inertial_;
+  const EpochCallback& on_epoch_;
   bool keep_;
 };
 
@@ -533,18 +545,20 @@ class SppRun {
   std::optional<Eigen::Vector3d> last_;
 };
 
-/// Over the solved epochs with truth.
-ErrorSummary errorsOf(const std::deque<EpochRecord>& records, bool smoothed) {
-  std::vector<double> e2, e3;
-  for (const auto& r : records) {
-    if (!r.solved || !r.has_truth) continue;
-    e2.push_back(smoothed ? r.smoothed_2d_m : r.filtered_2d_m);
-    e3.push_back(smoothed ? r.smoothed_3d_m : r.filtered_3d_m);
-  }
-  return {io::computeErrorStats(std::move(e2)), io::computeErrorStats(std::move(e3))};
+std::optional<io::ErrorStats> errorStatsOf(const StreamingQuantiles& q) {
+  if (q.empty()) return std::nullopt;
+  io::ErrorStats s;
+  s.count = q.count();
+  s.median = q.quantile(0.5);
+  s.mean = q.mean();
+  s.rmse = q.rms();
+  s.p95 = q.quantile(0.95);
+  s.max = q.max();
+  return s;
 }
 
-void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCallback& progress) {
+void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCallback& progress,
+             const EpochCallback& on_epoch) {
   const RunOptions& opt = result.options;
   const Result<KernelInstance> kernel = registry.create(opt.kernel);
   if (!kernel.ok()) {
@@ -706,7 +720,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     result.warnings.push_back("truth state not used: only problem gnss-imu estimates an attitude");
   }
   RunSink sink(result, truth, fault_scorer ? &*fault_scorer : nullptr, files ? &*files : nullptr,
-               inertial_scorer ? &*inertial_scorer : nullptr);
+               inertial_scorer ? &*inertial_scorer : nullptr, on_epoch);
 
   std::unique_ptr<Smoother> smoother;
   std::unique_ptr<gnss::Problem> problem;
@@ -758,8 +772,9 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   }
   if (smoother_run) smoother_run->finish();
 
-  result.filtered_errors = errorsOf(result.epoch_records, false);
-  result.smoothed_errors = errorsOf(result.epoch_records, true);
+  const RunStatistics& st = result.statistics;
+  result.filtered_errors = {errorStatsOf(st.filtered_2d_m), errorStatsOf(st.filtered_3d_m)};
+  result.smoothed_errors = {errorStatsOf(st.smoothed_2d_m), errorStatsOf(st.smoothed_3d_m)};
   if (fault_scorer) result.fault_detection = fault_scorer->finish();
   if (inertial_scorer) result.inertial = inertial_scorer->json(opt.imu_grade, opt.truth_state_path.value_or(""));
   if (group_delay)
@@ -813,11 +828,12 @@ std::optional<std::string> defaultTruthPath(const std::string& data_path) {
   return std::nullopt;
 }
 
-RunResult run(const RunOptions& options, const KernelRegistry& registry, const ProgressCallback& progress) noexcept {
+RunResult run(const RunOptions& options, const KernelRegistry& registry, const ProgressCallback& progress,
+              const EpochCallback& on_epoch) noexcept {
   RunResult result;
   try {
     result.options = options;
-    runImpl(result, registry, progress);
+    runImpl(result, registry, progress, on_epoch);
   } catch (const std::exception& e) {
     result.ok = false;
     result.error = std::string("internal error: ") + e.what();

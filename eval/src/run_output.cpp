@@ -54,18 +54,13 @@ void UpdateWork::add(const UpdateStats& s) {
 }
 
 std::optional<LatencyStats> latencyStats(const RunResult& result) {
-  std::vector<double> v;
-  for (const auto& e : result.epoch_records)
-    if (e.solved) v.push_back(e.latency_us);
-  if (v.empty()) return std::nullopt;
-  std::sort(v.begin(), v.end());
+  const StreamingQuantiles& q = result.statistics.latency_us;
+  if (q.empty()) return std::nullopt;
   LatencyStats s;
-  s.p50 = io::quantileSorted(v, 0.5);
-  s.p99 = io::quantileSorted(v, 0.99);
-  s.max = v.back();
-  double sum = 0;
-  for (double x : v) sum += x;
-  s.mean = sum / double(v.size());
+  s.p50 = q.quantile(0.5);
+  s.p99 = q.quantile(0.99);
+  s.max = q.max();
+  s.mean = q.mean();
   return s;
 }
 
@@ -92,8 +87,7 @@ nlohmann::json summaryJson(const RunResult& r) {
                  {"lock_in_recovery", r.lock_in_recovery_epochs},
                  {"clean_regime", r.clean_regime_epochs}, {"start_window", r.start_window_epochs},
                  {"restarts", r.restarts}};
-  long n_truth = 0;
-  for (const auto& e : r.epoch_records) n_truth += e.solved && e.has_truth;
+  const long n_truth = r.statistics.epochs_with_truth;
   j["measurements"] = {{"used", r.measurements_used}, {"downweighted", r.measurements_downweighted}};
   j["errors"] = {{"epochs_with_truth", n_truth},
                  {"filtered", errorsJson(r.filtered_errors)},
@@ -101,11 +95,8 @@ nlohmann::json summaryJson(const RunResult& r) {
   if (auto l = latencyStats(r)) {
     j["latency_us"] = {{"p50", l->p50}, {"p99", l->p99}, {"max", l->max}, {"mean", l->mean}};
     // The smoother's own share (Smoother::update), without building the request.
-    std::vector<double> u;
-    for (const auto& e : r.epoch_records)
-      if (e.solved) u.push_back(e.update_us);
-    std::sort(u.begin(), u.end());
-    j["latency_us"]["update"] = {{"p50", io::quantileSorted(u, 0.5)}, {"p99", io::quantileSorted(u, 0.99)}};
+    const StreamingQuantiles& u = r.statistics.update_us;
+    j["latency_us"]["update"] = {{"p50", u.quantile(0.5)}, {"p99", u.quantile(0.99)}};
   } else {
     j["latency_us"] = nullptr;
   }

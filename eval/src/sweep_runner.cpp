@@ -9,7 +9,9 @@
 namespace fixlag::eval {
 namespace {
 
-RunSummary summarizeRun(const RunResult& r) {
+/// `err_2d`, `err_3d`: the filtered errors of the run's solved epochs with
+/// truth, pooled over a sweep cell's runs.
+RunSummary summarizeRun(const RunResult& r, std::vector<double> err_2d, std::vector<double> err_3d) {
   RunSummary s;
   s.ok = r.ok;
   s.error = r.error;
@@ -17,12 +19,8 @@ RunSummary summarizeRun(const RunResult& r) {
   s.epochs_read = r.epochs_read;
   s.epochs_solved = r.epochs_solved;
   s.epochs_failed = r.epochs_failed;
-  // Filtered (causal) errors: what a real-time user would have had.
-  for (const auto& e : r.epoch_records) {
-    if (!e.solved || !e.has_truth) continue;
-    s.err_3d.push_back(e.filtered_3d_m);
-    s.err_2d.push_back(e.filtered_2d_m);
-  }
+  s.err_2d = std::move(err_2d);
+  s.err_3d = std::move(err_3d);
   if (r.fault_detection) {
     const FaultDetection& f = *r.fault_detection;
     s.fde_true_positives = f.true_positives;
@@ -53,8 +51,14 @@ RunOptions jobRunOptions(const SweepJob& job, const SweepOptions& options) {
 
 JobRunner defaultJobRunner() {
   return [](const SweepJob& job, const SweepOptions& o, KernelRegistry& registry) {
-    const RunResult r = run(jobRunOptions(job, o), registry);
-    RunSummary s = summarizeRun(r);
+    // Filtered (causal) errors: what a real-time user would have had.
+    std::vector<double> e2, e3;
+    const RunResult r = run(jobRunOptions(job, o), registry, {}, [&](const EpochRecord& e) {
+      if (!e.solved || !e.has_truth) return;
+      e2.push_back(e.filtered_2d_m);
+      e3.push_back(e.filtered_3d_m);
+    });
+    RunSummary s = summarizeRun(r, std::move(e2), std::move(e3));
     const auto csv = std::filesystem::path(job.run_dir) / "trajectory.csv";
     if (std::filesystem::exists(csv)) s.trajectory_csv = csv.string();
     return s;

@@ -8,8 +8,8 @@
 // window bit for bit as it was (estimates, linearization points, sizes, the
 // newest covariance); the epoch then goes in, and the two smoothers must
 // agree bit for bit (allocation failures on the incremental smoother; see
-// below). This binary replaces the global operator new to inject
-// the failures.
+// below). This binary replaces the global operator new
+// (replaced_operator_new.hpp) to inject the failures.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,38 +19,9 @@
 #include <random>
 #include <stdexcept>
 
+#include "../support/replaced_operator_new.hpp"
 #include "smoother_factory.hpp"
 #include "test_factors.hpp"
-
-namespace {
-
-// The allocation that throws: countdown_ > 0 counts allocations down; the
-// one that reaches 0 throws. Tests are single-threaded.
-long g_countdown = 0;
-long g_allocations = 0;
-
-void* allocate(std::size_t n) {
-  ++g_allocations;
-  if (g_countdown > 0 && --g_countdown == 0) throw std::bad_alloc();
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-
-}  // namespace
-
-void* operator new(std::size_t n) { return allocate(n); }
-void* operator new[](std::size_t n) { return allocate(n); }
-// The nothrow forms are asked by code that copes with a null (std::stable_sort's
-// buffer): never failed here, so that every failure injected is one the
-// smoother has to handle.
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return std::malloc(n ? n : 1); }
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return std::malloc(n ? n : 1); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace fixlag {
 namespace {
@@ -189,10 +160,10 @@ TEST(SmootherExceptionSafetyIncremental, EveryAllocationOfAnUpdateMayFail) {
       const Key newest = symbol('x', static_cast<std::uint64_t>(k - 1));
       const Snapshot before = snapshot(*a, newest);
       for (long n = 1;; ++n) {
-        g_countdown = n;
+        test::g_countdown = n;
         const UpdateResult r = a->update(req);
-        const bool hit = g_countdown == 0;
-        g_countdown = 0;
+        const bool hit = test::g_countdown == 0;
+        test::g_countdown = 0;
         if (!hit) {  // the update made fewer than n allocations and went in
           ASSERT_TRUE(r.ok()) << "epoch " << k << ": " << r.message;
           break;

@@ -82,10 +82,11 @@ TEST(RunStreaming, WhatTheRunnerHoldsIsBoundedByTheWindowNotTheDrive) {
       o.max_epochs.reset();
       o.lag = lag;
       o.keep_outcomes = RunOptions{}.keep_outcomes;
-      const RunResult r = run(o, test::registry());
+      long records = 0;
+      const RunResult r = run(o, test::registry(), {}, [&](const EpochRecord&) { ++records; });
       ASSERT_TRUE(r.ok) << r.error;
       ASSERT_EQ(r.epochs_read, 1372);
-      EXPECT_EQ(r.epoch_records.size(), 1372u);
+      EXPECT_EQ(records, 1372);
       EXPECT_TRUE(r.epochs.empty() && r.measurements.empty());
       EXPECT_GE(r.retained.epochs, 2u);  // the window is used at all
       EXPECT_LE(r.retained.epochs, bound.epochs);
@@ -109,10 +110,11 @@ TEST(RunStreaming, StreamedFilesAreTheKeptOutcomesInFileOrder) {
   o.faults_path = faults;
   o.output_dir = test::tempPath("streaming_out");
   o.keep_outcomes = true;
-  const RunResult kept = run(o, test::registry());
+  std::vector<EpochRecord> records;
+  const RunResult kept = run(o, test::registry(), {}, [&](const EpochRecord& e) { records.push_back(e); });
   ASSERT_TRUE(kept.ok) << kept.error;
   ASSERT_EQ(kept.epochs.size(), 400u);
-  ASSERT_EQ(kept.epoch_records.size(), 400u);
+  ASSERT_EQ(records.size(), 400u);
   const std::string written = test::tempPath("streaming_rewritten");
   ASSERT_TRUE(writeRunOutputs(kept, written).ok());
   const auto slurp = [](const std::string& path) {
@@ -126,7 +128,7 @@ TEST(RunStreaming, StreamedFilesAreTheKeptOutcomesInFileOrder) {
   const FileEpochs f = readEpochs(input, 400);
   for (std::size_t k = 0; k < kept.epochs.size(); ++k) {
     EXPECT_EQ(kept.epochs[k].time, f.times[k]) << k;
-    EXPECT_EQ(kept.epoch_records[k].time, f.times[k]) << k;
+    EXPECT_EQ(records[k].time, f.times[k]) << k;
   }
   std::map<double, int> used_in_epoch, downweighted_in_epoch;
   for (std::size_t i = 0; i < kept.measurements.size(); ++i) {
@@ -282,13 +284,14 @@ TEST(RunStreaming, FailedEpochsKeepTheirReasonAsAnIndex) {
   o.truth_path.reset();
   o.restart_after_failed_epochs = 0;
   o.keep_outcomes = true;
-  const RunResult r = run(o, test::registry());
+  std::vector<EpochRecord> records;
+  const RunResult r = run(o, test::registry(), {}, [&](const EpochRecord& e) { records.push_back(e); });
   ASSERT_TRUE(r.ok) << r.error;
   ASSERT_GT(r.epochs_failed, 40);
-  ASSERT_EQ(r.epochs.size(), r.epoch_records.size());
+  ASSERT_EQ(r.epochs.size(), records.size());
   std::map<std::string, long> counted;
   for (std::size_t k = 0; k < r.epochs.size(); ++k) {
-    const EpochRecord& rec = r.epoch_records[k];
+    const EpochRecord& rec = records[k];
     EXPECT_EQ(rec.solved, r.epochs[k].solved);
     if (rec.solved) {
       EXPECT_EQ(rec.failure, -1);

@@ -21,37 +21,8 @@
 #include "fixlag/gnss/problem.hpp"
 #include "fixlag/io/data_reader.hpp"
 #include "fixlag/plugins/plugin_loader.hpp"
+#include "../support/replaced_operator_new.hpp"
 
-namespace {
-
-bool g_counting = false;  // the tests are single-threaded
-long g_allocations = 0;
-
-void* allocate(std::size_t n) {
-  if (g_counting) ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-
-}  // namespace
-
-void* operator new(std::size_t n) { return allocate(n); }
-void* operator new[](std::size_t n) { return allocate(n); }
-// The nothrow forms count too: an allocation is one whatever its form.
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  if (g_counting) ++g_allocations;
-  return std::malloc(n ? n : 1);
-}
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  if (g_counting) ++g_allocations;
-  return std::malloc(n ? n : 1);
-}
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace fixlag {
 namespace {
@@ -107,10 +78,10 @@ Counts countAllocations(const KernelRegistry& registry, const std::string& kerne
         (*problem)->reject(plan, epoch);
         continue;
       }
-      g_allocations = 0;
-      g_counting = true;
+      test::g_allocations = 0;
+      test::g_counting = true;
       (*smoother)->update(plan.request, result);
-      g_counting = false;
+      test::g_counting = false;
       if (result.ok()) {
         ++out.solved;
         (*problem)->accept(plan, result, **smoother);
@@ -123,9 +94,9 @@ Counts countAllocations(const KernelRegistry& registry, const std::string& kerne
       if (lap == 0 || into_lap <= settle) continue;
       ++out.updates;
       out.slots_grew += grew;
-      out.allocations += g_allocations;
-      out.most = std::max(out.most, g_allocations);
-      if (g_allocations > 0) {
+      out.allocations += test::g_allocations;
+      out.most = std::max(out.most, test::g_allocations);
+      if (test::g_allocations > 0) {
         ++out.allocating;
         if (out.first_allocating_time < 0) out.first_allocating_time = into_lap;
       }
@@ -171,11 +142,11 @@ TEST(WarmUpdateAllocations, TheCounterSeesAllocations) {
   for (int i = 0; i < 200 && reader.nextEpoch(epoch) == io::ReadStatus::kOk; ++i) {
     gnss::EpochPlan plan = (*problem)->plan(epoch);
     if (!plan.status.ok()) continue;
-    g_allocations = 0;
-    g_counting = true;
+    test::g_allocations = 0;
+    test::g_counting = true;
     const UpdateResult r = (*smoother)->update(plan.request);
-    g_counting = false;
-    counted += g_allocations;
+    test::g_counting = false;
+    counted += test::g_allocations;
     ASSERT_TRUE(r.ok()) << r.message;
     (*problem)->accept(plan, r, **smoother);
   }

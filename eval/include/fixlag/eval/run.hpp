@@ -11,15 +11,14 @@
 // marginalized_variables / marginalized_factors, or the run ended), then
 // hands them on in file order: to the output files (streamed, with
 // RunOptions::output_dir), to the statistics, and to RunResult::epochs /
-// measurements only with RunOptions::keep_outcomes. What grows with the drive
-// is one EpochRecord an epoch (the order statistics need every value) and
-// the ground truth, which is read whole.
+// measurements only with RunOptions::keep_outcomes. The statistics are
+// streamed (RunStatistics): what grows with the drive is only the ground
+// truth, which is read whole.
 #pragma once
 
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <map>
 #include <optional>
@@ -28,6 +27,7 @@
 
 #include "fixlag/core/smoother.hpp"
 #include "fixlag/eval/inertial.hpp"
+#include "fixlag/eval/streaming_quantiles.hpp"
 #include "fixlag/io/summary_writer.hpp"
 #include "fixlag/kernels/kernel_registry.hpp"
 
@@ -52,7 +52,7 @@ struct RunOptions {
   /// MeasurementOutcome in RunResult::measurements, for callers that want
   /// the whole run in memory (tests; a few hundred bytes an epoch plus about
   /// 40 a pseudorange). Off (`fixlag run`, the sweep): memory stays bounded
-  /// by the window apart from RunResult::epoch_records.
+  /// by the window.
   bool keep_outcomes = false;
   std::optional<long> max_epochs;          ///< stop after this many epochs (tests)
   bool strict_reader = false;              ///< stop at the first bad line instead of skipping it
@@ -114,9 +114,9 @@ struct EpochOutcome {
   std::optional<InertialOutcome> inertial;  ///< gnss-imu only
 };
 
-/// What the run's statistics need of one epoch, kept for every epoch read
-/// whatever RunOptions::keep_outcomes says (80 bytes): the order statistics
-/// of errors and latencies need each epoch's numbers.
+/// What the run's statistics take of one epoch, handed to run()'s
+/// EpochCallback once the epoch is final (file order), whatever
+/// RunOptions::keep_outcomes says; the runner itself does not keep it.
 struct EpochRecord {
   double time = 0;
   double latency_us = 0;  ///< EpochOutcome::latency_us
@@ -188,6 +188,18 @@ struct RetainedPeak {
   std::size_t values = 0;        ///< variable values kept for residuals still to compute
 };
 
+/// The run's order statistics, in memory that does not grow with the drive
+/// (streaming_quantiles.hpp: exact for the first 4096 values, within 0.1 %
+/// after).
+struct RunStatistics {
+  StreamingQuantiles latency_us;  ///< EpochRecord::latency_us of the solved epochs
+  StreamingQuantiles update_us;   ///< EpochRecord::update_us of the solved epochs
+  /// truthError() of the solved epochs with truth, m.
+  StreamingQuantiles filtered_2d_m, filtered_3d_m, smoothed_2d_m, smoothed_3d_m;
+  long epochs_with_truth = 0;  ///< solved, with a truth point
+  long pseudoranges_read = 0;  ///< EpochRecord::n_pseudoranges summed
+};
+
 struct RunResult {
   bool ok = false;     ///< false: nothing could be run (`error` says why)
   std::string error;
@@ -207,10 +219,7 @@ struct RunResult {
   long reader_issue_count = 0;
   std::string truth_used;                  ///< path, empty without truth
   std::vector<std::string> warnings;       ///< truth or faults file problems
-  /// One per epoch read, in file order (always kept). A deque: it grows in
-  /// small blocks, never by copying into a buffer twice the size, whose
-  /// freed predecessors a long run would keep resident.
-  std::deque<EpochRecord> epoch_records;
+  RunStatistics statistics;
   /// The distinct failure reasons, in order of first appearance (EpochRecord::failure).
   std::vector<std::string> failure_texts;
   UpdateWork updates;
@@ -230,6 +239,10 @@ struct RunResult {
 
 /// Called after every epoch with the number of epochs done.
 using ProgressCallback = std::function<void(long epochs_done)>;
+/// Called with each epoch's record once it is final, in file order: for
+/// callers that want per-epoch figures (the latency benchmark's minutes, the
+/// sweep's pooled errors) without the runner keeping them.
+using EpochCallback = std::function<void(const EpochRecord&)>;
 
 /// `auto`: gnss-imu when the data file has `imu` lines, else gnss-odo when
 /// it has odometry, else gnss-cv.
@@ -238,7 +251,7 @@ std::string resolveProblem(const RunOptions& options);
 /// `X_Input.txt` → `X_GT.txt` beside it, if that file exists.
 std::optional<std::string> defaultTruthPath(const std::string& data_path);
 
-RunResult run(const RunOptions& options, const KernelRegistry& registry,
-              const ProgressCallback& progress = {}) noexcept;
+RunResult run(const RunOptions& options, const KernelRegistry& registry, const ProgressCallback& progress = {},
+              const EpochCallback& on_epoch = {}) noexcept;
 
 }  // namespace fixlag::eval

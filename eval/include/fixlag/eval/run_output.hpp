@@ -15,11 +15,11 @@ namespace fixlag::eval {
 struct LatencyStats {
   double p50 = 0, p99 = 0, max = 0, mean = 0;  ///< µs
 };
-/// Over the solved epochs (RunResult::epoch_records); nullopt when none was solved.
+/// Over the solved epochs (RunStatistics::latency_us); nullopt when none was solved.
 std::optional<LatencyStats> latencyStats(const RunResult& result);
 
 /// The summary (keys in docs/outputs.md), from RunResult's counters and
-/// epoch_records: it needs no RunOptions::keep_outcomes.
+/// RunStatistics: it needs no RunOptions::keep_outcomes.
 nlohmann::json summaryJson(const RunResult& result);
 
 /// trajectory.csv header and one row per epoch; `inertial` (gnss-imu) adds
