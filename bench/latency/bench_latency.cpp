@@ -17,6 +17,7 @@
 // VmHWM in one process through /proc/self/clear_refs would still count pages
 // that earlier runs freed but malloc kept.) The children also give each run
 // a fresh heap, so one configuration's timings do not depend on the order.
+#include <malloc.h>
 #include <sched.h>
 #include <unistd.h>
 
@@ -263,6 +264,7 @@ struct Minute {
   double index = 0, t_start = 0, epochs = 0;
   double p50 = kNaN, p99 = kNaN, max = kNaN;  // µs, solved epochs of the minute
   double rss_mb = kNaN;                       // largest VmRSS sampled in the minute
+  double heap_mb = kNaN;                      // largest heap in use (mallinfo2) sampled in the minute
 };
 
 double quantile(std::vector<double> v, double q) {
@@ -288,6 +290,14 @@ double residentKb() {
   const int n = std::fscanf(f, "%ld %ld", &size, &resident);
   std::fclose(f);
   return n == 2 ? double(resident) * double(sysconf(_SC_PAGESIZE)) / 1024.0 : kNaN;
+}
+
+// Bytes the program holds in malloc'd blocks now (mallinfo2: arena blocks in
+// use plus mmap'd ones), MB: what resident memory would be without the
+// allocator's free lists and fragmentation.
+double heapInUseMb() {
+  const struct mallinfo2 mi = mallinfo2();
+  return double(mi.uordblks + mi.hblkhd) / (1024.0 * 1024.0);
 }
 
 // The figures of a run: its streamed statistics (RunResult::statistics)
@@ -353,6 +363,8 @@ class MinuteStream {
     if (++records_ % 10 == 0) {
       const double mb = residentKb() / 1024.0;
       if (std::isnan(cur.rss_mb) || mb > cur.rss_mb) cur.rss_mb = mb;
+      const double heap = heapInUseMb();
+      if (std::isnan(cur.heap_mb) || heap > cur.heap_mb) cur.heap_mb = heap;
     }
   }
   std::vector<Minute> finish() {
@@ -383,7 +395,7 @@ class MinuteStream {
 // the window is full (t0 + lag) against the last complete minute.
 struct Drift {
   int first = -1, last = -1;
-  double p99_ratio = kNaN, rss_ratio = kNaN;
+  double p99_ratio = kNaN, rss_ratio = kNaN, heap_ratio = kNaN;
 };
 Drift driftOf(const std::vector<Minute>& minutes, double lag) {
   Drift d;
@@ -397,6 +409,7 @@ Drift driftOf(const std::vector<Minute>& minutes, double lag) {
   const Minute& b = minutes[std::size_t(d.last)];
   d.p99_ratio = b.p99 / a.p99;
   d.rss_ratio = b.rss_mb / a.rss_mb;
+  d.heap_ratio = b.heap_mb / a.heap_mb;
   return d;
 }
 
@@ -460,7 +473,7 @@ int childMain(const Options& o) {
   if (o.per_minute)
     for (const auto& m : minutes.finish()) {
       out << "minute";
-      for (double v : {m.index, m.t_start, m.epochs, m.p50, m.p99, m.max, m.rss_mb}) {
+      for (double v : {m.index, m.t_start, m.epochs, m.p50, m.p99, m.max, m.rss_mb, m.heap_mb}) {
         std::snprintf(buf, sizeof buf, " %.17g", v);
         out << buf;
       }
@@ -493,10 +506,10 @@ Result<ChildResult> readChildOutput(const std::string& path) {
         if (name == field.name) c.figures.*field.member = std::strtod(v.c_str(), nullptr);
     } else if (tag == "minute") {
       Minute m;
-      std::string v[7];
+      std::string v[8];
       for (auto& s : v) ls >> s;
-      double* dst[] = {&m.index, &m.t_start, &m.epochs, &m.p50, &m.p99, &m.max, &m.rss_mb};
-      for (int k = 0; k < 7; ++k) *dst[k] = std::strtod(v[k].c_str(), nullptr);
+      double* dst[] = {&m.index, &m.t_start, &m.epochs, &m.p50, &m.p99, &m.max, &m.rss_mb, &m.heap_mb};
+      for (int k = 0; k < 8; ++k) *dst[k] = std::strtod(v[k].c_str(), nullptr);
       c.minutes.push_back(m);
     }
   }
@@ -707,18 +720,22 @@ void printRow(const Row& r) {
 void printMinutes(const Row& r) {
   std::printf("  per minute (%s, %s, f=%.2f, %s, lag %g s):\n", r.problem.c_str(), r.drive.c_str(), r.fault,
               r.kernel.c_str(), r.lag);
-  std::printf("  %6s %8s %6s %8s %8s %8s %8s\n", "minute", "t0_s", "epochs", "p50_us", "p99_us", "max_us", "rss_MB");
+  std::printf("  %6s %8s %6s %8s %8s %8s %8s %8s\n", "minute", "t0_s", "epochs", "p50_us", "p99_us", "max_us",
+              "rss_MB", "heap_MB");
   for (const auto& m : r.minutes)
-    std::printf("  %6.0f %8.1f %6.0f %8s %8s %8s %8s\n", m.index, m.t_start, m.epochs, fmt(m.p50).c_str(),
-                fmt(m.p99).c_str(), fmt(m.max).c_str(), fmt(m.rss_mb).c_str());
+    std::printf("  %6.0f %8.1f %6.0f %8s %8s %8s %8s %8s\n", m.index, m.t_start, m.epochs, fmt(m.p50).c_str(),
+                fmt(m.p99).c_str(), fmt(m.max).c_str(), fmt(m.rss_mb).c_str(), fmt(m.heap_mb).c_str());
   const Drift d = driftOf(r.minutes, r.lag);
   if (d.first < 0) {
     std::printf("  drift: the drive has no complete minute after the window fills\n");
     return;
   }
   auto within = [](double ratio) { return std::fabs(ratio - 1.0) <= 0.05 ? "within 5 %" : "NOT within 5 %"; };
-  std::printf("  drift: last minute (%d) / first minute after the window fills (%d): p99 %.3f (%s), RSS %.3f (%s)\n",
-              d.last, d.first, d.p99_ratio, within(d.p99_ratio), d.rss_ratio, within(d.rss_ratio));
+  std::printf(
+      "  drift: last minute (%d) / first minute after the window fills (%d): p99 %.3f (%s), RSS %.3f (%s), heap in "
+      "use %.3f (%s)\n",
+      d.last, d.first, d.p99_ratio, within(d.p99_ratio), d.rss_ratio, within(d.rss_ratio), d.heap_ratio,
+      within(d.heap_ratio));
 }
 
 nlohmann::json toJson(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); }
@@ -735,12 +752,14 @@ nlohmann::json rowJson(const Row& r) {
     nlohmann::json ms = nlohmann::json::array();
     for (const auto& m : r.minutes)
       ms.push_back({{"minute", m.index}, {"t_start", m.t_start}, {"epochs", m.epochs}, {"p50_us", toJson(m.p50)},
-                    {"p99_us", toJson(m.p99)}, {"max_us", toJson(m.max)}, {"rss_mb", toJson(m.rss_mb)}});
+                    {"p99_us", toJson(m.p99)}, {"max_us", toJson(m.max)}, {"rss_mb", toJson(m.rss_mb)},
+                    {"heap_mb", toJson(m.heap_mb)}});
     j["minutes"] = ms;
     const Drift d = driftOf(r.minutes, r.lag);
     if (d.first >= 0)
       j["drift"] = {{"first_minute", d.first}, {"last_minute", d.last}, {"p99_ratio", toJson(d.p99_ratio)},
-                    {"rss_ratio", toJson(d.rss_ratio)}};
+                    {"rss_ratio", toJson(d.rss_ratio)},
+                    {"heap_ratio", toJson(d.heap_ratio)}};
   }
   return j;
 }

@@ -15,9 +15,8 @@ int BayesTreeSmoother::find(Key key) const {
 }
 
 Eigen::VectorXd BayesTreeSmoother::estimateOf(int v) const {
-  const Variable& x = vars_[v];
-  Eigen::VectorXd out(x.type.ambientDim());
-  manifold::retract(x.type, x.theta.data(), x.delta.data(), out.data());
+  Eigen::VectorXd out;
+  estimateInto(v, out);
   return out;
 }
 
