@@ -20,10 +20,12 @@ class TimeIndex {
   const Entry* end() const { return items_.data() + items_.size(); }
   const Entry& newest() const { return items_.back(); }
 
-  /// Allocates only when the vector must grow (strong guarantee).
+  /// Allocates only when the vector must grow (strong guarantee): the
+  /// consumed prefix is reclaimed first, whichever way the entry goes in
+  /// (variables of one epoch come in slot order, not always ascending).
   void insert(const Entry& e) {
+    compactIfFull();
     if (items_.empty() || items_.back() < e) {  // the usual case: a new epoch
-      compactIfFull();
       items_.push_back(e);
       return;
     }

@@ -7,3 +7,5 @@ endforeach()
 fixlag_add_test(test_smoother_memory SOURCES test_smoother_memory.cpp LIBS fixlag::core)
 # Its own binary: it replaces the global operator new to inject failures.
 fixlag_add_test(test_smoother_exception_safety SOURCES test_smoother_exception_safety.cpp LIBS fixlag::core)
+# Its own binary: it replaces the global operator new to count live bytes.
+fixlag_add_test(test_smoother_heap SOURCES test_smoother_heap.cpp LIBS fixlag::core)

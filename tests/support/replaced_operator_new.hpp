@@ -11,7 +11,11 @@
 //   forms are asked by code that copes with a null (std::stable_sort's
 //   buffer) and are never failed, so every failure injected is one the code
 //   under test has to handle.
+// - live bytes: g_live_bytes is what operator new handed out and delete has
+//   not taken back (malloc_usable_size of each block), always kept.
 #pragma once
+
+#include <malloc.h>
 
 #include <cstdlib>
 #include <new>
@@ -21,11 +25,20 @@ namespace fixlag::test {
 inline bool g_counting = false;
 inline long g_allocations = 0;
 inline long g_countdown = 0;
+inline long long g_live_bytes = 0;
 
 inline void* countedAllocation(std::size_t n, bool may_fail) {
   if (g_counting) ++g_allocations;
   if (may_fail && g_countdown > 0 && --g_countdown == 0) throw std::bad_alloc();
-  return std::malloc(n ? n : 1);
+  void* p = std::malloc(n ? n : 1);
+  if (p) g_live_bytes += static_cast<long long>(malloc_usable_size(p));
+  return p;
+}
+
+inline void release(void* p) noexcept {
+  if (!p) return;
+  g_live_bytes -= static_cast<long long>(malloc_usable_size(p));
+  std::free(p);
 }
 
 inline void* allocateOrThrow(std::size_t n) {
@@ -41,9 +54,9 @@ void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return fixla
 void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
   return fixlag::test::countedAllocation(n, false);
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p) noexcept { fixlag::test::release(p); }
+void operator delete[](void* p) noexcept { fixlag::test::release(p); }
+void operator delete(void* p, std::size_t) noexcept { fixlag::test::release(p); }
+void operator delete[](void* p, std::size_t) noexcept { fixlag::test::release(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { fixlag::test::release(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { fixlag::test::release(p); }
