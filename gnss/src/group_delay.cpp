@@ -25,7 +25,7 @@ std::optional<GroupDelayCorrection> GroupDelayCorrection::fromNavFile(const std:
   return fromEphemerides(nav.gps);
 }
 
-GroupDelayCorrection GroupDelayCorrection::fromEphemerides(const std::vector<io::GpsEphemeris>& records) {
+GroupDelayCorrection GroupDelayCorrection::fromEphemerides(const std::vector<io::KeplerEphemeris>& records) {
   std::map<int, std::map<double, int>> votes;
   for (const auto& r : records) ++votes[r.prn][r.tgd()];
   std::map<int, double> tgd;

@@ -1,72 +1,63 @@
 #include "fixlag/io/rinex_nav.hpp"
 
-#include <cctype>
 #include <cmath>
-#include <cstdlib>
+#include <cstdio>
 #include <exception>
 #include <fstream>
 #include <optional>
 
+#include "fixed_fields.hpp"
+
 namespace fixlag::io {
 namespace {
 
-// Where the values of a record's lines start, per version: RINEX 2 puts the
-// first broadcast-orbit value at column 4, RINEX 3 at column 5 (1-based).
-struct Layout {
-  int first_value;  ///< 0-based column of the epoch line's first clock value
-  int orbit_value;  ///< 0-based column of an orbit line's first value
-};
-constexpr Layout kRinex2{22, 3};
-constexpr Layout kRinex3{23, 4};
-constexpr int kWidth = 19;
-constexpr double kMaxTgd = 128.0 / 2147483648.0;  // s: 2^7 steps of 2^-31 s
+using detail::field;
+using detail::integer;
+using detail::quoted;
+using detail::real;
+using detail::trim;
 
-const char* const kOrbitNames[28] = {
+constexpr int kWidth = 19;
+constexpr std::size_t kMaxStoredIssues = 1000;
+
+// Largest group delays the messages can carry (s): GPS/QZSS TGD 8 bits of
+// 2^-31 s, Galileo BGD 10 bits of 2^-32 s, BeiDou TGD 10 bits of 0.1 ns.
+double maxGroupDelay(char system) {
+  switch (system) {
+    case 'E': return 512.0 / 4294967296.0;
+    case 'C': return 51.2e-9;
+    default: return 128.0 / 2147483648.0;
+  }
+}
+
+const char* const kKeplerNames[28] = {
     "IODE", "Crs",  "delta_n", "M0",     "Cuc",          "e",         "Cus",        "sqrt_A",
     "toe",  "Cic",  "OMEGA0",  "Cis",    "i0",           "Crc",       "omega",      "OMEGA_DOT",
-    "IDOT", "L2_codes", "gps_week", "L2_P_flag", "sv_accuracy", "sv_health", "TGD", "IODC",
+    "IDOT", "L2_codes", "week", "L2_P_flag", "sv_accuracy", "sv_health", "TGD", "IODC",
     "transmission_time", "fit_interval", "spare1", "spare2"};
+const char* const kGlonassNames[16] = {"x", "vx", "ax", "health", "y", "vy", "ay", "frequency_number",
+                                       "z", "vz", "az", "age", "status_flags", "delay_l1_l2", "urai",
+                                       "health_flags"};
 
-std::string trim(const std::string& s) {
-  std::size_t a = 0, b = s.size();
-  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
-  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
-  return s.substr(a, b - a);
-}
+// Where a record's fields are (0-based column, width), per version.
+struct EpochColumns {
+  int prn, prn_width, year, year_width, month, day, hour, minute, second, second_width;
+  int first_value;  ///< epoch line's first clock value
+  int orbit_value;  ///< an orbit line's first value
+};
+constexpr EpochColumns kEpoch2{0, 2, 3, 2, 6, 9, 12, 15, 17, 5, 22, 3};
+constexpr EpochColumns kEpoch3{1, 2, 4, 4, 9, 12, 15, 18, 21, 2, 23, 4};
 
-std::string field(const std::string& line, int column, int width) {
-  if (column >= static_cast<int>(line.size())) return "";
-  return line.substr(static_cast<std::size_t>(column), static_cast<std::size_t>(width));
-}
-
-// A Fortran-style number ("0.2270D-04", "-.5E+01"); blank is 0, as RINEX
-// writes unknown or spare values.
-std::optional<double> number(const std::string& text) {
-  std::string s = trim(text);
-  if (s.empty()) return 0.0;
-  for (char& c : s)
-    if (c == 'D' || c == 'd') c = 'E';
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size() || !std::isfinite(v)) return std::nullopt;
-  return v;
-}
-
-std::optional<int> integer(const std::string& text) {
-  const std::string s = trim(text);
-  if (s.empty()) return std::nullopt;
-  char* end = nullptr;
-  const long v = std::strtol(s.c_str(), &end, 10);
-  if (end != s.c_str() + s.size() || v < -100000 || v > 100000) return std::nullopt;
-  return static_cast<int>(v);
-}
-
-// Lines a RINEX 3 record takes, by its system letter (0: unknown).
-int recordLines(char system) {
+// Orbit lines a record has after its epoch line: at least, at most.
+struct LineCount {
+  int min, max;
+};
+LineCount orbitLines(char system, double version) {
   switch (system) {
-    case 'G': case 'E': case 'J': case 'C': case 'I': return 8;
-    case 'R': case 'S': return 4;
-    default: return 0;
+    case 'G': case 'E': case 'J': case 'C': case 'I': return {6, 7};  // the last line is often cut to 1-2 values
+    case 'R': return version >= 3.05 ? LineCount{4, 4} : LineCount{3, 4};
+    case 'S': return {3, 3};
+    default: return {0, 0};
   }
 }
 
@@ -78,24 +69,15 @@ class NavParser {
   const std::optional<Issue>& error() const { return error_; }
 
   void run() {
-    std::ifstream in(path_);
-    if (!in) return fail(0, "", 0, "cannot open the file for reading");
-    std::string line;
-    while (std::getline(in, line)) {
-      if (!line.empty() && line.back() == '\r') line.pop_back();
-      lines_.push_back(line);
-    }
-    if (lines_.empty()) return fail(0, "", 0, "empty file: not a RINEX navigation file");
+    in_.open(path_);
+    if (!in_) return fail(0, "", 0, "cannot open the file for reading");
     if (!readHeader()) return;
-    const bool v3 = out_.version >= 3.0;
-    std::size_t i = header_lines_;
-    while (i < lines_.size()) {
-      if (trim(lines_[i]).empty()) {
-        ++i;
-        continue;
-      }
-      i = v3 ? readRecord3(i) : readRecord2(i);
+    std::string line;
+    while (nextLine(line)) {
+      if (trim(line).empty()) continue;
+      readRecord(line);
     }
+    if (in_.bad()) fail(line_number_, "", 0, "read error");
   }
 
  private:
@@ -103,143 +85,273 @@ class NavParser {
     error_ = Issue{path_, line, field_name, column, message};
   }
   void skip(int line, const std::string& field_name, int column, const std::string& message) {
-    out_.issues.push_back(Issue{path_, line, field_name, column, message + "; the record is skipped"});
+    if (out_.issues.size() < kMaxStoredIssues)
+      out_.issues.push_back(Issue{path_, line, field_name, column, message + "; the record is skipped"});
+  }
+
+  bool nextLine(std::string& line) {
+    if (pending_) {
+      line = std::move(*pending_);
+      pending_.reset();
+      ++line_number_;
+      return true;
+    }
+    if (!std::getline(in_, line)) return false;
+    detail::stripCr(line);
+    ++line_number_;
+    return true;
+  }
+  // Puts the line just read back, to be read again.
+  void unread(std::string line) {
+    pending_ = std::move(line);
+    --line_number_;
   }
 
   bool readHeader() {
-    const std::string& first = lines_[0];
+    std::string first;
+    if (!nextLine(first)) return fail(0, "", 0, "empty file: not a RINEX navigation file"), false;
     if (first.find("RINEX VERSION / TYPE") == std::string::npos)
       return fail(1, "", 0, "no 'RINEX VERSION / TYPE' header line: not a RINEX file"), false;
-    const auto version = number(field(first, 0, 9));
+    const auto version = real(field(first, 0, 9), std::nullopt);
     if (!version || *version < 2.0 || *version >= 4.0)
-      return fail(1, "version", 1, "RINEX version '" + trim(field(first, 0, 9)) + "': versions 2.x and 3.x are read"), false;
-    out_.version = *version;
-    const char type = field(first, 20, 1).empty() ? ' ' : first[20];
-    if (type != 'N')
-      return fail(1, "file_type", 21,
-                  std::string("file type '") + type + "': not a GPS navigation file (a GLONASS one is 'G' in RINEX 2)"),
+      return fail(1, "version", 1, "RINEX version " + quoted(field(first, 0, 9)) + ": versions 2.x and 3.x are read"),
              false;
-    if (*version >= 3.0) {
-      const char system = field(first, 40, 1).empty() ? ' ' : first[40];
-      if (system != 'G' && system != 'M')
+    out_.version = *version;
+    const char type = first.size() > 20 ? first[20] : ' ';
+    if (*version < 3.0) {
+      if (type == 'N') system2_ = 'G';
+      else if (type == 'G') system2_ = 'R';
+      else if (type == 'H') system2_ = 'S';
+      else if (type == 'E') system2_ = 'E';
+      else
+        return fail(1, "file_type", 21,
+                    std::string("file type '") + type +
+                        "': not a RINEX 2 navigation file (N GPS, G GLONASS, H SBAS, E Galileo)"),
+               false;
+    } else {
+      if (type != 'N')
+        return fail(1, "file_type", 21, std::string("file type '") + type + "': not a navigation file ('N')"), false;
+      const char system = first.size() > 40 ? first[40] : ' ';
+      if (std::string("GREJCSIM").find(system) == std::string::npos || system == '\0')
         return fail(1, "satellite_system", 41,
-                    std::string("satellite system '") + system + "': no GPS records (G or M expected)"),
+                    std::string("satellite system '") + system + "': one of G R E J C S I M expected"),
                false;
     }
-    for (std::size_t i = 0; i < lines_.size(); ++i) {
-      if (lines_[i].find("END OF HEADER") != std::string::npos) {
-        header_lines_ = i + 1;
-        return true;
-      }
+    std::string line;
+    while (nextLine(line)) {
+      const std::string label(detail::headerLabel(line));
+      if (label == "END OF HEADER") return true;
+      readHeaderLine(line, label);
     }
-    return fail(static_cast<int>(lines_.size()), "", 0, "no 'END OF HEADER' line"), false;
+    return fail(line_number_, "", 0, "no 'END OF HEADER' line"), false;
   }
 
-  // Reads the values of lines [i+1, i+7] into e.orbit; false after reporting.
-  bool readOrbit(std::size_t i, int orbit_value, GpsEphemeris& e) {
-    if (i + 8 > lines_.size())
-      return skip(static_cast<int>(i + 1), "", 0, "the record is cut short (8 lines expected)"), false;
-    for (int k = 0; k < 7; ++k) {
-      const std::string& l = lines_[i + 1 + static_cast<std::size_t>(k)];
+  // Header values that models use; a bad one is reported and left out.
+  void readHeaderLine(const std::string& line, const std::string& label) {
+    const int n = line_number_;
+    auto note = [&](const std::string& f, int column, const std::string& what) {
+      if (out_.issues.size() < kMaxStoredIssues)
+        out_.issues.push_back(Issue{path_, n, f, column, what + "; the header line is ignored"});
+    };
+    if (label == "ION ALPHA" || label == "ION BETA" || label == "IONOSPHERIC CORR") {
+      std::string kind = "GPS";
+      int column = 2, width = 12;
+      bool beta = label == "ION BETA";
+      if (label == "IONOSPHERIC CORR") {
+        const std::string tag(trim(field(line, 0, 4)));
+        column = 5;
+        if (tag == "GPSA" || tag == "GPSB") kind = "GPS", beta = tag == "GPSB";
+        else if (tag == "GAL") kind = "GAL", beta = false;
+        else if (tag == "BDSA" || tag == "BDSB") kind = "BDS", beta = tag == "BDSB";
+        else if (tag == "QZSA" || tag == "QZSB") kind = "QZS", beta = tag == "QZSB";
+        else if (tag == "IRNA" || tag == "IRNB") kind = "IRN", beta = tag == "IRNB";
+        else return note("ionosphere_type", 1, "unknown ionosphere correction type " + quoted(tag));
+      }
+      std::array<double, 4> v{};
       for (int j = 0; j < 4; ++j) {
-        const int idx = 4 * k + j;
-        const int column = orbit_value + kWidth * j;
-        const auto v = number(field(l, column, kWidth));
-        if (!v) {
-          skip(static_cast<int>(i + 2 + static_cast<std::size_t>(k)), kOrbitNames[idx], column + 1,
-               "not a number '" + trim(field(l, column, kWidth)) + "'");
-          return false;
-        }
-        e.orbit[static_cast<std::size_t>(idx)] = *v;
+        const auto x = real(field(line, column + width * j, width));
+        if (!x) return note(beta ? "beta" : "alpha", column + width * j + 1,
+                            "not a number " + quoted(field(line, column + width * j, width)));
+        v[static_cast<std::size_t>(j)] = *x;
+      }
+      auto& c = out_.ionosphere[kind];
+      (beta ? c.beta : c.alpha) = v;
+      (beta ? c.has_beta : c.has_alpha) = true;
+    } else if (label == "DELTA-UTC: A0,A1,T,W") {
+      const auto a0 = real(field(line, 3, 19)), a1 = real(field(line, 22, 19));
+      const auto t = integer(field(line, 41, 9), -1, 1000000), w = integer(field(line, 50, 9), 0, 100000);
+      if (!a0 || !a1 || !t || !w) return note("delta_utc", 4, "not four numbers");
+      out_.time_corrections.push_back({"GPUT", *a0, *a1, static_cast<double>(*t), *w});
+    } else if (label == "TIME SYSTEM CORR") {
+      const auto a0 = real(field(line, 5, 17)), a1 = real(field(line, 22, 16));
+      const auto t = integer(field(line, 38, 7), -1, 1000000, 0), w = integer(field(line, 45, 5), 0, 100000, 0);
+      if (!a0 || !a1 || !t || !w) return note("time_correction", 6, "not four numbers");
+      out_.time_corrections.push_back({std::string(trim(field(line, 0, 4))), *a0, *a1, static_cast<double>(*t), *w});
+    } else if (label == "LEAP SECONDS") {
+      const auto s = integer(field(line, 0, 6), 0, 100);
+      if (!s) return note("leap_seconds", 1, "not a number of seconds " + quoted(field(line, 0, 6)));
+      out_.leap_seconds = *s;
+    }
+  }
+
+  // Reads the record whose epoch line is `head`.
+  void readRecord(const std::string& head) {
+    const int first_line = line_number_;
+    const bool v3 = out_.version >= 3.0;
+    const char system = v3 ? head[0] : system2_;
+    const LineCount count = orbitLines(system, out_.version);
+    const int indent = v3 ? 4 : 3;
+    const bool continuation = trim(field(head, 0, indent)).empty();
+    if (count.max == 0 || continuation) {
+      skip(first_line, continuation ? "" : "satellite_system", continuation ? 0 : 1,
+           continuation ? std::string("a continuation line where a record should start")
+                        : std::string("unknown satellite system '") + head[0] + "'");
+      skipContinuation();
+      return;
+    }
+    // The orbit lines: those that follow, as long as they are continuation lines.
+    std::vector<std::string> lines;
+    std::string l;
+    while (static_cast<int>(lines.size()) < count.max && nextLine(l)) {
+      if (!trim(field(l, 0, indent)).empty() || trim(l).empty()) {
+        unread(std::move(l));
+        break;
+      }
+      lines.push_back(std::move(l));
+    }
+    if (static_cast<int>(lines.size()) < count.min)
+      return skip(first_line, "", 0,
+                  "the record is cut short (" + std::to_string(count.min + 1) + " lines expected, " +
+                      std::to_string(lines.size() + 1) + " found)");
+    const EpochColumns& c = v3 ? kEpoch3 : kEpoch2;
+    const auto prn = integer(field(head, c.prn, c.prn_width), 1, 999);
+    if (!prn) return skip(first_line, "prn", c.prn + 1, "not a satellite number " + quoted(field(head, c.prn, c.prn_width)));
+    CivilTime toc;
+    const auto year = integer(field(head, c.year, c.year_width), 0, 9999), month = integer(field(head, c.month, 2), 0, 99),
+               day = integer(field(head, c.day, 2), 0, 99), hour = integer(field(head, c.hour, 2), 0, 99),
+               minute = integer(field(head, c.minute, 2), 0, 99);
+    const auto second = real(field(head, c.second, c.second_width), std::nullopt);
+    if (year && month && day && hour && minute && second)
+      toc = {c.year_width == 2 ? fullYear(*year) : *year, *month, *day, *hour, *minute, *second};
+    if (!year || !month || !day || !hour || !minute || !second || !isValid(toc))
+      return skip(first_line, "toc", c.year + 1,
+                  "not a date and time " + quoted(field(head, c.year, c.first_value - c.year)));
+    double clock[3];
+    for (int j = 0; j < 3; ++j) {
+      const int column = c.first_value + kWidth * j;
+      const auto v = real(field(head, column, kWidth));
+      if (!v) return skip(first_line, system == 'R' || system == 'S' ? kGlonassClockNames[j] : kClockNames[j],
+                          column + 1, "not a number " + quoted(field(head, column, kWidth)));
+      clock[j] = *v;
+    }
+    std::array<double, 28> orbit{};
+    for (std::size_t k = 0; k < lines.size(); ++k)
+      for (int j = 0; j < 4; ++j) {
+        const std::size_t idx = 4 * k + static_cast<std::size_t>(j);
+        const int column = c.orbit_value + kWidth * j;
+        const auto v = real(field(lines[k], column, kWidth));
+        if (!v)
+          return skip(first_line + 1 + static_cast<int>(k),
+                      system == 'R' || system == 'S' ? kGlonassNames[idx] : kKeplerNames[idx], column + 1,
+                      "not a number " + quoted(field(lines[k], column, kWidth)));
+        orbit[idx] = *v;
+      }
+    if (system == 'R') return addGlonass(*prn, first_line, toc, clock, orbit, c);
+    if (system == 'S' || system == 'I') {
+      ++out_.other_records;
+      return;
+    }
+    addKepler(system, *prn, first_line, toc, clock, orbit, c);
+  }
+
+  void addKepler(char system, int prn, int line, const CivilTime& toc, const double* clock,
+                 const std::array<double, 28>& orbit, const EpochColumns& c) {
+    KeplerEphemeris e;
+    e.system = system, e.prn = prn, e.line = line, e.toc = toc;
+    e.af0 = clock[0], e.af1 = clock[1], e.af2 = clock[2];
+    e.orbit = orbit;
+    // An orbit the ephemeris cannot describe is a corrupted field: it would
+    // put the satellite anywhere. (Orbit line 2 holds e and sqrt(A).)
+    if (e.sqrtA() < 1000.0 || e.sqrtA() > 10000.0)
+      return skip(line + 2, "sqrt_A", c.orbit_value + 3 * kWidth + 1,
+                  "sqrt(A) " + std::to_string(e.sqrtA()) + " m^0.5 is not a GNSS orbit (1000 to 10000 expected)");
+    if (e.orbit[5] < 0.0 || e.orbit[5] >= 0.5)
+      return skip(line + 2, "e", c.orbit_value + kWidth + 1,
+                  "eccentricity " + std::to_string(e.orbit[5]) + " is not a GNSS orbit ([0, 0.5) expected)");
+    const double limit = maxGroupDelay(system);
+    for (int k = 22; k <= (system == 'E' || system == 'C' ? 23 : 22); ++k)
+      if (std::abs(e.orbit[static_cast<std::size_t>(k)]) > limit) {
+        char buf[128];
+        std::snprintf(buf, sizeof buf, "group delay %.3g s is beyond the +-%.3g s the message can carry",
+                      e.orbit[static_cast<std::size_t>(k)], limit);
+        const char* name = system == 'E' ? (k == 22 ? "BGD_E5a" : "BGD_E5b")
+                           : system == 'C' ? (k == 22 ? "TGD1" : "TGD2")
+                                           : "TGD";
+        return skip(line + 6, name, c.orbit_value + kWidth * (k - 20) + 1, buf);
+      }
+    if (system == 'G') out_.gps.push_back(e);
+    else if (system == 'E') out_.galileo.push_back(e);
+    else if (system == 'C') out_.beidou.push_back(e);
+    else out_.qzss.push_back(e);
+  }
+
+  void addGlonass(int slot, int line, const CivilTime& toc, const double* clock, const std::array<double, 28>& o,
+                  const EpochColumns& c) {
+    GlonassEphemeris g;
+    g.slot = slot, g.line = line, g.toc = toc;
+    g.clock_bias = clock[0], g.gamma_n = clock[1], g.frame_time = clock[2];
+    for (std::size_t a = 0; a < 3; ++a) {
+      g.position[a] = o[4 * a] * 1e3;
+      g.velocity[a] = o[4 * a + 1] * 1e3;
+      g.acceleration[a] = o[4 * a + 2] * 1e3;
+    }
+    g.health = o[3];
+    g.age = o[11];
+    const double r = std::hypot(g.position[0], g.position[1], g.position[2]);
+    if (!(r > 1.5e7 && r < 4e7))
+      return skip(line + 1, "x", c.orbit_value + 1,
+                  "position " + std::to_string(r / 1e3) + " km from the centre is not a GLONASS orbit");
+    if (o[7] != std::round(o[7]) || o[7] < -7 || o[7] > 13)
+      return skip(line + 2, "frequency_number", c.orbit_value + 3 * kWidth + 1,
+                  "frequency number " + std::to_string(o[7]) + " is not an integer in -7..13");
+    g.frequency_number = static_cast<int>(o[7]);
+    out_.glonass.push_back(g);
+  }
+
+  // Reads past continuation lines (those that start with a blank).
+  void skipContinuation() {
+    std::string l;
+    while (nextLine(l)) {
+      if (!l.empty() && l[0] != ' ') {
+        unread(std::move(l));
+        return;
       }
     }
-    // The message carries TGD in 8 bits of 2^-31 s: anything beyond is a
-    // corrupted field, and it would move every range of the satellite.
-    if (std::abs(e.tgd()) > kMaxTgd) {
-      const int column = orbit_value + kWidth * 2;
-      skip(static_cast<int>(i + 7), "TGD", column + 1,
-           "group delay " + trim(field(lines_[i + 6], column, kWidth)) +
-               " s is beyond the +-5.96e-8 s the GPS message can carry");
-      return false;
-    }
-    return true;
   }
 
-  bool readClock(const std::string& l, int first_value, int line, GpsEphemeris& e) {
-    double* dst[3] = {&e.af0, &e.af1, &e.af2};
-    const char* names[3] = {"af0", "af1", "af2"};
-    for (int j = 0; j < 3; ++j) {
-      const int column = first_value + kWidth * j;
-      const auto v = number(field(l, column, kWidth));
-      if (!v) return skip(line, names[j], column + 1, "not a number '" + trim(field(l, column, kWidth)) + "'"), false;
-      *dst[j] = *v;
-    }
-    return true;
-  }
-
-  // Where the epoch line's fields are (0-based column, width).
-  struct EpochColumns {
-    int prn, prn_width, year, year_width, month, day, hour, minute, second, second_width;
-    Layout values;
-  };
-  static constexpr EpochColumns kEpoch2{0, 2, 3, 2, 6, 9, 12, 15, 17, 5, kRinex2};
-  static constexpr EpochColumns kEpoch3{1, 2, 4, 4, 9, 12, 15, 18, 21, 2, kRinex3};
-
-  // The GPS record starting at line i; returns the line after it.
-  std::size_t readGps(std::size_t i, const EpochColumns& c) {
-    const std::string& l = lines_[i];
-    const int line = static_cast<int>(i + 1);
-    const auto prn = integer(field(l, c.prn, c.prn_width));
-    if (!prn || *prn < 1 || *prn > 99) {
-      skip(line, "prn", c.prn + 1, "not a satellite number '" + trim(field(l, c.prn, c.prn_width)) + "'");
-      return i + 8;
-    }
-    const auto year = integer(field(l, c.year, c.year_width)), month = integer(field(l, c.month, 2)),
-               day = integer(field(l, c.day, 2)), hour = integer(field(l, c.hour, 2)),
-               minute = integer(field(l, c.minute, 2));
-    const auto second = number(field(l, c.second, c.second_width));
-    if (!year || !month || !day || !hour || !minute || !second || *month < 1 || *month > 12 || *day < 1 ||
-        *day > 31) {
-      skip(line, "toc", c.year + 1, "not a date and time '" + trim(field(l, c.year, c.values.first_value - c.year)) + "'");
-      return i + 8;
-    }
-    GpsEphemeris e;
-    e.line = line;
-    e.prn = *prn;
-    e.year = c.year_width == 2 ? (*year < 80 ? 2000 + *year : 1900 + *year) : *year;
-    e.month = *month, e.day = *day, e.hour = *hour, e.minute = *minute, e.second = *second;
-    if (readClock(l, c.values.first_value, line, e) && readOrbit(i, c.values.orbit_value, e)) out_.gps.push_back(e);
-    return i + 8;
-  }
-
-  std::size_t readRecord2(std::size_t i) { return readGps(i, kEpoch2); }
-
-  std::size_t readRecord3(std::size_t i) {
-    const std::string& l = lines_[i];
-    const char system = l.empty() ? ' ' : l[0];
-    const int n = recordLines(system);
-    if (n == 0) {
-      skip(static_cast<int>(i + 1), "satellite_system", 1, std::string("unknown satellite system '") + system + "'");
-      // On to the next line that starts a record.
-      std::size_t j = i + 1;
-      while (j < lines_.size() && (lines_[j].empty() || lines_[j][0] == ' ')) ++j;
-      return j;
-    }
-    if (system != 'G') {
-      ++out_.other_records;
-      return i + static_cast<std::size_t>(n);
-    }
-    return readGps(i, kEpoch3);
-  }
+  static constexpr const char* kClockNames[3] = {"af0", "af1", "af2"};
+  static constexpr const char* kGlonassClockNames[3] = {"clock_bias", "gamma_n", "frame_time"};
 
   const std::string& path_;
   NavFile& out_;
   std::optional<Issue> error_;
-  std::vector<std::string> lines_;
-  std::size_t header_lines_ = 0;
+  std::ifstream in_;
+  std::optional<std::string> pending_;
+  int line_number_ = 0;
+  char system2_ = 'G';  ///< the system of a RINEX 2 file
 };
 
 }  // namespace
+
+const std::vector<KeplerEphemeris>* NavFile::kepler(char system) const {
+  switch (system) {
+    case 'G': return &gps;
+    case 'E': return &galileo;
+    case 'C': return &beidou;
+    case 'J': return &qzss;
+    default: return nullptr;
+  }
+}
 
 Result<NavFile> loadRinexNav(const std::string& path) {
   try {

@@ -42,7 +42,7 @@ TEST(GroupDelay, SubtractsCTgdFromGpsRangesOnly) {
 }
 
 TEST(GroupDelay, EachSatelliteGetsTheValueMostOfItsRecordsCarry) {
-  std::vector<io::GpsEphemeris> records(5);
+  std::vector<io::KeplerEphemeris> records(5);
   for (auto& r : records) r.prn = 14;
   records[0].orbit[22] = records[1].orbit[22] = records[3].orbit[22] = -9.3e-9;
   records[2].orbit[22] = -5.1e-9;

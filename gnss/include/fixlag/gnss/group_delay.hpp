@@ -30,7 +30,7 @@ class GroupDelayCorrection {
                                                          std::vector<std::string>* issues = nullptr);
   /// TGD per GPS PRN, s. The data format's times are not tied to GPS time,
   /// so each satellite gets one value: the one most of its records carry.
-  static GroupDelayCorrection fromEphemerides(const std::vector<io::GpsEphemeris>& records);
+  static GroupDelayCorrection fromEphemerides(const std::vector<io::KeplerEphemeris>& records);
   explicit GroupDelayCorrection(std::map<int, double> tgd_s) : tgd_s_(std::move(tgd_s)) {}
 
   /// Subtracts c·TGD from each GPS pseudorange of the epoch whose satellite
