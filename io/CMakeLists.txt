@@ -11,6 +11,8 @@ fixlag_add_module(NAME io
     src/civil_time.cpp
     src/rinex_nav.cpp
     src/rinex_obs.cpp
+    src/sp3.cpp
+    src/code_bias.cpp
     src/trajectory_writer.cpp
     src/summary_writer.cpp
   PUBLIC_DEPS fixlag::common Eigen3::Eigen nlohmann_json::nlohmann_json)
