@@ -211,5 +211,50 @@ TEST(SatelliteStates, EphemerisSelectionByAgeHealthAndIssueOfData) {
   EXPECT_FALSE(EphemerisSelection{.max_age_gps = -1}.validate().ok());
 }
 
+// Galileo and BeiDou (the Berlin day's mixed file, no precise orbits at
+// hand): two consecutive records of a satellite, each evaluated half-way
+// between their toes, agree to metres (a wrong term of the model, or the
+// GEO frame rotation, would part them by km), and the BeiDou GEO satellites
+// sit over their published longitudes (C01 140°E, C02 80°E, C03 110.5°E,
+// C04 160°E, C05 58.75°E) at the equator and 35786 km up.
+TEST(SatelliteStates, GalileoAndBeidouRecordsAgreeWithTheirNeighboursAndGeosStayPut) {
+  const std::string path = std::string(FIXLAG_SHARED_DIR) +
+                           "/data/rinex/smartloc_berlin_potsdamer_platz/BRDC00WRD_U_20161580000_01D_MN.rnx";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is absent";
+  const auto nav = io::loadRinexNav(path);
+  ASSERT_TRUE(nav.ok());
+  int pairs = 0;
+  for (const auto* list : {&nav->galileo, &nav->beidou}) {
+    for (std::size_t i = 0; i < list->size(); ++i)
+      for (std::size_t j = 0; j < list->size(); ++j) {
+        const auto& a = (*list)[i];
+        const auto& b = (*list)[j];
+        const double gap = keplerToe(b) - keplerToe(a);
+        if (a.prn != b.prn || gap <= 0 || gap > 3 * 3600.0) continue;
+        if (a.system == 'E' && ((static_cast<long>(a.orbit[17]) & 2) != (static_cast<long>(b.orbit[17]) & 2))) continue;
+        const GpsSeconds mid = keplerToe(a) + gap / 2;
+        const double d = (keplerState(a, mid).position - keplerState(b, mid).position).norm();
+        EXPECT_LT(d, a.system == 'E' ? 5.0 : 15.0) << a.system << a.prn << " toe " << a.toe() << " and " << b.toe();
+        ++pairs;
+      }
+  }
+  EXPECT_GT(pairs, 40);
+  const double longitude[6] = {0, 140.0, 80.0, 110.5, 160.0, 58.75};
+  for (int prn = 1; prn <= 5; ++prn) {
+    const auto* rec = [&]() -> const io::KeplerEphemeris* {
+      for (const auto& c : nav->beidou)
+        if (c.prn == prn) return &c;
+      return nullptr;
+    }();
+    ASSERT_NE(rec, nullptr) << "C0" << prn;
+    ASSERT_TRUE(isBeidouGeo(prn));
+    const SatelliteState s = keplerState(*rec, keplerToe(*rec) + 600);
+    const Geodetic g = ecefToGeodetic(s.position);
+    EXPECT_NEAR(g.lat_rad * 180 / M_PI, 0.0, 2.0) << "C0" << prn;
+    EXPECT_NEAR(g.lon_rad * 180 / M_PI, longitude[prn], 1.5) << "C0" << prn;
+    EXPECT_NEAR(g.height_m, 35786e3, 100e3) << "C0" << prn;
+  }
+}
+
 }  // namespace
 }  // namespace fixlag::gnss
