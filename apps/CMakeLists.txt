@@ -5,6 +5,7 @@ find_package(CLI11 CONFIG REQUIRED)
 add_executable(fixlag_cli
   main.cpp
   cli_common.cpp
+  cmd_convert.cpp
   cmd_inspect.cpp
   cmd_kernels.cpp
   cmd_run.cpp

@@ -32,6 +32,7 @@ std::vector<std::string>& pluginPaths();
 CLI::Option* addTwoWordOption(CLI::App* cmd, const std::string& name, bool& value, const std::string& yes,
                               const std::string& no, const std::string& help);
 
+void addConvertCommand(CLI::App& app);  // cmd_convert.cpp
 void addInspectCommand(CLI::App& app);
 void addKernelsCommand(CLI::App& app);  // cmd_kernels.cpp
 void addRunCommand(CLI::App& app);      // cmd_run.cpp

@@ -12,6 +12,7 @@ using Registration = void (*)(CLI::App&);
 
 // One line per subcommand.
 constexpr Registration kCommands[] = {
+    fixlag::cli::addConvertCommand,
     fixlag::cli::addInspectCommand,
     fixlag::cli::addKernelsCommand,
     fixlag::cli::addRunCommand,

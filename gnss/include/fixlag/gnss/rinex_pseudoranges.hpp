@@ -1,0 +1,83 @@
+// From RINEX observations to the pseudorange records of the text format
+// (../shared/data/README.md): one code per satellite, the satellite at
+// signal transmission, the satellite clock (relativity included) and group
+// delay applied, the a priori ionosphere (Klobuchar, single frequency) and
+// troposphere (Saastamoinen) removed, elevation and C/N0 attached. The
+// receiver position the atmosphere and elevations need comes from a robust
+// single-epoch fix of the epoch itself (from the header's approximate
+// position when it has one).
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fixlag/common/records.hpp"
+#include "fixlag/common/status.hpp"
+#include "fixlag/gnss/satellite_ephemerides.hpp"
+#include "fixlag/io/rinex_obs.hpp"
+
+namespace fixlag::gnss {
+
+struct PseudorangeModelOptions {
+  /// Systems converted (letters); others are left out.
+  std::string systems = "GREC";
+  /// Codes tried in order per system (RINEX 3 and 2 spellings); the first
+  /// present is used.
+  std::map<char, std::vector<std::string>> codes = {
+      {'G', {"C1C", "C1", "C1W", "P1"}}, {'R', {"C1C", "C1", "C1P", "P1"}}, {'E', {"C1C", "C1X", "C1B", "C1"}},
+      {'C', {"C2I", "C1I", "C2"}},       {'J', {"C1C", "C1"}}};
+  bool ionosphere = true;   ///< Klobuchar from the navigation files' GPS coefficients
+  bool troposphere = true;  ///< Saastamoinen, standard atmosphere
+  bool group_delay = true;  ///< TGD / BGD of the broadcast record
+  double elevation_mask_deg = 0;  ///< ranges below are left out
+  double variance_m2 = 25;        ///< per range (the value of the smartLoc files)
+  /// GPST that becomes t = 0; unset: the first epoch converted.
+  std::optional<GpsSeconds> time_origin;
+
+  /// Says which option is out of range.
+  Status validate() const;
+};
+
+/// Counts of what a conversion left out.
+struct ConversionStats {
+  long epochs = 0, ranges = 0;
+  long no_code = 0;        ///< satellites without any of the codes
+  long no_ephemeris = 0;   ///< no valid record / SP3 state at the time
+  long below_mask = 0;
+  long other_system = 0;   ///< systems not asked for (SBAS, ...)
+  long no_fix = 0;         ///< epochs whose receiver position was not found (atmosphere and elevation left at 0)
+  long event_epochs = 0;   ///< flags 2-6: nothing to convert
+};
+
+class RinexPseudoranges {
+ public:
+  /// `ionosphere`: the Klobuchar coefficients (nullptr: no ionosphere model).
+  RinexPseudoranges(const SatelliteEphemerides& ephemerides, const io::ObservationHeader& header,
+                    PseudorangeModelOptions options = {}, const io::IonosphereCoefficients* ionosphere = nullptr,
+                    const BroadcastEphemerides* glonass_channels = nullptr);
+
+  /// The epoch's pseudorange records (empty for event epochs); `time` of
+  /// the returned epoch is GPST - time_origin.
+  Epoch convert(const io::ObservationEpoch& epoch);
+
+  const ConversionStats& stats() const { return stats_; }
+  /// The receiver position of the last converted epoch, if found.
+  const std::optional<Eigen::Vector3d>& receiver() const { return receiver_; }
+
+ private:
+  const SatelliteEphemerides& ephemerides_;
+  const io::ObservationHeader& header_;
+  PseudorangeModelOptions options_;
+  const io::IonosphereCoefficients* ionosphere_;
+  const BroadcastEphemerides* glonass_channels_;
+  std::optional<GpsSeconds> origin_;
+  std::optional<Eigen::Vector3d> receiver_;
+  ConversionStats stats_;
+};
+
+/// "G", "R", ... as the text format's system code (1 GPS, 4 GLONASS, ...); 0 if none.
+int textSystemCode(char system);
+
+}  // namespace fixlag::gnss

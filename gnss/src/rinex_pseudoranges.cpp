@@ -1,0 +1,161 @@
+#include "fixlag/gnss/rinex_pseudoranges.hpp"
+
+#include <cmath>
+
+#include "fixlag/common/constants.hpp"
+#include "fixlag/gnss/atmosphere.hpp"
+#include "fixlag/gnss/signal_transmission.hpp"
+#include "fixlag/gnss/single_epoch_fix.hpp"
+
+namespace fixlag::gnss {
+
+Status PseudorangeModelOptions::validate() const {
+  if (systems.empty()) return Status::invalidArgument("systems must name at least one of G R E C J");
+  for (char c : systems)
+    if (std::string("GRECJ").find(c) == std::string::npos)
+      return Status::invalidArgument(std::string("systems: unknown system letter '") + c + "' (G R E C J)");
+  if (!(elevation_mask_deg >= 0 && elevation_mask_deg < 90))
+    return Status::invalidArgument("elevation_mask_deg must be in [0, 90); got " + std::to_string(elevation_mask_deg));
+  if (!(variance_m2 > 0) || !std::isfinite(variance_m2))
+    return Status::invalidArgument("variance_m2 must be > 0; got " + std::to_string(variance_m2));
+  return Status::success();
+}
+
+int textSystemCode(char system) {
+  switch (system) {
+    case 'G': return static_cast<int>(Constellation::kGps);
+    case 'S': return static_cast<int>(Constellation::kSbas);
+    case 'R': return static_cast<int>(Constellation::kGlonass);
+    case 'E': return static_cast<int>(Constellation::kGalileo);
+    case 'J': return static_cast<int>(Constellation::kQzss);
+    case 'C': return static_cast<int>(Constellation::kBeidou);
+    default: return 0;
+  }
+}
+
+RinexPseudoranges::RinexPseudoranges(const SatelliteEphemerides& ephemerides, const io::ObservationHeader& header,
+                                     PseudorangeModelOptions options, const io::IonosphereCoefficients* ionosphere,
+                                     const BroadcastEphemerides* glonass_channels)
+    : ephemerides_(ephemerides),
+      header_(header),
+      options_(std::move(options)),
+      ionosphere_(ionosphere),
+      glonass_channels_(glonass_channels),
+      origin_(options_.time_origin) {
+  if (header_.has_approx_position)
+    receiver_ = Eigen::Vector3d(header_.approx_position[0], header_.approx_position[1], header_.approx_position[2]);
+}
+
+Epoch RinexPseudoranges::convert(const io::ObservationEpoch& epoch) {
+  Epoch out;
+  if (epoch.flag != io::EpochFlag::kOk && epoch.flag != io::EpochFlag::kPowerFailure) {
+    ++stats_.event_epochs;
+    return out;
+  }
+  const GpsSeconds t_rx = toGpst(epoch.time, header_.time_system);
+  if (!origin_) origin_ = t_rx;
+  out.time = t_rx - *origin_;
+  ++stats_.epochs;
+
+  struct Candidate {
+    PseudorangeRecord record;
+    SatelliteState state;
+    GpsSeconds transmitted;
+    char system;
+    int prn;
+  };
+  std::vector<Candidate> candidates;
+  for (const auto& sat : epoch.satellites) {
+    if (options_.systems.find(sat.system) == std::string::npos) {
+      ++stats_.other_system;
+      continue;
+    }
+    const auto codes = options_.codes.find(sat.system);
+    int index = -1;
+    std::string code;
+    if (codes != options_.codes.end())
+      for (const auto& c : codes->second) {
+        const int i = header_.typeIndex(sat.system, c);
+        if (i >= 0 && sat.values[static_cast<std::size_t>(i)].present) {
+          index = i;
+          code = c;
+          break;
+        }
+      }
+    if (index < 0) {
+      ++stats_.no_code;
+      continue;
+    }
+    const double raw = sat.values[static_cast<std::size_t>(index)].value;
+    const auto tx = transmissionFromPseudorange(ephemerides_, sat.system, sat.prn, t_rx, raw);
+    if (!tx) {
+      ++stats_.no_ephemeris;
+      continue;
+    }
+    Candidate c;
+    c.system = sat.system;
+    c.prn = sat.prn;
+    c.state = tx->state;
+    c.transmitted = tx->time;
+    PseudorangeRecord& r = c.record;
+    r.time = out.time;
+    r.pseudorange = raw + kSpeedOfLight * (tx->state.clock - (options_.group_delay ? tx->state.group_delay : 0.0));
+    r.variance = options_.variance_m2;
+    r.satellite = {tx->state.position.x(), tx->state.position.y(), tx->state.position.z()};
+    r.satellite_id = sat.prn;
+    r.system = static_cast<Constellation>(textSystemCode(sat.system));
+    // C/N0 from the signal-strength observation of the same band and tracking ("S1C" for "C1C").
+    std::string strength = code;
+    strength[0] = 'S';
+    const int s_index = header_.typeIndex(sat.system, strength);
+    if (s_index >= 0 && sat.values[static_cast<std::size_t>(s_index)].present)
+      r.cn0_dbhz = sat.values[static_cast<std::size_t>(s_index)].value;
+    candidates.push_back(std::move(c));
+  }
+
+  // The receiver position: a robust fix of this epoch's ranges (atmosphere
+  // not yet removed: metres, enough for elevations and the models).
+  std::vector<PseudorangeRecord> records;
+  for (const auto& c : candidates) records.push_back(c.record);
+  SingleEpochFixOptions fix_options = robustSingleEpochFixOptions();
+  if (receiver_) fix_options.initial_position = *receiver_;
+  if (records.size() >= 4) {
+    const SingleEpochFix fix = solveSingleEpochFix(records, fix_options);
+    if (fix.ok()) receiver_ = fix.position;
+    else ++stats_.no_fix;
+  } else {
+    ++stats_.no_fix;
+  }
+  const bool have_receiver = receiver_.has_value() && receiver_->norm() > 6.0e6;
+  const Geodetic geo = have_receiver ? ecefToGeodetic(*receiver_) : Geodetic{};
+  for (auto& c : candidates) {
+    PseudorangeRecord& r = c.record;
+    if (have_receiver) {
+      const LookAngles look = lookAngles(*receiver_, c.state.position);
+      r.elevation_deg = look.elevation * 180.0 / M_PI;
+      if (r.elevation_deg < options_.elevation_mask_deg) {
+        ++stats_.below_mask;
+        continue;
+      }
+      if (options_.troposphere) r.pseudorange -= saastamoinenDelay(geo, look.elevation);
+      if (options_.ionosphere && ionosphere_) {
+        double iono = klobucharDelay(ionosphere_->alpha, ionosphere_->beta, geo, look, c.transmitted);
+        if (c.system == 'R') {
+          const auto k = glonass_channels_ ? glonass_channels_->glonassFrequency(c.prn) : std::nullopt;
+          const auto hk = header_.glonass_frequency.find(c.prn);
+          const int channel = k ? *k : (hk != header_.glonass_frequency.end() ? hk->second : 0);
+          const double f = 1602.0e6 + 0.5625e6 * channel;
+          iono *= (1575.42e6 / f) * (1575.42e6 / f);
+        } else if (c.system == 'C') {
+          iono *= (1575.42e6 / 1561.098e6) * (1575.42e6 / 1561.098e6);  // B1I
+        }
+        r.pseudorange -= iono;
+      }
+    }
+    out.pseudoranges.push_back(r);
+  }
+  stats_.ranges += static_cast<long>(out.pseudoranges.size());
+  return out;
+}
+
+}  // namespace fixlag::gnss

@@ -1,0 +1,86 @@
+// RINEX to pseudorange records on a static IGS station (ZIMM, 2021-01-01,
+// first hour): single-epoch fixes from the converted ranges land where the
+// station is (IGS20 coordinate), as RTKLIB's single-point fixes of the same
+// data do (1.65 m 3D median on L1, rtklib/summary.txt); without the
+// atmosphere models they land metres off, up (the delays push the fix).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "fixlag/common/geodesy.hpp"
+#include "fixlag/gnss/rinex_pseudoranges.hpp"
+#include "fixlag/gnss/single_epoch_fix.hpp"
+
+namespace fixlag::gnss {
+namespace {
+
+const std::string kZimm = std::string(FIXLAG_SHARED_DIR) + "/data/rinex/igs_zimm_20210101/";
+const Eigen::Vector3d kZimmTruth(4331296.8452, 567556.1629, 4633134.1215);
+
+struct Errors {
+  double median_3d = 0, median_up = 0;
+  long epochs = 0;
+};
+
+Errors fixErrors(const PseudorangeModelOptions& options, int max_epochs) {
+  const auto nav = io::loadRinexNav(kZimm + "brdc0010.21n");
+  EXPECT_TRUE(nav.ok());
+  BroadcastEphemerides eph;
+  eph.add(*nav);
+  io::RinexObsReader reader(kZimm + "zimm0010.21o");
+  EXPECT_TRUE(reader.ok());
+  RinexPseudoranges converter(eph, reader.header(), options, eph.ionosphere("GPS"));
+  std::vector<double> e3, up;
+  io::ObservationEpoch epoch;
+  const Eigen::Matrix3d enu = ecefToEnuRotation(kZimmTruth);
+  while (static_cast<int>(e3.size()) < max_epochs && reader.next(epoch) == io::ReadStatus::kOk) {
+    const Epoch converted = converter.convert(epoch);
+    if (converted.pseudoranges.size() < 5) continue;
+    const SingleEpochFix fix = solveSingleEpochFix(converted.pseudoranges, robustSingleEpochFixOptions());
+    EXPECT_TRUE(fix.ok());
+    e3.push_back((fix.position - kZimmTruth).norm());
+    up.push_back((enu * (fix.position - kZimmTruth)).z());
+  }
+  Errors out;
+  out.epochs = static_cast<long>(e3.size());
+  std::nth_element(e3.begin(), e3.begin() + e3.size() / 2, e3.end());
+  std::nth_element(up.begin(), up.begin() + up.size() / 2, up.end());
+  out.median_3d = e3[e3.size() / 2];
+  out.median_up = up[up.size() / 2];
+  return out;
+}
+
+TEST(RinexPseudoranges, ZimmFixesFromConvertedRangesLandOnTheStation) {
+  if (!std::filesystem::exists(kZimm + "zimm0010.21o")) GTEST_SKIP() << kZimm << " is absent";
+  PseudorangeModelOptions options;
+  options.elevation_mask_deg = 15;  // as RTKLIB's run
+  const Errors modelled = fixErrors(options, 120);
+  EXPECT_EQ(modelled.epochs, 120);
+  EXPECT_LT(modelled.median_3d, 3.0);
+  PseudorangeModelOptions raw = options;
+  raw.ionosphere = raw.troposphere = false;
+  const Errors unmodelled = fixErrors(raw, 120);
+  EXPECT_GT(unmodelled.median_up, modelled.median_up + 3.0);
+  std::printf("ZIMM first hour, L1 C/A, el 15: median 3D %.2f m (up %.2f); without atmosphere %.2f m (up %.2f)\n",
+              modelled.median_3d, modelled.median_up, unmodelled.median_3d, unmodelled.median_up);
+}
+
+TEST(RinexPseudoranges, OptionsAreValidated) {
+  PseudorangeModelOptions o;
+  EXPECT_TRUE(o.validate().ok());
+  o.systems = "GX";
+  EXPECT_FALSE(o.validate().ok());
+  o = {};
+  o.elevation_mask_deg = 95;
+  EXPECT_FALSE(o.validate().ok());
+  o = {};
+  o.variance_m2 = 0;
+  EXPECT_FALSE(o.validate().ok());
+  EXPECT_EQ(textSystemCode('E'), 8);
+  EXPECT_EQ(textSystemCode('C'), 32);
+  EXPECT_EQ(textSystemCode('X'), 0);
+}
+
+}  // namespace
+}  // namespace fixlag::gnss
