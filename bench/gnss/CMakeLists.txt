@@ -1,0 +1,5 @@
+add_executable(bench_rinex_throughput bench_rinex_throughput.cpp)
+target_link_libraries(bench_rinex_throughput PRIVATE fixlag::gnss)
+get_filename_component(FIXLAG_BENCH_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
+target_compile_definitions(bench_rinex_throughput PRIVATE FIXLAG_SHARED_DIR="${FIXLAG_BENCH_SHARED_DIR}")
+fixlag_set_warnings(bench_rinex_throughput)
