@@ -2,6 +2,7 @@
 // columns are 0-based here and reported 1-based in Issues.
 #pragma once
 
+#include <istream>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -32,5 +33,40 @@ inline void stripCr(std::string& line) {
 
 /// The header label of a RINEX header line (columns 61-80, trimmed).
 inline std::string_view headerLabel(std::string_view line) { return trim(field(line, 60, 20)); }
+
+/// Lines of a stream, numbered, CR removed, with one line of look-back: a
+/// parser that reads one line too far (the start of the next record) puts
+/// it back.
+class LineSource {
+ public:
+  explicit LineSource(std::istream& in) : in_(&in) {}
+  bool next(std::string& line) {
+    if (pending_) {
+      line = std::move(*pending_);
+      pending_.reset();
+      ++line_;
+      return true;
+    }
+    if (!std::getline(*in_, line)) return false;
+    stripCr(line);
+    ++line_;
+    ++read_;
+    return true;
+  }
+  /// Puts the line just read back, to be read again.
+  void unread(std::string line) {
+    pending_ = std::move(line);
+    --line_;
+  }
+  int line() const { return line_; }   ///< number of the line last read (1-based)
+  long read() const { return read_; }  ///< lines taken from the stream
+  bool bad() const { return in_->bad(); }
+
+ private:
+  std::istream* in_;
+  std::optional<std::string> pending_;
+  int line_ = 0;
+  long read_ = 0;
+};
 
 }  // namespace fixlag::io::detail

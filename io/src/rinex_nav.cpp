@@ -77,7 +77,7 @@ class NavParser {
       if (trim(line).empty()) continue;
       readRecord(line);
     }
-    if (in_.bad()) fail(line_number_, "", 0, "read error");
+    if (source_.bad()) fail(line_number_, "", 0, "read error");
   }
 
  private:
@@ -90,21 +90,13 @@ class NavParser {
   }
 
   bool nextLine(std::string& line) {
-    if (pending_) {
-      line = std::move(*pending_);
-      pending_.reset();
-      ++line_number_;
-      return true;
-    }
-    if (!std::getline(in_, line)) return false;
-    detail::stripCr(line);
-    ++line_number_;
-    return true;
+    const bool ok = source_.next(line);
+    line_number_ = source_.line();
+    return ok;
   }
-  // Puts the line just read back, to be read again.
   void unread(std::string line) {
-    pending_ = std::move(line);
-    --line_number_;
+    source_.unread(std::move(line));
+    line_number_ = source_.line();
   }
 
   bool readHeader() {
@@ -336,7 +328,7 @@ class NavParser {
   NavFile& out_;
   std::optional<Issue> error_;
   std::ifstream in_;
-  std::optional<std::string> pending_;
+  detail::LineSource source_{in_};
   int line_number_ = 0;
   char system2_ = 'G';  ///< the system of a RINEX 2 file
 };

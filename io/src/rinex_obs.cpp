@@ -39,7 +39,7 @@ bool isSystemLetter(char c) { return std::string_view("GRECJSI").find(c) != std:
 
 class RinexObsReader::Parser {
  public:
-  explicit Parser(RinexObsReader& r) : r_(r) {}
+  explicit Parser(RinexObsReader& r) : r_(r), source_(*r.in_) {}
 
   // false on a fatal problem (recorded as the error).
   bool readHeader() {
@@ -204,7 +204,7 @@ class RinexObsReader::Parser {
       out = std::move(e);
       return ReadStatus::kOk;
     }
-    if (r_.in_->bad()) {
+    if (source_.bad()) {
       fail(line_, "", 0, "read error");
       return ReadStatus::kError;
     }
@@ -239,21 +239,14 @@ class RinexObsReader::Parser {
   }
 
   bool nextLine(std::string& line) {
-    if (pending_) {
-      line = std::move(*pending_);
-      pending_.reset();
-      ++line_;
-      return true;
-    }
-    if (!std::getline(*r_.in_, line)) return false;
-    detail::stripCr(line);
-    ++line_;
-    ++r_.stats_.lines;
-    return true;
+    const bool ok = source_.next(line);
+    line_ = source_.line();
+    r_.stats_.lines = source_.read();
+    return ok;
   }
   void unread(std::string line) {
-    pending_ = std::move(line);
-    --line_;
+    source_.unread(std::move(line));
+    line_ = source_.line();
   }
 
   // After a skipped epoch: on to the next line that is an epoch line.
@@ -501,9 +494,9 @@ class RinexObsReader::Parser {
   }
 
   RinexObsReader& r_;
+  detail::LineSource source_;
   bool v3_ = false;
   int line_ = 0;
-  std::optional<std::string> pending_;
   int types_expected_ = 0;
   char types_system_ = ' ';
   const std::vector<std::string>* current_types_ = nullptr;
