@@ -51,11 +51,14 @@ double saastamoinenDelay(const Geodetic& receiver, double elevation, double rela
   const double pressure = 1013.25 * std::pow(1.0 - 2.2557e-5 * hh, 5.2568);  // hPa
   const double temperature = 15.0 - 6.5e-3 * hh + 273.16;                     // K
   const double vapour = 6.108 * relative_humidity * std::exp((17.15 * temperature - 4684.0) / (temperature - 38.45));
-  const double zenith = M_PI / 2 - elevation;
   const double hydrostatic =
-      0.0022768 * pressure / (1.0 - 0.00266 * std::cos(2.0 * receiver.lat_rad) - 0.00028 * hh / 1e3) / std::cos(zenith);
-  const double wet = 0.002277 * (1255.0 / temperature + 0.05) * vapour / std::cos(zenith);
-  return hydrostatic + wet;
+      0.0022768 * pressure / (1.0 - 0.00266 * std::cos(2.0 * receiver.lat_rad) - 0.00028 * hh / 1e3);
+  const double wet = 0.002277 * (1255.0 / temperature + 0.05) * vapour;
+  // Black and Eisner's mapping: 1/sin(el) at high elevations, finite at the
+  // horizon (1/cos z overstates the delay below ~10° by metres).
+  const double s = std::sin(elevation);
+  const double mapping = 1.001 / std::sqrt(0.002001 + s * s);
+  return (hydrostatic + wet) * mapping;
 }
 
 }  // namespace fixlag::gnss

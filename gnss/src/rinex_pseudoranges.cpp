@@ -21,6 +21,34 @@ Status PseudorangeModelOptions::validate() const {
   return Status::success();
 }
 
+namespace {
+
+// The first code of `codes` present at the satellite: its index, or -1.
+int presentCode(const io::ObservationHeader& header, const io::SatelliteObservations& sat,
+                const std::map<char, std::vector<std::string>>& codes, std::string& code) {
+  const auto list = codes.find(sat.system);
+  if (list == codes.end()) return -1;
+  for (const auto& c : list->second) {
+    const int i = header.typeIndex(sat.system, c);
+    if (i >= 0 && sat.values[static_cast<std::size_t>(i)].present) {
+      code = c;
+      return i;
+    }
+  }
+  return -1;
+}
+
+// (f1/f2)² of the combination's frequencies (GLONASS: 9/7 for every channel).
+double frequencyRatioSquared(char system) {
+  switch (system) {
+    case 'R': return (9.0 / 7.0) * (9.0 / 7.0);
+    case 'E': return (1575.42 / 1176.45) * (1575.42 / 1176.45);
+    default: return (1575.42 / 1227.60) * (1575.42 / 1227.60);
+  }
+}
+
+}  // namespace
+
 int textSystemCode(char system) {
   switch (system) {
     case 'G': return static_cast<int>(Constellation::kGps);
@@ -70,23 +98,19 @@ Epoch RinexPseudoranges::convert(const io::ObservationEpoch& epoch) {
       ++stats_.other_system;
       continue;
     }
-    const auto codes = options_.codes.find(sat.system);
-    int index = -1;
-    std::string code;
-    if (codes != options_.codes.end())
-      for (const auto& c : codes->second) {
-        const int i = header_.typeIndex(sat.system, c);
-        if (i >= 0 && sat.values[static_cast<std::size_t>(i)].present) {
-          index = i;
-          code = c;
-          break;
-        }
-      }
-    if (index < 0) {
+    std::string code, second_code;
+    const int index = presentCode(header_, sat, options_.ionosphere_free ? options_.codes_first : options_.codes, code);
+    const int second = options_.ionosphere_free ? presentCode(header_, sat, options_.codes_second, second_code) : 0;
+    if (index < 0 || second < 0) {
       ++stats_.no_code;
       continue;
     }
-    const double raw = sat.values[static_cast<std::size_t>(index)].value;
+    double raw = sat.values[static_cast<std::size_t>(index)].value;
+    if (options_.ionosphere_free) {
+      const double gamma = frequencyRatioSquared(sat.system);
+      raw = (gamma * raw - sat.values[static_cast<std::size_t>(second)].value) / (gamma - 1.0);
+    }
+    const bool apply_group_delay = options_.group_delay && !options_.ionosphere_free;
     const auto tx = transmissionFromPseudorange(ephemerides_, sat.system, sat.prn, t_rx, raw);
     if (!tx) {
       ++stats_.no_ephemeris;
@@ -99,7 +123,7 @@ Epoch RinexPseudoranges::convert(const io::ObservationEpoch& epoch) {
     c.transmitted = tx->time;
     PseudorangeRecord& r = c.record;
     r.time = out.time;
-    r.pseudorange = raw + kSpeedOfLight * (tx->state.clock - (options_.group_delay ? tx->state.group_delay : 0.0));
+    r.pseudorange = raw + kSpeedOfLight * (tx->state.clock - (apply_group_delay ? tx->state.group_delay : 0.0));
     r.variance = options_.variance_m2;
     r.satellite = {tx->state.position.x(), tx->state.position.y(), tx->state.position.z()};
     r.satellite_id = sat.prn;
@@ -138,7 +162,7 @@ Epoch RinexPseudoranges::convert(const io::ObservationEpoch& epoch) {
         continue;
       }
       if (options_.troposphere) r.pseudorange -= saastamoinenDelay(geo, look.elevation);
-      if (options_.ionosphere && ionosphere_) {
+      if (options_.ionosphere && ionosphere_ && !options_.ionosphere_free) {
         double iono = klobucharDelay(ionosphere_->alpha, ionosphere_->beta, geo, look, c.transmitted);
         if (c.system == 'R') {
           const auto k = glonass_channels_ ? glonass_channels_->glonassFrequency(c.prn) : std::nullopt;

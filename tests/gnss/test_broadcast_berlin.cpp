@@ -12,9 +12,9 @@
 // satellite the position difference within the broadcast accuracy (GPS 3 m,
 // GLONASS 6 m) and steady over the drive (a time-tag or transmission-time
 // error would make it drift); the clock with TGD, after the a priori
-// Klobuchar ionosphere and Saastamoinen troposphere, within 3.1 m (GPS) and
-// 4.5 m (GLONASS) of the text's range above 5° elevation, where the
-// troposphere models agree.
+// Klobuchar ionosphere and Saastamoinen troposphere, within 2.5 m (GPS) and
+// 4.5 m (GLONASS) of the text's range above 5° elevation (below, the
+// troposphere mappings part).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -122,7 +122,7 @@ TEST(BroadcastBerlin, PositionsAndClocksMatchRtklibsTextFileToBroadcastAccuracy)
     const bool glonass = sat[0] == 'R';
     EXPECT_LT(s.position_max, glonass ? 6.0 : 3.0);
     EXPECT_LT(s.position_max - s.position_min, 0.25);
-    EXPECT_LT(std::max(std::abs(s.clock_min), std::abs(s.clock_max)), glonass ? 4.5 : 3.1);
+    EXPECT_LT(std::max(std::abs(s.clock_min), std::abs(s.clock_max)), glonass ? 4.5 : 2.5);
     EXPECT_LT(s.clock_max - s.clock_min, 1.2);
     std::printf("%s: %ld ranges, position difference %.2f..%.2f m, range difference %.2f..%.2f m\n", sat.c_str(), s.n,
                 s.position_min, s.position_max, s.clock_min, s.clock_max);

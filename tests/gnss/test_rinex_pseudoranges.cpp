@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <map>
 
 #include "fixlag/common/geodesy.hpp"
 #include "fixlag/gnss/rinex_pseudoranges.hpp"
@@ -64,6 +66,59 @@ TEST(RinexPseudoranges, ZimmFixesFromConvertedRangesLandOnTheStation) {
   EXPECT_GT(unmodelled.median_up, modelled.median_up + 3.0);
   std::printf("ZIMM first hour, L1 C/A, el 15: median 3D %.2f m (up %.2f); without atmosphere %.2f m (up %.2f)\n",
               modelled.median_3d, modelled.median_up, unmodelled.median_3d, unmodelled.median_up);
+}
+
+// ARL1 hour b with the day's SP3 orbits and clocks and the L1/L2
+// ionosphere-free combination of P1/P2: single-epoch fixes against GPSTk's
+// PRSolve on the same data (its per-epoch solutions, extracted from
+// PRSolve_Required.exp): the target is 0.5 m median distance.
+// Plain least squares, no elevation mask, as PRSolve was run (with RAIM).
+TEST(RinexPseudoranges, Arl1IonosphereFreeWithSp3AgreesWithGpstkPrsolve) {
+  const std::string dir = std::string(FIXLAG_SHARED_DIR) + "/data/rinex/gpstk_arl1_20150719/";
+  if (!std::filesystem::exists(dir + "arlm200b.15o")) GTEST_SKIP() << dir << " is absent";
+  const auto sp3 = io::loadSp3(dir + "test_input_sp3_nav_2015_200.sp3");
+  ASSERT_TRUE(sp3.ok());
+  const PreciseEphemerides precise(*sp3);
+  std::map<long, Eigen::Vector3d> gpstk;  // by seconds of week
+  {
+    std::ifstream in(dir + "rtklib/gpstk_PRSolve_Required_solutions.txt");
+    int week;
+    double sow, x, y, z;
+    int n, flag;
+    while (in >> week >> sow >> x >> y >> z >> n >> flag) gpstk[std::lround(sow)] = Eigen::Vector3d(x, y, z);
+  }
+  ASSERT_EQ(gpstk.size(), 120u);
+  io::RinexObsReader reader(dir + "arlm200b.15o");
+  ASSERT_TRUE(reader.ok());
+  PseudorangeModelOptions options;
+  options.ionosphere_free = true;
+  RinexPseudoranges converter(precise, reader.header(), options);
+  std::vector<double> distance;
+  Eigen::Vector3d mean_enu = Eigen::Vector3d::Zero();
+  std::vector<double> ours_truth, theirs_truth;
+  io::ObservationEpoch epoch;
+  while (reader.next(epoch) == io::ReadStatus::kOk) {
+    const Epoch converted = converter.convert(epoch);
+    const SingleEpochFix fix = solveSingleEpochFix(converted.pseudoranges, SingleEpochFixOptions{});
+    ASSERT_TRUE(fix.ok());
+    const auto it = gpstk.find(std::lround(secondsOfWeek(toGpst(epoch.time, reader.header().time_system))));
+    ASSERT_NE(it, gpstk.end());
+    distance.push_back((fix.position - it->second).norm());
+    mean_enu += ecefToEnuRotation(it->second) * (fix.position - it->second) / 120.0;
+    const Eigen::Vector3d truth(-740289.9180, -5457071.7340, 3207245.5420);
+    ours_truth.push_back((fix.position - truth).norm());
+    theirs_truth.push_back((it->second - truth).norm());
+  }
+  ASSERT_EQ(distance.size(), 120u);
+  std::sort(distance.begin(), distance.end());
+  std::printf("ARL1 hour b, IF + SP3: distance to GPSTk PRSolve median %.3f m, p95 %.3f m, max %.3f m\n",
+              distance[60], distance[113], distance.back());
+  std::sort(ours_truth.begin(), ours_truth.end());
+  std::sort(theirs_truth.begin(), theirs_truth.end());
+  std::printf("3D error median: fixlag %.3f m, PRSolve %.3f m\n", ours_truth[60], theirs_truth[60]);
+  std::printf("mean ENU offset from PRSolve: %.3f %.3f %.3f m\n", mean_enu.x(), mean_enu.y(), mean_enu.z());
+  EXPECT_LT(distance[60], 0.5);
+  EXPECT_LT(ours_truth[60], 2.5);  // PRSolve: 1.67 m
 }
 
 TEST(RinexPseudoranges, OptionsAreValidated) {

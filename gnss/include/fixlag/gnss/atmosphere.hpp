@@ -25,8 +25,9 @@ double klobucharDelay(const std::array<double, 4>& alpha, const std::array<doubl
 
 /// Saastamoinen slant delay, m, with the standard atmosphere at the
 /// receiver's height (1013.25 hPa and 15 °C at sea level, lapse 6.5 K/km)
-/// and `relative_humidity`, mapped by 1/cos(zenith). 0 below the horizon
-/// or outside -100 m .. 10 km height.
+/// and `relative_humidity`, mapped by Black and Eisner's
+/// 1.001 / sqrt(0.002001 + sin² el). 0 below the horizon or outside
+/// -100 m .. 10 km height.
 double saastamoinenDelay(const Geodetic& receiver, double elevation, double relative_humidity = 0.7);
 
 }  // namespace fixlag::gnss

@@ -28,7 +28,17 @@ struct PseudorangeModelOptions {
   std::map<char, std::vector<std::string>> codes = {
       {'G', {"C1C", "C1", "C1W", "P1"}}, {'R', {"C1C", "C1", "C1P", "P1"}}, {'E', {"C1C", "C1X", "C1B", "C1"}},
       {'C', {"C2I", "C1I", "C2"}},       {'J', {"C1C", "C1"}}};
-  bool ionosphere = true;   ///< Klobuchar from the navigation files' GPS coefficients
+  /// The ionosphere-free combination (γ P1 - P2) / (γ - 1), γ = (f1/f2)²,
+  /// for GPS (L1/L2), GLONASS (G1/G2) and Galileo (E1/E5a): no ionosphere
+  /// model and no group delay (the broadcast and precise clocks refer to
+  /// this combination); a satellite without both codes is left out.
+  bool ionosphere_free = false;
+  /// Codes tried in order for the first and second frequency of the combination.
+  std::map<char, std::vector<std::string>> codes_first = {
+      {'G', {"C1W", "P1", "C1C", "C1"}}, {'R', {"C1P", "P1", "C1C", "C1"}}, {'E', {"C1C", "C1X", "C1"}}};
+  std::map<char, std::vector<std::string>> codes_second = {
+      {'G', {"C2W", "P2", "C2L", "C2X", "C2"}}, {'R', {"C2P", "P2", "C2C", "C2"}}, {'E', {"C5Q", "C5X", "C5"}}};
+  bool ionosphere = true;   ///< Klobuchar from the navigation files' GPS coefficients (single frequency)
   bool troposphere = true;  ///< Saastamoinen, standard atmosphere
   bool group_delay = true;  ///< TGD / BGD of the broadcast record
   double elevation_mask_deg = 0;  ///< ranges below are left out
