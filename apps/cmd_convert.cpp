@@ -109,6 +109,8 @@ void addConvertCommand(CLI::App& app) {
   cmd->add_option("--variance", a->model.variance_m2, "Variance written with every range, m^2")->capture_default_str();
   addTwoWordOption(cmd, "--ionosphere", a->model.ionosphere, "klobuchar", "none",
                    "Remove the broadcast ionosphere (single-frequency)");
+  cmd->add_flag("--ionosphere-free", a->model.ionosphere_free,
+                "Write the ionosphere-free combination of two frequencies (GPS L1/L2, GLONASS G1/G2, Galileo E1/E5a)");
   addTwoWordOption(cmd, "--troposphere", a->model.troposphere, "saastamoinen", "none", "Remove the a priori troposphere");
   cmd->add_flag("--strict", a->strict, "Stop at the first bad line of the observation file");
   cmd->callback([a] { runConvert(*a); });

@@ -60,6 +60,17 @@ TEST(CliConvert, BerlinRinexBecomesTheTextFormat) {
   EXPECT_GT(glonass, 8000);
 }
 
+// Dual frequency on ARL1 with SP3: every epoch's satellites with P1 and P2.
+TEST(CliConvert, IonosphereFreeWithSp3) {
+  const std::string dir = std::string(FIXLAG_SHARED_DIR) + "/data/rinex/gpstk_arl1_20150719/";
+  if (!std::filesystem::exists(dir + "arlm200b.15o")) GTEST_SKIP() << dir << " is absent";
+  const std::string out = testing::TempDir() + "fixlag_convert_arl1.txt";
+  const ConvertRun r = convert("--obs '" + dir + "arlm200b.15o' --sp3 '" + dir + "test_input_sp3_nav_2015_200.sp3' --ionosphere-free", out);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("in 120 epochs"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("0 without ephemeris"), std::string::npos) << r.err;
+}
+
 TEST(CliConvert, BadOptionsAndFilesExitWithOne) {
   const std::string out = testing::TempDir() + "fixlag_convert_bad.txt";
   const std::string obs = std::string(FIXLAG_TEST_DATA_DIR) + "/rinex/zimm0010_excerpt.21o";
