@@ -57,7 +57,9 @@ struct ConversionStats {
   long no_ephemeris = 0;   ///< no valid record / SP3 state at the time
   long below_mask = 0;
   long other_system = 0;   ///< systems not asked for (SBAS, ...)
-  long no_fix = 0;         ///< epochs whose receiver position was not found (atmosphere and elevation left at 0)
+  /// Epochs whose own fix failed: the previous epoch's position is used
+  /// (before any, atmosphere and elevation are left at 0).
+  long no_fix = 0;
   long event_epochs = 0;   ///< flags 2-6: nothing to convert
 };
 
