@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "fixlag/gnss/rinex_pseudoranges.hpp"
+#include "fixlag/io/code_bias.hpp"
 #include "fixlag/io/rinex_nav.hpp"
 #include "fixlag/io/rinex_obs.hpp"
 #include "fixlag/io/sp3.hpp"
@@ -21,6 +22,7 @@ struct ConvertArgs {
   std::string obs;
   std::vector<std::string> nav;
   std::string sp3;
+  std::string dcb;
   std::string output;
   gnss::PseudorangeModelOptions model;
   bool strict = false;
@@ -43,8 +45,16 @@ void writeRecord(std::ostream& out, const PseudorangeRecord& r) {
       << number(r.cn0_dbhz) << '\n';
 }
 
-void runConvert(const ConvertArgs& a) {
-  if (const Status s = a.model.validate(); !s.ok()) fail(s.message());
+void runConvert(ConvertArgs a) {
+  io::CodeBiasFile biases;
+  if (!a.dcb.empty()) {
+    Result<io::CodeBiasFile> loaded = io::loadCodeBiases(a.dcb);
+    if (!loaded.ok()) fail(loaded.status().message());
+    for (const auto& i : loaded->issues) std::cerr << "fixlag: warning: " << i.toString() << '\n';
+    biases = std::move(*loaded);
+    a.model.p1_c1 = &biases;
+  }
+  if (const Status s = a.model.validate(); !s.ok()) fail((a.dcb.empty() ? "" : a.dcb + ": ") + s.message());
   if (a.nav.empty() && a.sp3.empty()) fail("convert needs --nav FILE (broadcast) or --sp3 FILE (precise orbits)");
   gnss::BroadcastEphemerides broadcast;
   const io::IonosphereCoefficients* ionosphere = nullptr;
@@ -88,7 +98,10 @@ void runConvert(const ConvertArgs& a) {
   if (a.model.ionosphere && !ionosphere) std::cerr << " (no ionosphere coefficients in the navigation files: none removed)";
   std::cerr << "; left out: " << s.no_ephemeris << " without ephemeris, " << s.no_code << " without a code, "
             << s.below_mask << " below the mask, " << s.other_system << " of other systems; " << s.no_fix
-            << " epochs without a position fix, " << s.event_epochs << " event epochs\n";
+            << " epochs without a position fix, " << s.event_epochs << " event epochs";
+  if (a.model.p1_c1)
+    std::cerr << "; P1-C1 applied to " << s.code_bias_applied << " ranges, missing for " << s.code_bias_missing;
+  std::cerr << '\n';
 }
 
 }  // namespace
@@ -101,6 +114,8 @@ void addConvertCommand(CLI::App& app) {
       ->check(CLI::ExistingFile)
       ->take_all();
   cmd->add_option("--sp3", a->sp3, "SP3 precise orbits and clocks (used instead of the broadcast ones)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--dcb", a->dcb, "CODE P1-C1 code-bias file (.DCB), added to the GPS C/A ranges")
       ->check(CLI::ExistingFile);
   cmd->add_option("-o,--output", a->output, "Write here instead of stdout");
   cmd->add_option("--systems", a->model.systems, "Systems to convert, letters of G R E C J")->capture_default_str();

@@ -1,5 +1,6 @@
 #include "fixlag/gnss/rinex_pseudoranges.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "fixlag/common/constants.hpp"
@@ -16,6 +17,8 @@ Status PseudorangeModelOptions::validate() const {
       return Status::invalidArgument(std::string("systems: unknown system letter '") + c + "' (G R E C J)");
   if (!(elevation_mask_deg >= 0 && elevation_mask_deg < 90))
     return Status::invalidArgument("elevation_mask_deg must be in [0, 90); got " + std::to_string(elevation_mask_deg));
+  if (p1_c1 && p1_c1->kind != "P1-C1")
+    return Status::invalidArgument("p1_c1: a P1-C1 bias file is needed; this one holds " + p1_c1->kind);
   if (!(variance_m2 > 0) || !std::isfinite(variance_m2))
     return Status::invalidArgument("variance_m2 must be > 0; got " + std::to_string(variance_m2));
   return Status::success();
@@ -111,6 +114,18 @@ Epoch RinexPseudoranges::convert(const io::ObservationEpoch& epoch) {
       raw = (gamma * raw - sat.values[static_cast<std::size_t>(second)].value) / (gamma - 1.0);
     }
     const bool apply_group_delay = options_.group_delay && !options_.ionosphere_free;
+    if (options_.p1_c1 && sat.system == 'G' && (code == "C1" || code == "C1C")) {
+      const auto bias = std::find_if(options_.p1_c1->satellites.begin(), options_.p1_c1->satellites.end(),
+                                     [&](const io::CodeBias& b) { return b.system == 'G' && b.prn == sat.prn; });
+      if (bias == options_.p1_c1->satellites.end()) {
+        ++stats_.code_bias_missing;
+      } else {
+        const double shift = kSpeedOfLight * bias->value_ns * 1e-9;
+        // In the combination only the first frequency's code carries it.
+        raw += options_.ionosphere_free ? shift * frequencyRatioSquared('G') / (frequencyRatioSquared('G') - 1.0) : shift;
+        ++stats_.code_bias_applied;
+      }
+    }
     const auto tx = transmissionFromPseudorange(ephemerides_, sat.system, sat.prn, t_rx, raw);
     if (!tx) {
       ++stats_.no_ephemeris;

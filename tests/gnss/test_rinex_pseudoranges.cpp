@@ -10,6 +10,7 @@
 #include <fstream>
 #include <map>
 
+#include "fixlag/common/constants.hpp"
 #include "fixlag/common/geodesy.hpp"
 #include "fixlag/gnss/rinex_pseudoranges.hpp"
 #include "fixlag/gnss/single_epoch_fix.hpp"
@@ -119,6 +120,57 @@ TEST(RinexPseudoranges, Arl1IonosphereFreeWithSp3AgreesWithGpstkPrsolve) {
   std::printf("mean ENU offset from PRSolve: %.3f %.3f %.3f m\n", mean_enu.x(), mean_enu.y(), mean_enu.z());
   EXPECT_LT(distance[60], 0.5);
   EXPECT_LT(ours_truth[60], 2.5);  // PRSolve: 1.67 m
+}
+
+// P1-C1 biases move each GPS C/A range by c times its satellite's bias (in
+// the ionosphere-free combination by γ/(γ-1) times that), and nothing else.
+TEST(RinexPseudoranges, P1C1BiasesMoveTheCaRangesOfTheirSatellites) {
+  if (!std::filesystem::exists(kZimm + "brdc0010.21n")) GTEST_SKIP() << kZimm << " is absent";
+  const auto nav = io::loadRinexNav(kZimm + "brdc0010.21n");
+  ASSERT_TRUE(nav.ok());
+  BroadcastEphemerides eph;
+  eph.add(*nav);
+  io::CodeBiasFile biases;
+  biases.kind = "P1-C1";
+  biases.satellites.push_back({'G', 21, "", 2.0, 0.01, 1});
+  biases.satellites.push_back({'G', 23, "", -1.0, 0.01, 2});
+  const auto convert = [&](bool with_biases, bool dual) {
+    io::RinexObsReader reader(std::string(FIXLAG_TEST_DATA_DIR) + "/rinex/zimm0010_excerpt.21o");
+    EXPECT_TRUE(reader.ok());
+    PseudorangeModelOptions o;
+    o.ionosphere = o.troposphere = false;
+    o.ionosphere_free = dual;
+    if (dual) o.codes_first['G'] = {"C1"};  // the C/A code, as receivers without P1 give it
+    if (with_biases) o.p1_c1 = &biases;
+    EXPECT_TRUE(o.validate().ok());
+    RinexPseudoranges converter(eph, reader.header(), o);
+    io::ObservationEpoch e;
+    EXPECT_EQ(reader.next(e), io::ReadStatus::kOk);
+    const Epoch out = converter.convert(e);
+    if (with_biases) {
+      EXPECT_EQ(converter.stats().code_bias_applied, 2);
+      EXPECT_EQ(converter.stats().code_bias_missing, static_cast<long>(out.pseudoranges.size()) - 2);
+    }
+    return out.pseudoranges;
+  };
+  for (bool dual : {false, true}) {
+    const auto plain = convert(false, dual);
+    const auto biased = convert(true, dual);
+    ASSERT_EQ(plain.size(), biased.size());
+    ASSERT_GE(plain.size(), 5u);
+    const double gamma = (1575.42 / 1227.60) * (1575.42 / 1227.60);
+    const double scale = dual ? gamma / (gamma - 1.0) : 1.0;
+    for (std::size_t i = 0; i < plain.size(); ++i) {
+      const int prn = plain[i].satellite_id;
+      const double expected = prn == 21 ? 2.0 : prn == 23 ? -1.0 : 0.0;
+      EXPECT_NEAR(biased[i].pseudorange - plain[i].pseudorange, scale * kSpeedOfLight * expected * 1e-9, 1e-4) << "G" << prn;
+    }
+  }
+  PseudorangeModelOptions wrong;
+  io::CodeBiasFile p1p2;
+  p1p2.kind = "P1-P2";
+  wrong.p1_c1 = &p1p2;
+  EXPECT_FALSE(wrong.validate().ok());
 }
 
 TEST(RinexPseudoranges, OptionsAreValidated) {

@@ -16,6 +16,7 @@
 #include "fixlag/common/records.hpp"
 #include "fixlag/common/status.hpp"
 #include "fixlag/gnss/satellite_ephemerides.hpp"
+#include "fixlag/io/code_bias.hpp"
 #include "fixlag/io/rinex_obs.hpp"
 
 namespace fixlag::gnss {
@@ -43,6 +44,11 @@ struct PseudorangeModelOptions {
   bool group_delay = true;  ///< TGD / BGD of the broadcast record
   double elevation_mask_deg = 0;  ///< ranges below are left out
   double variance_m2 = 25;        ///< per range (the value of the smartLoc files)
+  /// P1-C1 satellite code biases (a CODE .DCB file of that kind): added to
+  /// the C/A ranges of GPS (C1, C1C), so that they match the P-code ranges
+  /// the broadcast and precise clocks refer to (IS-GPS-200 TGD, IGS clocks).
+  /// Not owned; nullptr: none.
+  const io::CodeBiasFile* p1_c1 = nullptr;
   /// GPST that becomes t = 0; unset: the first epoch converted.
   std::optional<GpsSeconds> time_origin;
 
@@ -61,6 +67,8 @@ struct ConversionStats {
   /// (before any, atmosphere and elevation are left at 0).
   long no_fix = 0;
   long event_epochs = 0;   ///< flags 2-6: nothing to convert
+  long code_bias_applied = 0;  ///< C/A ranges moved by their P1-C1 bias
+  long code_bias_missing = 0;  ///< C/A ranges of satellites the bias file lacks
 };
 
 class RinexPseudoranges {
