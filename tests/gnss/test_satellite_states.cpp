@@ -28,10 +28,11 @@ TEST(GnssTime, ScalesFollowTheirDefinitions) {
   EXPECT_NEAR(toGpst(io::CivilTime{2016, 6, 6, 11, 10, 24.7}, io::TimeSystem::kUtc), t, 1e-6);
   EXPECT_NEAR(toGpst(io::CivilTime{2016, 6, 6, 14, 10, 24.7}, io::TimeSystem::kGlonass), t, 1e-6);
   EXPECT_NEAR(toGpst(io::CivilTime{2016, 6, 6, 11, 10, 27.7}, io::TimeSystem::kBeidou), t, 1e-6);
-  for (auto s : {io::TimeSystem::kUtc, io::TimeSystem::kGlonass, io::TimeSystem::kBeidou, io::TimeSystem::kGalileo})
-    EXPECT_NEAR(toGpst(io::CivilTime{2016, 6, 6, 0, 0, 0}, s) - fromGpst(toGpst(io::CivilTime{2016, 6, 6, 0, 0, 0}, s), s) +
-                    fromGpst(toGpst(io::CivilTime{2016, 6, 6, 0, 0, 0}, s), s) - io::secondsSinceGpsEpoch({2016, 6, 6, 0, 0, 0}),
-                toGpst(io::CivilTime{2016, 6, 6, 0, 0, 0}, s) - io::secondsSinceGpsEpoch({2016, 6, 6, 0, 0, 0}), 1e-9);
+  // Each scale's round trip gives back the civil time's seconds.
+  const io::CivilTime day{2016, 6, 6, 0, 0, 0};
+  for (auto s : {io::TimeSystem::kUtc, io::TimeSystem::kGlonass, io::TimeSystem::kBeidou, io::TimeSystem::kGalileo,
+                 io::TimeSystem::kTai})
+    EXPECT_NEAR(fromGpst(toGpst(day, s), s), io::secondsSinceGpsEpoch(day), 1e-6) << io::timeSystemName(s);
   // Leap seconds: 16 before 2015-07-01, 17 after, 18 from 2017.
   EXPECT_EQ(gpsMinusUtc(io::secondsSinceGpsEpoch({2015, 6, 30, 23, 59, 59})), 16);
   EXPECT_EQ(gpsMinusUtc(io::secondsSinceGpsEpoch({2015, 7, 1, 0, 0, 0})), 17);
