@@ -105,6 +105,10 @@ class RinexObsReader::Parser {
       const auto x = integer(field(line, 0, 6), 0, 100);
       if (!x) return note(line_, "leap_seconds", 1, "not a number of seconds " + quoted(field(line, 0, 6)) + "; ignored");
       hd.leap_seconds = *x;
+    } else if (label == "RCV CLOCK OFFS APPL") {
+      const auto x = integer(field(line, 0, 6), 0, 1);
+      if (!x) return note(line_, "clock_offset_applied", 1, "not 0 or 1 " + quoted(field(line, 0, 6)) + "; ignored");
+      hd.receiver_clock_offset_applied = *x;
     } else if (label == "TIME OF FIRST OBS") {
       CivilTime t;
       const auto y = integer(field(line, 0, 6), 1980, 2100), mo = integer(field(line, 6, 6), 1, 12),

@@ -157,7 +157,7 @@ const std::string kHeader3 =
     hdr("       L8Q", "SYS / # / OBS TYPES") +
     hdr("  2016     6     6    11    10   41.7000000     GPS", "TIME OF FIRST OBS") +
     hdr("  3 R01  1 R02 -4 R10 -7", "GLONASS SLOT / FRQ #") +
-    hdr("    17", "LEAP SECONDS") + hdr("", "END OF HEADER");
+    hdr("    17", "LEAP SECONDS") + hdr("     0", "RCV CLOCK OFFS APPL") + hdr("", "END OF HEADER");
 
 std::string epoch3(int second_tenths, int flag, int n, const char* clock = "") {
   char buf[96];
@@ -189,6 +189,7 @@ TEST(RinexObs, Version3MixedFileReadsTypesPerSystem) {
   EXPECT_EQ(h.glonass_frequency.at(2), -4);
   EXPECT_EQ(h.glonass_frequency.at(10), -7);
   EXPECT_EQ(h.leap_seconds, 17);
+  EXPECT_EQ(h.receiver_clock_offset_applied, 0);
   const auto epochs = readAll(reader);
   EXPECT_TRUE(reader.issues().empty()) << reader.issues().front().toString();
   ASSERT_EQ(epochs.size(), 2u);
@@ -257,12 +258,12 @@ std::vector<BadCase> badCases() {
   t.replace(t.find("  4331297.3480"), 14, "  4331297.34x0");
   c.push_back({"bad header position", t + e0, 5, "approx_position", 1, "not a number", 1});
   c.push_back({"v3 cut short", kHeader3 + epoch3(417, 0, 2) + "G12" + value(1.0) + "\n" + epoch3(420, 0, 1) + "G12" + value(2.0) + "\n",
-               10, "satellite_count", 33, "the epoch is cut short (2 satellites announced, 1 found)", 1});
+               11, "satellite_count", 33, "the epoch is cut short (2 satellites announced, 1 found)", 1});
   c.push_back({"v3 bad system", kHeader3 + epoch3(417, 0, 2) + "G12" + value(1.0) + "\n" + "X12" + value(1.0) + "\n",
-               12, "satellite", 1, "not a satellite 'X12'", 1});
+               13, "satellite", 1, "not a satellite 'X12'", 1});
   c.push_back({"v3 no epoch marker", kHeader3 + "G12" + value(1.0) + "\n" + epoch3(420, 0, 1) + "G12" + value(2.0) + "\n",
-               10, "epoch", 1, "an epoch line starts with '>'", 1});
-  c.push_back({"v3 bad clock", kHeader3 + epoch3(417, 0, 1, " 0.0000001x3456") + "G12" + value(1.0) + "\n", 10,
+               11, "epoch", 1, "an epoch line starts with '>'", 1});
+  c.push_back({"v3 bad clock", kHeader3 + epoch3(417, 0, 1, " 0.0000001x3456") + "G12" + value(1.0) + "\n", 11,
                "clock_offset", 42, "not a clock offset", 1});
   return c;
 }

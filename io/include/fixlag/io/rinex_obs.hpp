@@ -79,6 +79,10 @@ struct ObservationHeader {
   std::optional<CivilTime> first_observation;
   TimeSystem time_system = TimeSystem::kGps;  ///< of every epoch in the file
   int leap_seconds = -1;  ///< -1 when not given
+  /// "RCV CLOCK OFFS APPL": 1 when the epochs, ranges and phases were
+  /// corrected by the receiver clock offset given with each epoch, 0 when
+  /// not, -1 when the header does not say.
+  int receiver_clock_offset_applied = -1;
   std::map<int, int> glonass_frequency;  ///< slot -> frequency number k (RINEX 3 "GLONASS SLOT / FRQ #")
   int lines = 0;  ///< header lines
 
