@@ -114,8 +114,10 @@ TEST(GnssReadersFuzz, ObservationReaderSurvivesMutations) {
   }
 }
 
+// One file per test: ctest runs the tests of this program side by side.
 std::string tempFile(const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / "fixlag_fuzz_reader.tmp";
+  const auto path = std::filesystem::temp_directory_path() /
+                    (std::string("fixlag_fuzz_") + testing::UnitTest::GetInstance()->current_test_info()->name() + ".tmp");
   std::ofstream(path, std::ios::binary) << text;
   return path.string();
 }
