@@ -2,3 +2,6 @@ fixlag_add_test(test_io_reader SOURCES test_reader_berlin.cpp test_line_parser.c
 fixlag_add_test(test_io_bad_input SOURCES test_bad_input.cpp LIBS fixlag::io)
 fixlag_add_test(test_io_rinex_nav SOURCES test_rinex_nav.cpp LIBS fixlag::io)
 fixlag_add_test(test_io_truth_writers SOURCES test_truth_writers.cpp LIBS fixlag::io)
+fixlag_add_test(test_io_rinex_obs SOURCES test_rinex_obs.cpp LIBS fixlag::io)
+fixlag_add_test(test_io_sp3_code_bias SOURCES test_sp3_and_code_bias.cpp LIBS fixlag::io)
+fixlag_add_test(test_io_gnss_readers_fuzz SOURCES test_gnss_readers_fuzz.cpp LIBS fixlag::io)

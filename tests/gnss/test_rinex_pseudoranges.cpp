@@ -1,0 +1,193 @@
+// RINEX to pseudorange records on a static IGS station (ZIMM, 2021-01-01,
+// first hour): single-epoch fixes from the converted ranges land where the
+// station is (IGS20 coordinate), as RTKLIB's single-point fixes of the same
+// data do (1.65 m 3D median on L1, rtklib/summary.txt); without the
+// atmosphere models they land metres off, up (the delays push the fix).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "fixlag/common/constants.hpp"
+#include "fixlag/common/geodesy.hpp"
+#include "fixlag/gnss/rinex_pseudoranges.hpp"
+#include "fixlag/gnss/single_epoch_fix.hpp"
+
+namespace fixlag::gnss {
+namespace {
+
+const std::string kZimm = std::string(FIXLAG_SHARED_DIR) + "/data/rinex/igs_zimm_20210101/";
+const Eigen::Vector3d kZimmTruth(4331296.8452, 567556.1629, 4633134.1215);
+
+struct Errors {
+  double median_3d = 0, median_up = 0;
+  long epochs = 0;
+};
+
+Errors fixErrors(const PseudorangeModelOptions& options, int max_epochs) {
+  const auto nav = io::loadRinexNav(kZimm + "brdc0010.21n");
+  EXPECT_TRUE(nav.ok());
+  BroadcastEphemerides eph;
+  eph.add(*nav);
+  io::RinexObsReader reader(kZimm + "zimm0010.21o");
+  EXPECT_TRUE(reader.ok());
+  RinexPseudoranges converter(eph, reader.header(), options, eph.ionosphere("GPS"));
+  std::vector<double> e3, up;
+  io::ObservationEpoch epoch;
+  const Eigen::Matrix3d enu = ecefToEnuRotation(kZimmTruth);
+  while (static_cast<int>(e3.size()) < max_epochs && reader.next(epoch) == io::ReadStatus::kOk) {
+    const Epoch converted = converter.convert(epoch);
+    if (converted.pseudoranges.size() < 5) continue;
+    const SingleEpochFix fix = solveSingleEpochFix(converted.pseudoranges, robustSingleEpochFixOptions());
+    EXPECT_TRUE(fix.ok());
+    e3.push_back((fix.position - kZimmTruth).norm());
+    up.push_back((enu * (fix.position - kZimmTruth)).z());
+  }
+  Errors out;
+  out.epochs = static_cast<long>(e3.size());
+  std::nth_element(e3.begin(), e3.begin() + e3.size() / 2, e3.end());
+  std::nth_element(up.begin(), up.begin() + up.size() / 2, up.end());
+  out.median_3d = e3[e3.size() / 2];
+  out.median_up = up[up.size() / 2];
+  return out;
+}
+
+TEST(RinexPseudoranges, ZimmFixesFromConvertedRangesLandOnTheStation) {
+  if (!std::filesystem::exists(kZimm + "zimm0010.21o")) GTEST_SKIP() << kZimm << " is absent";
+  PseudorangeModelOptions options;
+  options.elevation_mask_deg = 15;  // as RTKLIB's run
+  const Errors modelled = fixErrors(options, 120);
+  EXPECT_EQ(modelled.epochs, 120);
+  EXPECT_LT(modelled.median_3d, 3.0);
+  PseudorangeModelOptions raw = options;
+  raw.ionosphere = raw.troposphere = false;
+  const Errors unmodelled = fixErrors(raw, 120);
+  EXPECT_GT(unmodelled.median_up, modelled.median_up + 3.0);
+  std::printf("ZIMM first hour, L1 C/A, el 15: median 3D %.2f m (up %.2f); without atmosphere %.2f m (up %.2f)\n",
+              modelled.median_3d, modelled.median_up, unmodelled.median_3d, unmodelled.median_up);
+}
+
+// ARL1 hour b with the day's SP3 orbits and clocks and the L1/L2
+// ionosphere-free combination of P1/P2: single-epoch fixes against GPSTk's
+// PRSolve on the same data (its per-epoch solutions, extracted from
+// PRSolve_Required.exp): the target is 0.5 m median distance.
+// Plain least squares, no elevation mask, as PRSolve was run (with RAIM).
+TEST(RinexPseudoranges, Arl1IonosphereFreeWithSp3AgreesWithGpstkPrsolve) {
+  const std::string dir = std::string(FIXLAG_SHARED_DIR) + "/data/rinex/gpstk_arl1_20150719/";
+  if (!std::filesystem::exists(dir + "arlm200b.15o")) GTEST_SKIP() << dir << " is absent";
+  const auto sp3 = io::loadSp3(dir + "test_input_sp3_nav_2015_200.sp3");
+  ASSERT_TRUE(sp3.ok());
+  const PreciseEphemerides precise(*sp3);
+  std::map<long, Eigen::Vector3d> gpstk;  // by seconds of week
+  {
+    std::ifstream in(dir + "rtklib/gpstk_PRSolve_Required_solutions.txt");
+    int week;
+    double sow, x, y, z;
+    int n, flag;
+    while (in >> week >> sow >> x >> y >> z >> n >> flag) gpstk[std::lround(sow)] = Eigen::Vector3d(x, y, z);
+  }
+  ASSERT_EQ(gpstk.size(), 120u);
+  io::RinexObsReader reader(dir + "arlm200b.15o");
+  ASSERT_TRUE(reader.ok());
+  PseudorangeModelOptions options;
+  options.ionosphere_free = true;
+  RinexPseudoranges converter(precise, reader.header(), options);
+  std::vector<double> distance;
+  Eigen::Vector3d mean_enu = Eigen::Vector3d::Zero();
+  std::vector<double> ours_truth, theirs_truth;
+  io::ObservationEpoch epoch;
+  while (reader.next(epoch) == io::ReadStatus::kOk) {
+    const Epoch converted = converter.convert(epoch);
+    const SingleEpochFix fix = solveSingleEpochFix(converted.pseudoranges, SingleEpochFixOptions{});
+    ASSERT_TRUE(fix.ok());
+    const auto it = gpstk.find(std::lround(secondsOfWeek(toGpst(epoch.time, reader.header().time_system))));
+    ASSERT_NE(it, gpstk.end());
+    distance.push_back((fix.position - it->second).norm());
+    mean_enu += ecefToEnuRotation(it->second) * (fix.position - it->second) / 120.0;
+    const Eigen::Vector3d truth(-740289.9180, -5457071.7340, 3207245.5420);
+    ours_truth.push_back((fix.position - truth).norm());
+    theirs_truth.push_back((it->second - truth).norm());
+  }
+  ASSERT_EQ(distance.size(), 120u);
+  std::sort(distance.begin(), distance.end());
+  std::printf("ARL1 hour b, IF + SP3: distance to GPSTk PRSolve median %.3f m, p95 %.3f m, max %.3f m\n",
+              distance[60], distance[113], distance.back());
+  std::sort(ours_truth.begin(), ours_truth.end());
+  std::sort(theirs_truth.begin(), theirs_truth.end());
+  std::printf("3D error median: fixlag %.3f m, PRSolve %.3f m\n", ours_truth[60], theirs_truth[60]);
+  std::printf("mean ENU offset from PRSolve: %.3f %.3f %.3f m\n", mean_enu.x(), mean_enu.y(), mean_enu.z());
+  EXPECT_LT(distance[60], 0.5);
+  EXPECT_LT(ours_truth[60], 2.5);  // PRSolve: 1.67 m
+}
+
+// P1-C1 biases move each GPS C/A range by c times its satellite's bias (in
+// the ionosphere-free combination by γ/(γ-1) times that), and nothing else.
+TEST(RinexPseudoranges, P1C1BiasesMoveTheCaRangesOfTheirSatellites) {
+  if (!std::filesystem::exists(kZimm + "brdc0010.21n")) GTEST_SKIP() << kZimm << " is absent";
+  const auto nav = io::loadRinexNav(kZimm + "brdc0010.21n");
+  ASSERT_TRUE(nav.ok());
+  BroadcastEphemerides eph;
+  eph.add(*nav);
+  io::CodeBiasFile biases;
+  biases.kind = "P1-C1";
+  biases.satellites.push_back({'G', 21, "", 2.0, 0.01, 1});
+  biases.satellites.push_back({'G', 23, "", -1.0, 0.01, 2});
+  const auto convert = [&](bool with_biases, bool dual) {
+    io::RinexObsReader reader(std::string(FIXLAG_TEST_DATA_DIR) + "/rinex/zimm0010_excerpt.21o");
+    EXPECT_TRUE(reader.ok());
+    PseudorangeModelOptions o;
+    o.ionosphere = o.troposphere = false;
+    o.ionosphere_free = dual;
+    if (dual) o.codes_first['G'] = {"C1"};  // the C/A code, as receivers without P1 give it
+    if (with_biases) o.p1_c1 = &biases;
+    EXPECT_TRUE(o.validate().ok());
+    RinexPseudoranges converter(eph, reader.header(), o);
+    io::ObservationEpoch e;
+    EXPECT_EQ(reader.next(e), io::ReadStatus::kOk);
+    const Epoch out = converter.convert(e);
+    if (with_biases) {
+      EXPECT_EQ(converter.stats().code_bias_applied, 2);
+      EXPECT_EQ(converter.stats().code_bias_missing, static_cast<long>(out.pseudoranges.size()) - 2);
+    }
+    return out.pseudoranges;
+  };
+  for (bool dual : {false, true}) {
+    const auto plain = convert(false, dual);
+    const auto biased = convert(true, dual);
+    ASSERT_EQ(plain.size(), biased.size());
+    ASSERT_GE(plain.size(), 5u);
+    const double gamma = (1575.42 / 1227.60) * (1575.42 / 1227.60);
+    const double scale = dual ? gamma / (gamma - 1.0) : 1.0;
+    for (std::size_t i = 0; i < plain.size(); ++i) {
+      const int prn = plain[i].satellite_id;
+      const double expected = prn == 21 ? 2.0 : prn == 23 ? -1.0 : 0.0;
+      EXPECT_NEAR(biased[i].pseudorange - plain[i].pseudorange, scale * kSpeedOfLight * expected * 1e-9, 1e-4) << "G" << prn;
+    }
+  }
+  PseudorangeModelOptions wrong;
+  io::CodeBiasFile p1p2;
+  p1p2.kind = "P1-P2";
+  wrong.p1_c1 = &p1p2;
+  EXPECT_FALSE(wrong.validate().ok());
+}
+
+TEST(RinexPseudoranges, OptionsAreValidated) {
+  PseudorangeModelOptions o;
+  EXPECT_TRUE(o.validate().ok());
+  o.systems = "GX";
+  EXPECT_FALSE(o.validate().ok());
+  o = {};
+  o.elevation_mask_deg = 95;
+  EXPECT_FALSE(o.validate().ok());
+  o = {};
+  o.variance_m2 = 0;
+  EXPECT_FALSE(o.validate().ok());
+  EXPECT_EQ(textSystemCode('E'), 8);
+  EXPECT_EQ(textSystemCode('C'), 32);
+  EXPECT_EQ(textSystemCode('X'), 0);
+}
+
+}  // namespace
+}  // namespace fixlag::gnss
