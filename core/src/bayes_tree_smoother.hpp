@@ -129,7 +129,7 @@ class BayesTreeSmoother final : public Smoother {
   std::optional<Failure> eliminateClique(int c, UpdateStats& stats);
   template <int N>
   bool choleskyUpper(Eigen::MatrixXd& R) const;
-  bool factorPD(Eigen::MatrixXd& R, double max_diag) const;
+  bool factorPD(Eigen::MatrixXd& R) const;
   Failure rankDeficient(const Clique& q);
   void commit(Staged& st) noexcept;
 
@@ -206,7 +206,7 @@ class BayesTreeSmoother final : public Smoother {
   std::vector<const double*> x_ptrs_, est_ptrs_;
   Eigen::VectorXd moved_;  // applyRelinearization: the retracted value
   std::vector<double> estimate_values_;  // ambient values, one factor's variables after another
-  Eigen::VectorXd rhs_, g_;
+  Eigen::VectorXd rhs_, g_, scale_;
   Eigen::MatrixXd H_, Hff_;
   detail::NestedRows structures_, adjacency_, separators_;
   detail::ConstrainedOrdering ordering_;

@@ -83,6 +83,61 @@ TEST_P(SmootherDegenerate, RankDeficientUpdateIsRefusedAndStateUnchanged) {
   EXPECT_TRUE(s->contains(x(6)));
 }
 
+// The rank test judges a pivot against its own variable's information, not
+// the clique's largest diagonal: a variable pinned with an information of
+// 1e19 (a navigation-grade bias walk) beside the chain's metre-level states
+// (information near 1) is well determined and is solved; the same 1e19
+// information on a difference only leaves a direction free and is still
+// refused.
+TEST_P(SmootherDegenerate, TinyVarianceIsSolvedAndAFreeDirectionStillRefused) {
+  auto s = make();
+  ASSERT_TRUE(s) << GetParam().name << " smoother not available";
+  run(*s, 6);
+  const double sigma = std::sqrt(1e-19);  // information 1e19 per component
+  const Key z = symbol('z', 0);
+  UpdateRequest stiff;
+  stiff.addVector(z, Eigen::Vector2d(0.1, 0.2), 5.0);
+  // z tied to x(5) by the chain's own motion model (information ~10) and
+  // pinned by the 1e19 prior: both in one clique.
+  stiff.addFactor(std::make_shared<test::CvFactor>(x(5), z, 1, 1.0, 0.1));
+  stiff.addFactor(std::make_shared<test::PriorFactor>(z, Eigen::Vector2d(5.2, 0.9), NoiseModel::isotropic(2, sigma)));
+  const UpdateResult r = s->update(stiff);
+  ASSERT_TRUE(r.ok()) << toString(r.status) << ": " << r.message;
+  // Against a batch Gauss-Newton solve of the same history.
+  FactorGraph graph = all_;
+  Values values = initial_;
+  for (const auto& f : stiff.factors) graph.push_back(f);
+  values.insertVector(z, stiff.variables[0].initial);
+  // The old rank test (relative to the largest diagonal) would call the
+  // batch's clique singular too; its sparse Cholesky already judges d_j
+  // against A_jj, so it solves.
+  const BatchSolverSummary b = solveBatch(graph, values);
+  ASSERT_TRUE(b.success) << b.message;
+  EXPECT_NEAR(s->estimate(z)->x(), 5.2, 1e-8);
+  EXPECT_NEAR(s->estimate(z)->y(), 0.9, 1e-8);
+  EXPECT_TRUE(test::nearRel(*s->estimate(x(5)), values.at(x(5)), 1e-6))
+      << s->estimate(x(5))->transpose() << " vs " << values.at(x(5)).transpose();
+  const auto cov = s->marginalCovariance(z);
+  ASSERT_TRUE(cov.has_value());
+  EXPECT_NEAR((*cov)(0, 0), 1e-19, 1e-21);
+  run(*s, 7);
+
+  // Two new 2D variables seen only through their difference, at the same
+  // 1e19 information: two of the four directions are free.
+  const Key a = symbol('a', 0), c = symbol('c', 0);
+  UpdateRequest loose;
+  loose.addVector(a, Eigen::Vector2d(1, 2), 6.0);
+  loose.addVector(c, Eigen::Vector2d(1.5, 2.5), 6.0);
+  loose.addFactor(std::make_shared<test::CvFactor>(a, c, 1, 1.0, 1e-19));
+  const Values before = s->estimates();
+  const std::size_t nf = s->numFactors();
+  const UpdateResult bad = s->update(loose);
+  EXPECT_EQ(bad.status, UpdateStatus::kRankDeficient) << toString(bad.status) << ": " << bad.message;
+  EXPECT_FALSE(s->contains(a));
+  EXPECT_FALSE(s->contains(c));
+  expectSameState(*s, before, nf);
+}
+
 TEST_P(SmootherDegenerate, DampingPolicyAcceptsTheSameUpdate) {
   auto s = make(DegeneracyPolicy::kDamping);
   ASSERT_TRUE(s) << GetParam().name << " smoother not available";
