@@ -150,6 +150,9 @@ void addRunCommand(CLI::App& app) {
   addTwoWordOption(cmd, "--imu-gap-epochs", a->options.imu_gap_epochs, "on", "off",
                    "gnss-imu: through a GNSS gap, make epochs at the GNSS rate from the IMU alone (flagged "
                    "imu_only in trajectory.csv)");
+  addTwoWordOption(cmd, "--correlated-errors", a->options.correlated_error_inflation, "on", "off",
+                   "gnss-imu: inflate a pseudorange's variance where its satellite's innovations persist longer "
+                   "than white noise does (multipath; docs/imu.md)");
   cmd->add_option("--lever-arm", a->lever_arm,
                   "gnss-imu: the antenna in the body frame (x forward, y left, z up), m, as X,Y,Z (default 0,0,0: "
                   "at the IMU); the trajectory is the IMU's")

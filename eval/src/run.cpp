@@ -644,14 +644,6 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   smoother_options.iterations = opt.iterations;
   smoother_options.relinearize_horizon = opt.relinearize_horizon;
   smoother_options.reweight_threshold = opt.reweight_threshold;
-  if (result.problem == "gnss-imu") {
-    // The random walk of a navigation-grade gyro bias (1e-9 rad/s/√s) has an
-    // information of 1e19 per epoch beside metre-level positions (1): the
-    // default relative pivot test (1e-12) calls such cliques deficient
-    // although every variable is well determined. Pivots still must be
-    // positive and finite.
-    smoother_options.rank_tolerance = std::min(smoother_options.rank_tolerance, 1e-24);
-  }
   gnss::ProblemOptions problem_options{*kernel};
   problem_options.lock_in.enabled = opt.lock_in_guard;
   if (opt.guard_fix_distance_m)
@@ -669,6 +661,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     problem_options.imu.stream.noise = *noise;
     problem_options.imu.stream.use_sample_variances = opt.imu_sample_variances;
     problem_options.imu.lever_arm = Eigen::Vector3d(opt.lever_arm[0], opt.lever_arm[1], opt.lever_arm[2]);
+    problem_options.imu.correlated_errors.enabled = opt.correlated_error_inflation;
   }
   // Checked once here, so that start() (and every restart) gets a smoother.
   if (const Status valid = smoother_options.validate(); !valid.ok()) {

@@ -12,9 +12,11 @@
 #include "fixlag/factors/constant_velocity_factor.hpp"
 #include "fixlag/factors/gravitation.hpp"
 #include "fixlag/factors/imu_factor.hpp"
+#include "fixlag/factors/pseudorange_model.hpp"
 #include "fixlag/factors/prior_factor.hpp"
 #include "fixlag/factors/random_walk_factor.hpp"
 #include "fixlag/gnss/backsubstitution.hpp"
+#include "fixlag/gnss/correlated_error_inflation.hpp"
 #include "fixlag/gnss/relinearization.hpp"
 #include "gnss_problem_base.hpp"
 
@@ -22,6 +24,7 @@ namespace fixlag::gnss {
 
 Status ImuProblemOptions::validate() const {
   if (Status s = stream.noise.validate(); !s.ok()) return s;
+  if (Status s = correlated_errors.validate(); !s.ok()) return s;
   const std::pair<const char*, double> positive[] = {
       {"zupt_window_s", zupt_window_s},
       {"zupt_force_scatter", zupt_force_scatter},
@@ -111,7 +114,8 @@ Eigen::VectorXd quaternion(const Eigen::Matrix3d& R) {
 class GnssImuProblem final : public GnssProblemBase {
  public:
   explicit GnssImuProblem(const ProblemOptions& options)
-      : GnssProblemBase(options, options.lock_in.fix_distance_m), imu_(options.imu), stream_(options.imu.stream) {}
+      : GnssProblemBase(options, options.lock_in.fix_distance_m), imu_(options.imu), stream_(options.imu.stream),
+        correlated_(options.imu.correlated_errors) {}
 
   std::string name() const override { return "gnss-imu"; }
   Eigen::Vector3d position(const Eigen::VectorXd& x) const override { return x.segment<3>(imu_state::kPosition); }
@@ -218,7 +222,10 @@ class GnssImuProblem final : public GnssProblemBase {
 
     planIsbs(epoch, plan, x.segment<3>(imu_state::kPosition), x[imu_state::kClock], isbs_);
     if (!plan.imu_only) sampleGuardFix(epoch, plan);
-    if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout, leverArmKey(plan), leverArm(R, x.segment<3>(imu_state::kPosition)));
+    const Eigen::Vector3d lever = leverArm(R, x.segment<3>(imu_state::kPosition));
+    const std::vector<double>& scales =
+        correlatedErrorScales(epoch, plan, x.segment<3>(imu_state::kPosition) + R * lever, x[imu_state::kClock]);
+    if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout, leverArmKey(plan), lever, &scales);
         !added.ok()) return refuse(plan, std::move(added));
     return plan;
   }
@@ -265,6 +272,28 @@ class GnssImuProblem final : public GnssProblemBase {
 
  private:
   /// The attitude the pseudoranges read, 0 without a lever arm.
+  /// Per pseudorange of the epoch, the factor on its variance from the
+  /// persistence of its satellite's innovations against the IMU prediction
+  /// (antenna position, predicted clock, known ISBs; CorrelatedErrorInflation).
+  const std::vector<double>& correlatedErrorScales(const Epoch& epoch, const EpochPlan& plan,
+                                                   const Eigen::Vector3d& antenna, double clock) {
+    const std::vector<double> isb = knownIsbs(isbs_.keys, isbs_.values);
+    sat_ids_.clear();
+    innovations_.clear();
+    variances_.clear();
+    for (const auto& m : epoch.pseudoranges) {
+      const int slot = slotOf(static_cast<int>(m.system));
+      double offset = std::numeric_limits<double>::quiet_NaN();
+      if (slot == -1) offset = 0;
+      else if (slot >= 0 && slot < static_cast<int>(isb.size())) offset = isb[slot];
+      const Eigen::Vector3d s(m.satellite[0], m.satellite[1], m.satellite[2]);
+      sat_ids_.push_back(m.satellite_id + 1000 * static_cast<int>(m.system));
+      innovations_.push_back(m.pseudorange - plan.clock_correction_m - predictPseudorange(s, antenna, clock, offset));
+      variances_.push_back(m.variance);
+    }
+    return correlated_.update(epoch.time, sat_ids_, innovations_, variances_);
+  }
+
   Key leverArmKey(const EpochPlan& plan) const { return imu_.lever_arm.isZero() ? 0 : plan.attitude_key; }
   /// The lever arm the epoch's pseudoranges use. Until the heading is known
   /// only its part along the vertical (body frame, from the attitude guess
@@ -400,6 +429,9 @@ class GnssImuProblem final : public GnssProblemBase {
   bool heading_known_ = false, heading_pending_ = false, had_standstill_ = false;
   double heading_time_ = std::numeric_limits<double>::infinity();
   IsbChain isbs_;
+  CorrelatedErrorInflation correlated_;
+  std::vector<int> sat_ids_;
+  std::vector<double> innovations_, variances_;
 };
 
 }  // namespace

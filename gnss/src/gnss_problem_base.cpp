@@ -135,7 +135,8 @@ double GnssProblemBase::isbGuess(const Epoch& epoch, int system, const Eigen::Ve
 
 Status GnssProblemBase::addPseudorange(EpochPlan& plan, const PseudorangeRecord& m, double correction,
                                        Key state, Key isb_key, const GnssStateLayout& layout, Key attitude_key,
-                                       const Eigen::Vector3d& lever_arm) {
+                                       const Eigen::Vector3d& lever_arm, double variance_scale) {
+  const double variance = m.variance * variance_scale;
   const Eigen::Vector3d s(m.satellite[0], m.satellite[1], m.satellite[2]);
   const double rho = m.pseudorange - correction;
   KernelProposals proposals;
@@ -155,9 +156,9 @@ Status GnssProblemBase::addPseudorange(EpochPlan& plan, const PseudorangeRecord&
   target.attitude_key = attitude_key;
   target.lever_arm = lever_arm;
   const Result<AddedPseudorange> added =
-      decision.switched() ? gnss::addPseudorange(plan.request, target, s, rho, m.variance, options_.kernel,
+      decision.switched() ? gnss::addPseudorange(plan.request, target, s, rho, variance, options_.kernel,
                                                  symbol('s', switch_counter_))
-                          : gnss::addPseudorange(plan.request, target, s, rho, m.variance, decision.kernel);
+                          : gnss::addPseudorange(plan.request, target, s, rho, variance, decision.kernel);
   if (!added.ok()) return Status::invalidArgument("could not build the epoch: " + added.status().message());
   if (added->switch_key != 0) ++switch_counter_;  // a refused pseudorange uses no key
   switch (decision.regime) {
@@ -280,16 +281,19 @@ void GnssProblemBase::acceptIsbs(const EpochPlan& plan, const Smoother& smoother
 
 Status GnssProblemBase::addEpochPseudoranges(const Epoch& epoch, EpochPlan& plan, const IsbChain& chain,
                                              const GnssStateLayout& range_layout, Key attitude_key,
-                                             const Eigen::Vector3d& lever_arm) {
-  for (const auto& m : epoch.pseudoranges) {
+                                             const Eigen::Vector3d& lever_arm,
+                                             const std::vector<double>* variance_scales) {
+  for (std::size_t i = 0; i < epoch.pseudoranges.size(); ++i) {
+    const PseudorangeRecord& m = epoch.pseudoranges[i];
+    const double scale = variance_scales && i < variance_scales->size() ? (*variance_scales)[i] : 1.0;
     const int slot = slotOf(static_cast<int>(m.system));
     Status added;
     if (slot == -1) {
       added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, 0, range_layout, attitude_key,
-                             lever_arm);
+                             lever_arm, scale);
     } else if (slot >= 0 && slot < static_cast<int>(chain.pending.size()) && chain.pending[slot] != 0) {
       added = addPseudorange(plan, m, plan.clock_correction_m, plan.state_key, chain.pending[slot], range_layout,
-                             attitude_key, lever_arm);
+                             attitude_key, lever_arm, scale);
     }
     if (!added.ok()) return added;
   }

@@ -72,7 +72,7 @@ class GnssProblemBase : public Problem {
   /// `attitude_key` non-zero: the antenna is at p + R·lever_arm (gnss-imu).
   Status addPseudorange(EpochPlan& plan, const PseudorangeRecord& m, double correction, Key state,
                         Key isb_key, const GnssStateLayout& layout, Key attitude_key = 0,
-                        const Eigen::Vector3d& lever_arm = Eigen::Vector3d::Zero());
+                        const Eigen::Vector3d& lever_arm = Eigen::Vector3d::Zero(), double variance_scale = 1.0);
 
   /// The per-epoch ISB variables of gnss-cv and gnss-imu: one 1-D variable
   /// per epoch and non-reference constellation ('i', epoch · 64 + slot),
@@ -100,7 +100,8 @@ class GnssProblemBase : public Problem {
   /// `range_layout` (the ISB in a separate variable); stops at the first refused.
   Status addEpochPseudoranges(const Epoch& epoch, EpochPlan& plan, const IsbChain& chain,
                               const GnssStateLayout& range_layout, Key attitude_key = 0,
-                              const Eigen::Vector3d& lever_arm = Eigen::Vector3d::Zero());
+                              const Eigen::Vector3d& lever_arm = Eigen::Vector3d::Zero(),
+                              const std::vector<double>* variance_scales = nullptr);
 
   /// Every fix_interval_epochs epochs: the epoch's own fix, for the guard.
   void sampleGuardFix(const Epoch& epoch, EpochPlan& plan);

@@ -90,10 +90,13 @@ TEST(RunImu, OpenSkyTracksTruthAndDetectsStandstills) {
   EXPECT_LE(att["pitch"]["median"].get<double>(), 0.2);
   EXPECT_LE(att["yaw_once_moving"]["median"].get<double>(), 1.0);
   EXPECT_EQ(r.inertial["events"]["heading_initialized"].get<long>(), 1);
-  // Consistency: measured 0.81 (the issue asks 0.85-0.99; docs/imu.md).
+  // Consistency, the issue's target: 85-99 % of the epochs inside the 95 %
+  // ellipsoid of the newest state's covariance (measured 0.96; 0.80 without
+  // the correlated-error inflation, 0.97 without it on the drive's clean
+  // lines alone: the multipath episodes are what made it optimistic).
   const double inside = r.inertial["consistency"]["share_inside_95"].get<double>();
-  EXPECT_GT(inside, 0.6);
-  EXPECT_LT(inside, 1.0);
+  EXPECT_GE(inside, 0.85);
+  EXPECT_LE(inside, 0.99);
 
   const Result<std::vector<StateTruth>> truth = loadStateTruth(simPrefix("open-sky_s1_consumer") + "_truth.txt");
   ASSERT_TRUE(truth.ok()) << truth.status().message();

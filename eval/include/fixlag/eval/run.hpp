@@ -85,6 +85,8 @@ struct RunOptions {
   bool imu_sample_variances = true;
   /// Make the epochs of a GNSS gap from the IMU alone at the GNSS rate (GnssGapFiller).
   bool imu_gap_epochs = true;
+  /// Inflate the variance of pseudoranges whose innovations persist (gnss::CorrelatedErrorInflation).
+  bool correlated_error_inflation = true;
   /// The antenna in the body frame (x forward, y left, z up), m; zero: at the IMU.
   std::array<double, 3> lever_arm{0.0, 0.0, 0.0};
   /// The simulator's full-state truth (`_truth.txt`): attitude errors in summary.json.

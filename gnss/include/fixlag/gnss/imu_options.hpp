@@ -6,6 +6,7 @@
 
 #include "fixlag/common/status.hpp"
 #include "fixlag/factors/imu_stream.hpp"
+#include "fixlag/gnss/correlated_error_inflation.hpp"
 
 namespace fixlag::gnss {
 
@@ -52,6 +53,11 @@ struct ImuProblemOptions {
   double tilt_sigma_moving_rad = 0.1;
   double heading_speed_mps = 3.0;
   double heading_sigma_floor_rad = 0.03;
+
+  /// Pseudorange variances inflated where a satellite's innovations
+  /// against the IMU prediction persist longer than white noise does
+  /// (multipath): without it the covariance is optimistic (docs/imu.md).
+  CorrelatedErrorOptions correlated_errors;
 
   /// Ok, or the first figure out of range.
   Status validate() const;
