@@ -206,7 +206,7 @@ class BayesTreeSmoother final : public Smoother {
   std::vector<const double*> x_ptrs_, est_ptrs_;
   Eigen::VectorXd moved_;  // applyRelinearization: the retracted value
   std::vector<double> estimate_values_;  // ambient values, one factor's variables after another
-  Eigen::VectorXd rhs_, g_, scale_;
+  Eigen::VectorXd rhs_, g_;
   Eigen::MatrixXd H_, Hff_;
   detail::NestedRows structures_, adjacency_, separators_;
   detail::ConstrainedOrdering ordering_;

@@ -116,9 +116,6 @@ struct Clique {
   Eigen::VectorXd d;
   Eigen::MatrixXd cache_H;  // information passed up, on the separator
   Eigen::VectorXd cache_g;
-  // The separator's information before elimination (the diagonal of the
-  // subtree's factors): the scale a pivot there is judged against.
-  Eigen::VectorXd cache_scale;
   std::uint64_t stamp = 0;  // detached or created in the current pass
 
   void reset() {

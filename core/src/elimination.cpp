@@ -271,13 +271,11 @@ std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& st
   q.sep_dim = n - q.frontal_dim;
   H_.setZero(n, n);
   g_.setZero(n);
-  scale_.setZero(n);
   for (int fi : q.factors) {
     const FactorSlot& s = factors_[fi];
     for (std::size_t i = 0; i < s.vars.size(); ++i) {
       const int oi = vars_[s.vars[i]].local, di = vars_[s.vars[i]].type.dim;
       g_.segment(oi, di) += s.b.segment(s.offsets[i], di);
-      scale_.segment(oi, di) += s.A.diagonal().segment(s.offsets[i], di);
       for (std::size_t j = 0; j < s.vars.size(); ++j) {
         const int oj = vars_[s.vars[j]].local, dj = vars_[s.vars[j]].type.dim;
         H_.block(oi, oj, di, dj) += s.A.block(s.offsets[i], s.offsets[j], di, dj);
@@ -290,7 +288,6 @@ std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& st
     for (int vi : k.separator) {
       const int di = vars_[vi].type.dim, oi = vars_[vi].local;
       g_.segment(oi, di) += k.cache_g.segment(oi_child, di);
-      scale_.segment(oi, di) += k.cache_scale.segment(oi_child, di);
       int oj_child = 0;
       for (int vj : k.separator) {
         const int dj = vars_[vj].type.dim;
@@ -311,7 +308,6 @@ std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& st
     const double lambda = options_.damping * std::max(1.0, max_diag);
     Hff_.diagonal().array() += lambda;
     H_.topLeftCorner(nf, nf) = Hff_;
-    scale_.head(nf).array() += lambda;
     ok = factorPD(q.R);
     if (!ok) return rankDeficient(q);
     stats.damped = true;
@@ -323,7 +319,6 @@ std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& st
     q.S.resize(nf, 0);
     q.cache_H.resize(0, 0);
     q.cache_g.resize(0);
-    q.cache_scale.resize(0);
     return std::nullopt;
   }
   q.S = H_.topRightCorner(nf, ns);
@@ -332,7 +327,6 @@ std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& st
   q.cache_H.noalias() -= q.S.transpose() * q.S;
   q.cache_g = g_.tail(ns);
   q.cache_g.noalias() -= q.S.transpose() * q.d;
-  q.cache_scale = scale_.tail(ns);
   return std::nullopt;
 }
 
@@ -347,14 +341,14 @@ bool BayesTreeSmoother::choleskyUpper(Eigen::MatrixXd& R) const {
 }
 
 // R = chol(Hff_)ᵀ (upper); false when a pivot is not positive enough:
-// R_ii² ≤ rank_tolerance × scale_i, the variable's own information before
-// elimination (its factors' diagonal, those of the subtree included). This
-// is the pivot test of the Jacobi-equilibrated system D^-½ H D^-½, as the
-// batch solver's sparse Cholesky judges d_j against A_jj: a direction with
-// an information of 1e19 next to one of 1 is not rank deficient, while one
-// that elimination cancels (only a difference observed) still is.
-// The frontal sizes of the GNSS problems (one epoch: 1 to 9) go through
-// fixed-size Eigen types, which unroll; others through dynamic ones.
+// R_ii² ≤ rank_tolerance × Hff_ii, the variable's own diagonal in the
+// clique's frontal block (its factors and what the children pass up). This
+// is the pivot test of the Jacobi-equilibrated block D^-½ Hff D^-½ (unit
+// diagonal), as the batch solver's sparse Cholesky judges d_j against
+// A_jj: an information of 1e19 (a navigation-grade bias walk) beside one of
+// 1 is not rank deficient, while a direction that elimination within the
+// block cancels (only a difference observed) still is. A relative test
+// against the largest diagonal called the first singular.
 bool BayesTreeSmoother::factorPD(Eigen::MatrixXd& R) const {
   bool ok = false;
   switch (Hff_.rows()) {
@@ -372,7 +366,7 @@ bool BayesTreeSmoother::factorPD(Eigen::MatrixXd& R) const {
   if (!ok) return false;
   for (int i = 0; i < R.rows(); ++i) {
     const double p = R(i, i);
-    if (!std::isfinite(p) || p * p <= options_.rank_tolerance * scale_[i]) return false;
+    if (!std::isfinite(p) || p * p <= options_.rank_tolerance * Hff_(i, i)) return false;
   }
   return true;
 }

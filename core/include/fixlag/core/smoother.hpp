@@ -74,10 +74,10 @@ struct SmootherOptions {
   /// clique's largest diagonal entry, with an absolute floor of the same value).
   double damping = 1e-6;
   /// A Cholesky pivot whose square is below rank_tolerance × the variable's
-  /// own information (the diagonal of its factors before elimination) is
-  /// rank deficient: the test of the Jacobi-equilibrated system, so a
-  /// well-determined direction of tiny variance (information 1e19) is not
-  /// called singular, and one the measurements leave free still is.
+  /// own diagonal in its clique's frontal block is rank deficient: the test
+  /// of the Jacobi-equilibrated block, so a well-determined direction of
+  /// tiny variance (information 1e19) is not called singular, and one the
+  /// block's factors leave free still is.
   double rank_tolerance = 1e-12;
 
   /// Ok, or the first option out of range with what to give instead
