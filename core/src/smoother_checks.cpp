@@ -50,7 +50,7 @@ Status SmootherOptions::validate() const {
   if (!(damping > 0) || !std::isfinite(damping))
     return outOfRange("damping", "> 0 and finite (relative diagonal damping)", damping);
   if (!(rank_tolerance >= 0 && rank_tolerance < 1))
-    return outOfRange("rank_tolerance", "in [0, 1) (a squared pivot relative to its variable's own information)",
+    return outOfRange("rank_tolerance", "in [0, 1) (a squared pivot relative to its variable's own diagonal)",
                       rank_tolerance);
   return Status::success();
 }
