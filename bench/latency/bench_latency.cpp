@@ -84,8 +84,11 @@ struct Options {
 const char* kUsage =
     "usage: bench_latency [options]\n"
     "  --data FILE            bundled drive (default: data/Berlin_Potsdamer_Platz_Input.txt)\n"
-    "  --drives LIST          berlin,sim (default both)\n"
-    "  --problems LIST        gnss-cv,gnss-odo (gnss-odo only on drives with odometry)\n"
+    "  --drives LIST          berlin,sim,file (default berlin,sim; file: --data under its own name)\n"
+    "  --problems LIST        gnss-cv,gnss-odo,gnss-imu (gnss-odo only on drives with odometry,\n"
+    "                         gnss-imu only on drives with imu lines); the problems of one kernel and lag\n"
+    "                         run one after the other, and gnss-imu's p50/p99 are also given as a\n"
+    "                         ratio to gnss-cv's on the same drive (the issue's target: p99 <= 1.5x)\n"
     "  --kernels LIST         default: every kernel of the default registry\n"
     "  --lags LIST            s (default 1,5,10,30,60,120)\n"
     "  --faults LIST          fault fractions f (default 0,0.3; sigma 50 m, seed 7)\n"
@@ -215,7 +218,11 @@ Result<Options> parseOptions(int argc, char** argv) {
   for (double l : o.lags)
     if (l <= 0) return Status::invalidArgument("every lag must be > 0; got " + std::to_string(l));
   for (const auto& d : o.drives)
-    if (d != "berlin" && d != "sim") return Status::invalidArgument("--drives takes berlin and/or sim; got '" + d + "'");
+    if (d != "berlin" && d != "sim" && d != "file")
+      return Status::invalidArgument("--drives takes berlin, sim and/or file; got '" + d + "'");
+  for (const auto& p : o.problems)
+    if (p != "gnss-cv" && p != "gnss-odo" && p != "gnss-imu")
+      return Status::invalidArgument("--problems takes gnss-cv, gnss-odo and/or gnss-imu; got '" + p + "'");
   for (double f : o.faults) {
     eval::FaultOptions fo;
     fo.fraction = f;
@@ -713,6 +720,34 @@ nlohmann::json rowJson(const Row& r) {
   return j;
 }
 
+// gnss-imu against gnss-cv on the same drive, fault level, kernel and lag.
+struct Ratio {
+  std::string drive, kernel;
+  double fault = 0, lag = 0, p50 = kNaN, p99 = kNaN;
+};
+
+std::vector<Ratio> imuToCvRatios(const std::vector<Row>& rows) {
+  std::vector<Ratio> out;
+  for (const auto& imu : rows) {
+    if (imu.problem != "gnss-imu" || !imu.error.empty()) continue;
+    for (const auto& cv : rows)
+      if (cv.problem == "gnss-cv" && cv.error.empty() && cv.drive == imu.drive && cv.fault == imu.fault &&
+          cv.kernel == imu.kernel && cv.lag == imu.lag)
+        out.push_back({imu.drive, imu.kernel, imu.fault, imu.lag, imu.figures.p50 / cv.figures.p50,
+                       imu.figures.p99 / cv.figures.p99});
+  }
+  return out;
+}
+
+void printRatios(const std::vector<Ratio>& ratios) {
+  if (ratios.empty()) return;
+  std::printf("gnss-imu / gnss-cv (same drive, fault, kernel, lag; target p99 ratio <= 1.5):\n");
+  std::printf("  %-24s %4s %-13s %5s %8s %8s\n", "drive", "f", "kernel", "lag", "p50", "p99");
+  for (const auto& q : ratios)
+    std::printf("  %-24s %4.2f %-13s %5g %8.2f %8.2f %s\n", q.drive.c_str(), q.fault, q.kernel.c_str(), q.lag, q.p50,
+                q.p99, q.p99 <= 1.5 ? "met" : "NOT met");
+}
+
 std::string fileSafe(std::string s) {
   for (char& c : s)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.')) c = '_';
@@ -818,8 +853,10 @@ int parentMain(const Options& o, int argc, char** argv) {
   std::vector<Drive> drives;
   std::string simulator;
   for (const auto& name : o.drives) {
-    if (name == "berlin") {
-      drives.push_back({"berlin", o.data, eval::defaultTruthPath(o.data).value_or("")});
+    if (name == "berlin" || name == "file") {
+      std::string label = name == "berlin" ? "berlin" : fs::path(o.data).stem().string();
+      if (label.size() > 6 && label.compare(label.size() - 6, 6, "_Input") == 0) label.resize(label.size() - 6);
+      drives.push_back({label, o.data, eval::defaultTruthPath(o.data).value_or("")});
       continue;
     }
     simulator = findSimulator(o);
@@ -865,19 +902,28 @@ int parentMain(const Options& o, int argc, char** argv) {
         std::fprintf(stderr, "note: %s\n", notes.back().c_str());
         continue;
       }
+      // What the drive supports: gnss-odo needs odom3 lines, gnss-imu imu lines.
+      std::vector<std::string> problems;
       for (const auto& problem : o.problems) {
         eval::RunOptions probe;
         probe.data_path = *data;
-        if (problem == "gnss-odo" && eval::resolveProblem(probe) != "gnss-odo") {
-          const std::string n = "gnss-odo skipped on " + drive.label + ": the drive has no odometry";
-          if (std::find(notes.begin(), notes.end(), n) == notes.end()) {
-            notes.push_back(n);
-            std::fprintf(stderr, "note: %s\n", n.c_str());
-          }
+        const bool usable = problem == "gnss-cv" || eval::resolveProblem(probe) == problem;
+        if (usable) {
+          problems.push_back(problem);
           continue;
         }
-        for (const auto& kernel : kernels)
-          for (double lag : o.lags) {
+        const std::string n = problem + " skipped on " + drive.label + ": the drive has no " +
+                              (problem == "gnss-odo" ? "odometry" : "imu lines");
+        if (std::find(notes.begin(), notes.end(), n) == notes.end()) {
+          notes.push_back(n);
+          std::fprintf(stderr, "note: %s\n", n.c_str());
+        }
+      }
+      // Problems innermost: the runs compared in a ratio are next to each
+      // other in time, so a change in the machine's load hits both.
+      for (const auto& kernel : kernels)
+        for (double lag : o.lags)
+          for (const auto& problem : problems) {
             Row key;
             key.problem = problem;
             key.drive = drive.label;
@@ -891,9 +937,10 @@ int parentMain(const Options& o, int argc, char** argv) {
             if (o.per_minute && rows.back().error.empty()) printMinutes(rows.back());
             std::fflush(stdout);
           }
-      }
     }
   }
+  const std::vector<Ratio> ratios = imuToCvRatios(rows);
+  printRatios(ratios);
   if (!o.plot_dir.empty()) writePlots(o, rows, kernels, commit, notes);
   for (const auto& n : notes) std::printf("note: %s\n", n.c_str());
   const std::string load_end = loadAverage();
@@ -914,6 +961,15 @@ int parentMain(const Options& o, int argc, char** argv) {
                         {"notes", notes}};
     j["results"] = nlohmann::json::array();
     for (const auto& r : rows) j["results"].push_back(rowJson(r));
+    j["imu_to_cv"] = nlohmann::json::array();
+    for (const auto& q : ratios)
+      j["imu_to_cv"].push_back({{"drive", q.drive},
+                                {"fault", q.fault},
+                                {"kernel", q.kernel},
+                                {"lag", q.lag},
+                                {"p50_ratio", toJson(q.p50)},
+                                {"p99_ratio", toJson(q.p99)},
+                                {"p99_within_1_5", q.p99 <= 1.5}});
     std::ofstream out(o.json_path);
     out << j.dump(2) << "\n";
     if (!out) {
