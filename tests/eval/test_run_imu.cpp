@@ -296,6 +296,26 @@ TEST(RunImu, EveryKernelIncrementalAndBatch) {
   }
 }
 
+// Navigation grade: the gyro bias walk has an information of 1e19 per
+// epoch beside metre-level states, and at standstill the heading's own
+// factors carry ~3e13 while its net information is its prior's. The core's
+// rank test (relative to each variable's diagonal in its clique) solves
+// every epoch with the default rank_tolerance; both a test relative to the
+// largest diagonal and one relative to the information before elimination
+// refused epochs of this start.
+TEST(RunImu, NavigationGradeStartIsSolvedWithTheDefaultRankTest) {
+  REQUIRE_SIM("deep-urban_s1_navigation");
+  RunOptions o = imuOptions(simPrefix("deep-urban_s1_navigation"), "switch");
+  o.imu_grade = "navigation";
+  o.max_epochs = 300;  // the 15 s standstill, the heading's initialization, the first seconds of driving
+  const RunResult r = run(o, test::registry());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.epochs_failed, 0);
+  EXPECT_EQ(r.epochs_solved, 300);
+  ASSERT_TRUE(r.filtered_errors.horizontal);
+  EXPECT_LT(r.filtered_errors.horizontal->median, 1.0);
+}
+
 TEST(RunImu, IncrementalFollowsBatch) {
   REQUIRE_SIM("open-sky_s1_consumer");
   const auto& reg = test::registry();
