@@ -222,12 +222,15 @@ std::string timeShifted(const std::string& file, double after, double shift, con
 }
 
 TEST(RunRobustness, ASmootherThatCannotGoOnStartsAfresh) {
-  // A 10,000 s outage leaves gnss-odo's state with no information that
-  // holds (the heading and clock have drifted without bound): the updates
-  // after it fail as rank deficient. Without a restart none recovers.
+  // A 1e8 s outage leaves gnss-odo's state with no information that holds
+  // (the heading and clock have drifted without bound): the updates after
+  // it fail. Without a restart none recovers. (A 1e4 s outage failed as
+  // rank deficient under a pivot test relative to the clique's largest
+  // diagonal; judged against each variable's own diagonal the smoother now
+  // goes through it, 45 km off for 6 s, then 30-80 m.)
   RunOptions o = test::berlinOptions("gnss-odo", "skew", 120);
-  o.data_path = timeShifted(test::berlinInput(), 12.0, 1e4, "gap_input.txt");
-  o.truth_path = timeShifted(test::berlinTruth(), 12.0, 1e4, "gap_truth.txt");
+  o.data_path = timeShifted(test::berlinInput(), 12.0, 1e8, "gap_input.txt");
+  o.truth_path = timeShifted(test::berlinTruth(), 12.0, 1e8, "gap_truth.txt");
   o.restart_after_failed_epochs = 0;
   const RunResult stuck = run(o, test::registry());
   ASSERT_TRUE(stuck.ok) << stuck.error;
