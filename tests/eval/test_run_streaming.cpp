@@ -271,7 +271,7 @@ TEST(RunStreaming, FailedEpochsKeepTheirReasonAsAnIndex) {
     for (std::string w; ss >> w;) f.push_back(w);
     if (f.size() < 2 || !(std::stod(f[1]) > 12.0)) return line;
     char buf[64];
-    std::snprintf(buf, sizeof buf, "%.6f", std::stod(f[1]) + 1e4);
+    std::snprintf(buf, sizeof buf, "%.6f", std::stod(f[1]) + 1e8);
     f[1] = buf;
     std::string joined;
     for (const auto& w : f) joined += (joined.empty() ? "" : " ") + w;
