@@ -129,7 +129,7 @@ class BayesTreeSmoother final : public Smoother {
   std::optional<Failure> eliminateClique(int c, UpdateStats& stats);
   template <int N>
   bool choleskyUpper(Eigen::MatrixXd& R) const;
-  bool factorPD(Eigen::MatrixXd& R, double max_diag) const;
+  bool factorPD(Eigen::MatrixXd& R) const;
   Failure rankDeficient(const Clique& q);
   void commit(Staged& st) noexcept;
 

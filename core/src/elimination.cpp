@@ -301,14 +301,14 @@ std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& st
   const int nf = q.frontal_dim, ns = q.sep_dim;
   const double max_diag = std::max(H_.diagonal().head(nf).cwiseAbs().maxCoeff(), 1e-300);
   Hff_ = H_.topLeftCorner(nf, nf);
-  bool ok = factorPD(q.R, max_diag);
+  bool ok = factorPD(q.R);
   if (!ok) {
     if (options_.degeneracy_policy != DegeneracyPolicy::kDamping || !H_.allFinite())
       return rankDeficient(q);
     const double lambda = options_.damping * std::max(1.0, max_diag);
     Hff_.diagonal().array() += lambda;
     H_.topLeftCorner(nf, nf) = Hff_;
-    ok = factorPD(q.R, max_diag);
+    ok = factorPD(q.R);
     if (!ok) return rankDeficient(q);
     stats.damped = true;
   }
@@ -340,10 +340,16 @@ bool BayesTreeSmoother::choleskyUpper(Eigen::MatrixXd& R) const {
   return true;
 }
 
-// R = chol(Hff_)ᵀ (upper); false when a pivot is not positive enough.
-// The frontal sizes of the GNSS problems (one epoch: 1 to 9) go through
-// fixed-size Eigen types, which unroll; others through dynamic ones.
-bool BayesTreeSmoother::factorPD(Eigen::MatrixXd& R, double max_diag) const {
+// R = chol(Hff_)ᵀ (upper); false when a pivot is not positive enough:
+// R_ii² ≤ rank_tolerance × Hff_ii, the variable's own diagonal in the
+// clique's frontal block (its factors and what the children pass up). This
+// is the pivot test of the Jacobi-equilibrated block D^-½ Hff D^-½ (unit
+// diagonal), as the batch solver's sparse Cholesky judges d_j against
+// A_jj: an information of 1e19 (a navigation-grade bias walk) beside one of
+// 1 is not rank deficient, while a direction that elimination within the
+// block cancels (only a difference observed) still is. A relative test
+// against the largest diagonal called the first singular.
+bool BayesTreeSmoother::factorPD(Eigen::MatrixXd& R) const {
   bool ok = false;
   switch (Hff_.rows()) {
     case 1: ok = choleskyUpper<1>(R); break;
@@ -360,7 +366,7 @@ bool BayesTreeSmoother::factorPD(Eigen::MatrixXd& R, double max_diag) const {
   if (!ok) return false;
   for (int i = 0; i < R.rows(); ++i) {
     const double p = R(i, i);
-    if (!std::isfinite(p) || p * p <= options_.rank_tolerance * max_diag) return false;
+    if (!std::isfinite(p) || p * p <= options_.rank_tolerance * Hff_(i, i)) return false;
   }
   return true;
 }

@@ -90,10 +90,13 @@ TEST(RunImu, OpenSkyTracksTruthAndDetectsStandstills) {
   EXPECT_LE(att["pitch"]["median"].get<double>(), 0.2);
   EXPECT_LE(att["yaw_once_moving"]["median"].get<double>(), 1.0);
   EXPECT_EQ(r.inertial["events"]["heading_initialized"].get<long>(), 1);
-  // Consistency: measured 0.81 (the issue asks 0.85-0.99; docs/imu.md).
+  // Consistency, the issue's target: 85-99 % of the epochs inside the 95 %
+  // ellipsoid of the newest state's covariance (measured 0.96; 0.80 without
+  // the correlated-error inflation, 0.97 without it on the drive's clean
+  // lines alone: the multipath episodes are what made it optimistic).
   const double inside = r.inertial["consistency"]["share_inside_95"].get<double>();
-  EXPECT_GT(inside, 0.6);
-  EXPECT_LT(inside, 1.0);
+  EXPECT_GE(inside, 0.85);
+  EXPECT_LE(inside, 0.99);
 
   const Result<std::vector<StateTruth>> truth = loadStateTruth(simPrefix("open-sky_s1_consumer") + "_truth.txt");
   ASSERT_TRUE(truth.ok()) << truth.status().message();
@@ -291,6 +294,26 @@ TEST(RunImu, EveryKernelIncrementalAndBatch) {
     // README); l2 itself is near 10 m here, the robust kernels near 1-3 m.
     EXPECT_LT(r.filtered_errors.horizontal->median, 25.0) << kernel;
   }
+}
+
+// Navigation grade: the gyro bias walk has an information of 1e19 per
+// epoch beside metre-level states, and at standstill the heading's own
+// factors carry ~3e13 while its net information is its prior's. The core's
+// rank test (relative to each variable's diagonal in its clique) solves
+// every epoch with the default rank_tolerance; both a test relative to the
+// largest diagonal and one relative to the information before elimination
+// refused epochs of this start.
+TEST(RunImu, NavigationGradeStartIsSolvedWithTheDefaultRankTest) {
+  REQUIRE_SIM("deep-urban_s1_navigation");
+  RunOptions o = imuOptions(simPrefix("deep-urban_s1_navigation"), "switch");
+  o.imu_grade = "navigation";
+  o.max_epochs = 300;  // the 15 s standstill, the heading's initialization, the first seconds of driving
+  const RunResult r = run(o, test::registry());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.epochs_failed, 0);
+  EXPECT_EQ(r.epochs_solved, 300);
+  ASSERT_TRUE(r.filtered_errors.horizontal);
+  EXPECT_LT(r.filtered_errors.horizontal->median, 1.0);
 }
 
 TEST(RunImu, IncrementalFollowsBatch) {
