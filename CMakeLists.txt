@@ -26,6 +26,7 @@ include(FixlagModules)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(SuiteSparse REQUIRED)        # cmake/FindSuiteSparse.cmake: CHOLMOD, CCOLAMD
 find_package(nlohmann_json 3 REQUIRED)
+find_package(NLopt REQUIRED)            # the error mixture's ML fit, `fixlag tune`
 find_package(Threads REQUIRED)
 
 if(FIXLAG_SANITIZE)

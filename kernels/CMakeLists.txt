@@ -1,4 +1,4 @@
-# Robust kernels: the M-estimators, switchable constraints, the conformance
+# Robust kernels: the M-estimators, the error mixture and its ML fit (NLopt), switchable constraints, the conformance
 # check and the name-based registry. The kernels shipped as plug-ins live in
 # plugins/builtin.
 fixlag_add_module(NAME kernels
@@ -12,4 +12,7 @@ fixlag_add_module(NAME kernels
     src/switchable_factor.cpp
     src/kernel_registry.cpp
     src/builtin_kernels.cpp
-  PUBLIC_DEPS fixlag::core)
+    src/error_mixture.cpp
+    src/mixture_kernel.cpp
+  PUBLIC_DEPS fixlag::core
+  PRIVATE_DEPS NLopt::nlopt)

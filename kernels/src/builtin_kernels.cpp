@@ -5,6 +5,7 @@
 
 #include "fixlag/kernels/kernel_registry.hpp"
 #include "fixlag/kernels/m_estimators.hpp"
+#include "fixlag/kernels/mixture_kernel.hpp"
 #include "fixlag/kernels/skewed_kernel.hpp"
 
 namespace fixlag {
@@ -36,6 +37,24 @@ constexpr KernelFlags kConvex{false, true, true};
 constexpr KernelFlags kRedescending{true, false, true};
 
 }  // namespace
+
+Result<ErrorMixture> autoKernelMixture(const KernelParams& p) {
+  const std::vector<double>& w = p.list("w");
+  const std::vector<double>& s = p.list("s");
+  const std::vector<double>& mu = p.list("mu");
+  if (w.size() != s.size() || w.size() != mu.size())
+    return Status::invalidArgument("w, s and mu need one value per component (got " + std::to_string(w.size()) +
+                                   ", " + std::to_string(s.size()) + " and " + std::to_string(mu.size()) + ")");
+  ErrorMixture m;
+  double total = 0;
+  for (double v : w) total += v;
+  for (std::size_t j = 0; j < w.size(); ++j) m.components.push_back({w[j], mu[j], s[j]});
+  // Weights as written to 4 digits need not sum to 1 exactly: normalize small slips.
+  if (total > 0 && std::isfinite(total) && std::abs(total - 1) < 1e-3)
+    for (auto& c : m.components) c.weight /= total;
+  if (Status st = m.validate(); !st.ok()) return st;
+  return m;
+}
 
 KernelRegistry KernelRegistry::withBuiltins() {
   KernelRegistry r;
@@ -92,6 +111,31 @@ Status KernelRegistry::addBuiltins() {
     if (!positiveFinite(late)) return Status::invalidArgument("late must be a positive finite number");
     if (!(floor >= 0) || !std::isfinite(floor)) return Status::invalidArgument("floor must be a finite number >= 0");
     return makeSkewKernel(early, late, floor);
+  });
+
+  // The error mixture's kernel; the GNSS problems refit the mixture online
+  // (gnss/auto_adaptation.hpp), these values are where it starts.
+  KernelDescriptor au;
+  au.name = "auto";
+  au.description =
+      "error mixture fitted online by maximum likelihood: inlier N(0,s0), late NLOS N(mu1<=0,s1), gross N(0,s2)";
+  au.parameters = {
+      {"w", kAutoDefaultWeights, "component weights, inlier first (they must sum to 1)", true},
+      {"s", kAutoDefaultSigmas, "component standard deviations (sigma units), one per weight", true},
+      {"mu", kAutoDefaultMeans, "component means (sigma units): inlier 0, outliers <= 0 (< 0: fitted, late)", true},
+      {"every", {kAutoDefaultEvery}, "accepted epochs between two fits to the window's residuals (0: never refit)", false},
+      {"min", {kAutoDefaultMinResiduals}, "residuals a fit needs (fewer: keep the last parameters)", false}};
+  au.family = KernelFamily::kMixture;
+  au.flags = {false, false, false};
+  add(std::move(au), [](const KernelParams& p) -> Result<RobustKernelPtr> {
+    Result<ErrorMixture> m = autoKernelMixture(p);
+    if (!m.ok()) return m.status();
+    const double every = p.scalar("every"), min = p.scalar("min");
+    if (!(every >= 0) || !std::isfinite(every) || every != std::floor(every))
+      return Status::invalidArgument("every must be a whole number >= 0");
+    if (!(min >= 2) || !std::isfinite(min) || min != std::floor(min))
+      return Status::invalidArgument("min must be a whole number >= 2");
+    return RobustKernelPtr(std::make_shared<const MixtureKernel>(std::move(*m)));
   });
 
   KernelDescriptor sw;

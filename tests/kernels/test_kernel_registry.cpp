@@ -56,7 +56,7 @@ TEST(KernelParams, AMissingParameterReadsAsNoValue) {
 
 TEST(KernelRegistry, BuiltinsAreListedSorted) {
   const KernelRegistry r = KernelRegistry::withBuiltins();
-  EXPECT_EQ(r.names(), (std::vector<std::string>{"cauchy", "dcs", "geman-mcclure", "huber", "l2", "skew",
+  EXPECT_EQ(r.names(), (std::vector<std::string>{"auto", "cauchy", "dcs", "geman-mcclure", "huber", "l2", "skew",
                                                  "switch", "tukey", "welsch"}));
   for (const auto& d : r.descriptors()) {
     EXPECT_FALSE(d->description.empty()) << d->name;
@@ -88,7 +88,7 @@ TEST(KernelRegistry, UnknownNameListsTheKnownOnes) {
   EXPECT_FALSE(res.ok());
   EXPECT_EQ(res.status().code(), StatusCode::kNotFound);
   EXPECT_EQ(res.status().message(),
-            "unknown kernel 'cauhcy'; known: cauchy, dcs, geman-mcclure, huber, l2, skew, switch, tukey, welsch");
+            "unknown kernel 'cauhcy'; known: auto, cauchy, dcs, geman-mcclure, huber, l2, skew, switch, tukey, welsch");
 }
 
 TEST(KernelRegistry, BadParametersSayWhatTheKernelTakes) {

@@ -1,0 +1,311 @@
+#include "fixlag/kernels/error_mixture.hpp"
+
+#include <nlopt.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
+
+namespace fixlag {
+namespace {
+
+constexpr double kHalfLog2Pi = 0.91893853320467274178;
+
+bool finite(double v) { return std::isfinite(v); }
+
+std::string number(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+// log N(e; mean, sigma²) + log weight for every component, and their log-sum-exp.
+double componentLogs(const ErrorMixture& m, double e, double* logs) {
+  double best = -std::numeric_limits<double>::infinity();
+  for (std::size_t j = 0; j < m.components.size(); ++j) {
+    const MixtureComponent& c = m.components[j];
+    const double z = (e - c.mean) / c.sigma;
+    logs[j] = std::log(c.weight) - std::log(c.sigma) - kHalfLog2Pi - 0.5 * z * z;
+    best = std::max(best, logs[j]);
+  }
+  double sum = 0;
+  for (std::size_t j = 0; j < m.components.size(); ++j) sum += std::exp(logs[j] - best);
+  return best + std::log(sum);
+}
+
+}  // namespace
+
+const char* toString(MixtureFitOutcome outcome) {
+  switch (outcome) {
+    case MixtureFitOutcome::kFitted: return "fitted";
+    case MixtureFitOutcome::kTooFew: return "too few residuals";
+    case MixtureFitOutcome::kNoSpread: return "residuals all equal";
+    case MixtureFitOutcome::kFailed: return "optimizer failed";
+    case MixtureFitOutcome::kNotImproved: return "likelihood not improved";
+  }
+  return "?";
+}
+
+Status ErrorMixture::validate() const {
+  if (components.size() < 2)
+    return Status::invalidArgument("an error mixture needs an inlier and at least one outlier component; got " +
+                                   std::to_string(components.size()) + " component(s)");
+  double total = 0;
+  for (std::size_t j = 0; j < components.size(); ++j) {
+    const MixtureComponent& c = components[j];
+    const std::string which = "component " + std::to_string(j) + ": ";
+    if (!(c.weight > 0) || !finite(c.weight)) return Status::invalidArgument(which + "weight must be positive and finite; got " + number(c.weight));
+    if (!(c.sigma > 0) || !finite(c.sigma)) return Status::invalidArgument(which + "sigma must be positive and finite; got " + number(c.sigma));
+    if (!finite(c.mean)) return Status::invalidArgument(which + "mean must be finite");
+    if (c.mean > 0)
+      return Status::invalidArgument(which + "mean must be <= 0 (an outlier component is symmetric or late, e < 0); got " +
+                                     number(c.mean));
+    total += c.weight;
+  }
+  if (components[0].mean != 0) return Status::invalidArgument("component 0 (the inlier) must have mean 0; got " + number(components[0].mean));
+  if (std::abs(total - 1) > 1e-6) return Status::invalidArgument("the weights must sum to 1; they sum to " + number(total));
+  return Status::success();
+}
+
+double ErrorMixture::logDensity(double e) const {
+  std::vector<double> logs(components.size());
+  return componentLogs(*this, e, logs.data());
+}
+
+double ErrorMixture::logDensityDerivative(double e) const {
+  std::vector<double> logs(components.size());
+  const double lp = componentLogs(*this, e, logs.data());
+  double d = 0;
+  for (std::size_t j = 0; j < components.size(); ++j) {
+    const MixtureComponent& c = components[j];
+    d -= std::exp(logs[j] - lp) * (e - c.mean) / (c.sigma * c.sigma);
+  }
+  return d;
+}
+
+double ErrorMixture::meanNegativeLogLikelihood(const std::vector<double>& residuals) const {
+  if (residuals.empty()) return std::numeric_limits<double>::infinity();
+  std::vector<double> logs(components.size());
+  double sum = 0;
+  for (double e : residuals) sum -= componentLogs(*this, e, logs.data());
+  return sum / static_cast<double>(residuals.size());
+}
+
+std::string ErrorMixture::toSpecParameters() const {
+  std::ostringstream w, s, mu;
+  w.precision(4);
+  s.precision(4);
+  mu.precision(4);
+  for (std::size_t j = 0; j < components.size(); ++j) {
+    const char* sep = j ? "," : "";
+    w << sep << components[j].weight;
+    s << sep << components[j].sigma;
+    mu << sep << components[j].mean;
+  }
+  return "w=" + w.str() + ":s=" + s.str() + ":mu=" + mu.str();
+}
+
+Status ErrorMixtureBounds::validate() const {
+  auto bad = [](const std::string& what) { return Status::invalidArgument("error mixture bounds: " + what); };
+  if (!(min_inlier_sigma > 0 && min_inlier_sigma <= max_inlier_sigma && finite(max_inlier_sigma)))
+    return bad("need 0 < min_inlier_sigma <= max_inlier_sigma < inf");
+  if (!(min_outlier_sigma > 0 && min_outlier_sigma <= max_outlier_sigma && finite(max_outlier_sigma)))
+    return bad("need 0 < min_outlier_sigma <= max_outlier_sigma < inf");
+  if (!(min_mean <= 0) || !finite(min_mean)) return bad("min_mean must be finite and <= 0");
+  if (!(min_weight > 0 && min_weight < 1)) return bad("min_weight must be in (0, 1)");
+  return Status::success();
+}
+
+Status ErrorMixtureFitOptions::validate() const {
+  if (Status s = bounds.validate(); !s.ok()) return s;
+  if (min_residuals < 2) return Status::invalidArgument("error mixture fit: min_residuals must be >= 2");
+  if (!(min_spread >= 0) || !finite(min_spread)) return Status::invalidArgument("error mixture fit: min_spread must be finite and >= 0");
+  if (max_evaluations < 1) return Status::invalidArgument("error mixture fit: max_evaluations must be >= 1");
+  if (!(relative_tolerance > 0)) return Status::invalidArgument("error mixture fit: relative_tolerance must be > 0");
+  if (!(max_abs_residual > 0)) return Status::invalidArgument("error mixture fit: max_abs_residual must be > 0");
+  return Status::success();
+}
+
+MixtureLikelihood::MixtureLikelihood(const ErrorMixture& structure, const ErrorMixtureBounds& bounds)
+    : k_(structure.components.size()), bounds_(bounds) {
+  fit_mean_.assign(k_, false);
+  for (std::size_t j = 1; j < k_; ++j)
+    fit_mean_[j] = j < bounds.fit_mean.size() ? bool(bounds.fit_mean[j]) : structure.components[j].mean < 0;
+  mean_index_.assign(k_, -1);
+  fixed_mean_.assign(k_, 0.0);
+  std::size_t n = (k_ - 1) + k_;
+  for (std::size_t j = 0; j < k_; ++j) {
+    fixed_mean_[j] = structure.components[j].mean;
+    if (fit_mean_[j]) mean_index_[j] = static_cast<int>(n++);
+  }
+  dimension_ = n;
+}
+
+std::vector<double> MixtureLikelihood::pack(const ErrorMixture& m) const {
+  std::vector<double> x(dimension_);
+  const double w0 = m.components[0].weight;
+  for (std::size_t j = 1; j < k_; ++j) x[j - 1] = std::log(m.components[j].weight / w0);
+  for (std::size_t j = 0; j < k_; ++j) x[k_ - 1 + j] = std::log(m.components[j].sigma);
+  for (std::size_t j = 0; j < k_; ++j)
+    if (mean_index_[j] >= 0) x[mean_index_[j]] = m.components[j].mean;
+  return x;
+}
+
+ErrorMixture MixtureLikelihood::unpack(const std::vector<double>& x) const {
+  ErrorMixture m;
+  m.components.resize(k_);
+  double total = 1;
+  for (std::size_t j = 1; j < k_; ++j) total += std::exp(x[j - 1]);
+  for (std::size_t j = 0; j < k_; ++j) {
+    MixtureComponent& c = m.components[j];
+    c.weight = (j == 0 ? 1.0 : std::exp(x[j - 1])) / total;
+    c.sigma = std::exp(x[k_ - 1 + j]);
+    c.mean = mean_index_[j] >= 0 ? x[mean_index_[j]] : fixed_mean_[j];
+  }
+  return m;
+}
+
+void MixtureLikelihood::bounds(std::vector<double>& lower, std::vector<double>& upper) const {
+  lower.assign(dimension_, 0);
+  upper.assign(dimension_, 0);
+  const double logit = std::log(1 / bounds_.min_weight);
+  for (std::size_t j = 1; j < k_; ++j) {
+    lower[j - 1] = -logit;
+    upper[j - 1] = logit;
+  }
+  for (std::size_t j = 0; j < k_; ++j) {
+    lower[k_ - 1 + j] = std::log(j == 0 ? bounds_.min_inlier_sigma : bounds_.min_outlier_sigma);
+    upper[k_ - 1 + j] = std::log(j == 0 ? bounds_.max_inlier_sigma : bounds_.max_outlier_sigma);
+    if (mean_index_[j] >= 0) {
+      lower[mean_index_[j]] = bounds_.min_mean;
+      upper[mean_index_[j]] = 0;
+    }
+  }
+}
+
+double MixtureLikelihood::value(const std::vector<double>& x, const std::vector<double>& residuals,
+                                std::vector<double>* gradient) const {
+  const ErrorMixture m = unpack(x);
+  if (gradient) gradient->assign(dimension_, 0.0);
+  std::vector<double> logs(k_);
+  double sum = 0;
+  for (double e : residuals) {
+    const double lp = componentLogs(m, e, logs.data());
+    sum -= lp;
+    if (!gradient) continue;
+    std::vector<double>& g = *gradient;
+    for (std::size_t j = 0; j < k_; ++j) {
+      const MixtureComponent& c = m.components[j];
+      const double gamma = std::exp(logs[j] - lp);
+      const double d = (e - c.mean) / c.sigma;
+      if (j > 0) g[j - 1] -= gamma - c.weight;
+      g[k_ - 1 + j] -= gamma * (d * d - 1);
+      if (mean_index_[j] >= 0) g[mean_index_[j]] -= gamma * d / c.sigma;
+    }
+  }
+  const double n = static_cast<double>(residuals.size());
+  if (gradient)
+    for (double& v : *gradient) v /= n;
+  return sum / n;
+}
+
+MixtureFitResult fitErrorMixture(const std::vector<double>& residuals, const ErrorMixture& start,
+                                 const ErrorMixtureFitOptions& options) noexcept {
+  MixtureFitResult r;
+  r.mixture = start;
+  if (!start.validate().ok() || !options.validate().ok()) return r;
+  try {
+    std::vector<double> e;
+    e.reserve(residuals.size());
+    for (double v : residuals)
+      if (finite(v)) e.push_back(std::clamp(v, -options.max_abs_residual, options.max_abs_residual));
+    if (e.size() < options.min_residuals) {
+      r.outcome = MixtureFitOutcome::kTooFew;
+      return r;
+    }
+    const double mean = std::accumulate(e.begin(), e.end(), 0.0) / static_cast<double>(e.size());
+    double var = 0;
+    for (double v : e) var += (v - mean) * (v - mean);
+    if (std::sqrt(var / static_cast<double>(e.size())) <= options.min_spread) {
+      r.outcome = MixtureFitOutcome::kNoSpread;
+      return r;
+    }
+
+    const MixtureLikelihood likelihood(start, options.bounds);
+    std::vector<double> lower, upper;
+    likelihood.bounds(lower, upper);
+    std::vector<double> x = likelihood.pack(start);
+    for (std::size_t i = 0; i < x.size(); ++i) x[i] = std::clamp(x[i], lower[i], upper[i]);
+    r.start_nll = start.meanNegativeLogLikelihood(e);
+
+    // The best point evaluated: NLopt may stop with an exception (round-off)
+    // after it has already found a better one.
+    struct Context {
+      const MixtureLikelihood* likelihood;
+      const std::vector<double>* residuals;
+      std::vector<double> best_x;
+      double best = std::numeric_limits<double>::infinity();
+      int evaluations = 0;
+    } context{&likelihood, &e, x, std::numeric_limits<double>::infinity(), 0};
+    nlopt::opt opt(nlopt::LD_LBFGS, static_cast<unsigned>(x.size()));
+    opt.set_lower_bounds(lower);
+    opt.set_upper_bounds(upper);
+    opt.set_maxeval(options.max_evaluations);
+    opt.set_xtol_rel(options.relative_tolerance);
+    opt.set_ftol_rel(1e-10);
+    opt.set_min_objective(
+        [](const std::vector<double>& xv, std::vector<double>& grad, void* data) -> double {
+          auto* c = static_cast<Context*>(data);
+          ++c->evaluations;
+          std::vector<double> g;
+          const double f = c->likelihood->value(xv, *c->residuals, grad.empty() ? nullptr : &g);
+          if (!grad.empty()) grad = g;
+          if (finite(f) && f < c->best) {
+            c->best = f;
+            c->best_x = xv;
+          }
+          return f;
+        },
+        &context);
+    double f = 0;
+    try {
+      opt.optimize(x, f);
+    } catch (const nlopt::roundoff_limited&) {
+      // keep the best point seen
+    } catch (const nlopt::forced_stop&) {
+    } catch (const std::exception&) {
+      r.evaluations = context.evaluations;
+      r.nll = r.start_nll;
+      return r;  // kFailed
+    }
+    r.evaluations = context.evaluations;
+    if (!finite(context.best)) {
+      r.nll = r.start_nll;
+      return r;
+    }
+    const ErrorMixture fitted = likelihood.unpack(context.best_x);
+    const double nll = fitted.meanNegativeLogLikelihood(e);
+    if (!finite(nll) || !fitted.validate().ok()) {
+      r.nll = r.start_nll;
+      return r;
+    }
+    if (!(nll < r.start_nll - 1e-12)) {
+      r.outcome = MixtureFitOutcome::kNotImproved;
+      r.nll = r.start_nll;
+      return r;
+    }
+    r.outcome = MixtureFitOutcome::kFitted;
+    r.mixture = fitted;
+    r.nll = nll;
+    return r;
+  } catch (...) {
+    r.outcome = MixtureFitOutcome::kFailed;
+    r.mixture = start;
+    return r;
+  }
+}
+
+}  // namespace fixlag

@@ -1,0 +1,196 @@
+// The error mixture's ML fit (error_mixture.hpp) and its kernel
+// (mixture_kernel.hpp): parameters recovered from samples drawn from known
+// mixtures, the fall-backs, the analytic gradient against finite differences.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "fixlag/kernels/conformance.hpp"
+#include "fixlag/kernels/error_mixture.hpp"
+#include "fixlag/kernels/kernel_registry.hpp"
+#include "fixlag/kernels/mixture_kernel.hpp"
+
+namespace fixlag {
+namespace {
+
+std::vector<double> draw(const ErrorMixture& m, std::size_t n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> z(0.0, 1.0);
+  std::vector<double> out;
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    double r = u(rng), acc = 0;
+    std::size_t j = 0;
+    for (; j + 1 < m.components.size(); ++j) {
+      acc += m.components[j].weight;
+      if (r < acc) break;
+    }
+    out.push_back(m.components[j].mean + m.components[j].sigma * z(rng));
+  }
+  return out;
+}
+
+ErrorMixture mixture(std::vector<MixtureComponent> c) { return ErrorMixture{std::move(c)}; }
+
+ErrorMixture defaultStart() {
+  ErrorMixture m;
+  for (std::size_t j = 0; j < kAutoDefaultWeights.size(); ++j)
+    m.components.push_back({kAutoDefaultWeights[j], kAutoDefaultMeans[j], kAutoDefaultSigmas[j]});
+  return m;
+}
+
+void expectClose(const ErrorMixture& fitted, const ErrorMixture& truth, double weight_tol, double sigma_rel,
+                 double mean_tol) {
+  ASSERT_EQ(fitted.components.size(), truth.components.size());
+  for (std::size_t j = 0; j < truth.components.size(); ++j) {
+    SCOPED_TRACE("component " + std::to_string(j));
+    EXPECT_NEAR(fitted.components[j].weight, truth.components[j].weight, weight_tol);
+    EXPECT_NEAR(fitted.components[j].sigma, truth.components[j].sigma, sigma_rel * truth.components[j].sigma);
+    EXPECT_NEAR(fitted.components[j].mean, truth.components[j].mean, mean_tol);
+  }
+}
+
+TEST(ErrorMixtureFit, RecoversInlierLateNlosAndGrossComponents) {
+  const ErrorMixture truth = mixture({{0.7, 0.0, 1.0}, {0.2, -5.0, 2.0}, {0.1, 0.0, 40.0}});
+  const std::vector<double> e = draw(truth, 20000, 1);
+  const MixtureFitResult r = fitErrorMixture(e, defaultStart());
+  ASSERT_EQ(r.outcome, MixtureFitOutcome::kFitted) << toString(r.outcome);
+  EXPECT_LT(r.nll, r.start_nll);
+  expectClose(r.mixture, truth, 0.02, 0.08, 0.25);
+  // The truth is no better on these samples than the ML fit (it is the ML fit up to round-off).
+  EXPECT_LE(r.nll, truth.meanNegativeLogLikelihood(e) + 1e-6);
+}
+
+TEST(ErrorMixtureFit, RecoversAOneSidedOutlierComponent) {
+  // Inlier narrower than the stated sigma, every outlier late (e < 0).
+  const ErrorMixture truth = mixture({{0.85, 0.0, 0.5}, {0.15, -8.0, 3.0}});
+  const std::vector<double> e = draw(truth, 10000, 7);
+  const ErrorMixture start = mixture({{0.5, 0.0, 1.0}, {0.5, -1.0, 5.0}});
+  const MixtureFitResult r = fitErrorMixture(e, start);
+  ASSERT_EQ(r.outcome, MixtureFitOutcome::kFitted) << toString(r.outcome);
+  expectClose(r.mixture, truth, 0.015, 0.06, 0.2);
+}
+
+TEST(ErrorMixtureFit, SymmetricOutlierMeanStaysAtZero) {
+  const ErrorMixture truth = mixture({{0.8, 0.0, 1.0}, {0.2, 0.0, 20.0}});
+  const MixtureFitResult r = fitErrorMixture(draw(truth, 5000, 3), mixture({{0.9, 0.0, 1.5}, {0.1, 0.0, 5.0}}));
+  ASSERT_TRUE(r.fitted());
+  EXPECT_EQ(r.mixture.components[1].mean, 0.0);
+  expectClose(r.mixture, truth, 0.02, 0.1, 0.0);
+}
+
+TEST(ErrorMixtureFit, DegenerateWindowsKeepThePreviousParameters) {
+  const ErrorMixture start = defaultStart();
+  auto same = [&](const MixtureFitResult& r) {
+    for (std::size_t j = 0; j < start.components.size(); ++j) {
+      EXPECT_EQ(r.mixture.components[j].weight, start.components[j].weight);
+      EXPECT_EQ(r.mixture.components[j].sigma, start.components[j].sigma);
+      EXPECT_EQ(r.mixture.components[j].mean, start.components[j].mean);
+    }
+  };
+  const std::vector<double> few = draw(start, 10, 2);
+  MixtureFitResult r = fitErrorMixture(few, start);
+  EXPECT_EQ(r.outcome, MixtureFitOutcome::kTooFew);
+  same(r);
+  r = fitErrorMixture(std::vector<double>(500, 0.37), start);
+  EXPECT_EQ(r.outcome, MixtureFitOutcome::kNoSpread);
+  same(r);
+  r = fitErrorMixture(std::vector<double>(500, std::nan("")), start);
+  EXPECT_EQ(r.outcome, MixtureFitOutcome::kTooFew);
+  same(r);
+  // One evaluation is the start itself: nothing better found, start kept.
+  ErrorMixtureFitOptions once;
+  once.max_evaluations = 1;
+  r = fitErrorMixture(draw(mixture({{0.6, 0.0, 2.0}, {0.4, -6.0, 1.0}}), 2000, 5),
+                      mixture({{0.5, 0.0, 1.0}, {0.5, -1.0, 5.0}}), once);
+  EXPECT_EQ(r.outcome, MixtureFitOutcome::kNotImproved);
+  EXPECT_EQ(r.mixture.components[1].sigma, 5.0);
+  // An invalid start is refused, not fitted.
+  r = fitErrorMixture(draw(start, 1000, 4), mixture({{0.5, 0.0, 1.0}, {0.5, 2.0, 3.0}}));
+  EXPECT_EQ(r.outcome, MixtureFitOutcome::kFailed);
+}
+
+TEST(ErrorMixtureFit, GradientMatchesFiniteDifferences) {
+  const ErrorMixture m = mixture({{0.6, 0.0, 0.8}, {0.3, -4.0, 2.5}, {0.1, 0.0, 25.0}});
+  const std::vector<double> e = draw(m, 300, 11);
+  const MixtureLikelihood L(m, ErrorMixtureBounds{});
+  ASSERT_EQ(L.dimension(), 2u + 3u + 1u);
+  std::vector<double> x = L.pack(mixture({{0.5, 0.0, 1.2}, {0.3, -2.0, 4.0}, {0.2, 0.0, 15.0}}));
+  std::vector<double> g;
+  L.value(x, e, &g);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double h = 1e-6;
+    std::vector<double> xp = x, xm = x;
+    xp[i] += h;
+    xm[i] -= h;
+    const double fd = (L.value(xp, e, nullptr) - L.value(xm, e, nullptr)) / (2 * h);
+    EXPECT_NEAR(g[i], fd, 1e-6 * (1 + std::abs(fd))) << "parameter " << i;
+  }
+  // pack/unpack round trip
+  const ErrorMixture back = L.unpack(L.pack(m));
+  for (std::size_t j = 0; j < 3; ++j) {
+    EXPECT_NEAR(back.components[j].weight, m.components[j].weight, 1e-12);
+    EXPECT_NEAR(back.components[j].sigma, m.components[j].sigma, 1e-12);
+    EXPECT_NEAR(back.components[j].mean, m.components[j].mean, 1e-12);
+  }
+}
+
+TEST(MixtureKernel, IsTheScaledNegativeLogDensityAboutItsMode) {
+  const ErrorMixture m = mixture({{0.7, 0.0, 1.0}, {0.2, -3.0, 3.0}, {0.1, 0.0, 30.0}});
+  const MixtureKernel k(m);
+  // The mode: (log p)'(m) = 0, close to 0 and pulled towards the late side.
+  EXPECT_NEAR(m.logDensityDerivative(k.mode()), 0.0, 1e-9);
+  EXPECT_LT(k.mode(), 0.0);
+  EXPECT_GT(k.mode(), -1.0);
+  // The scale c = 1 / curvature at the mode, by finite differences of log p.
+  const double h = 1e-4;
+  const double curv = -(m.logDensity(k.mode() + h) - 2 * m.logDensity(k.mode()) + m.logDensity(k.mode() - h)) / (h * h);
+  EXPECT_NEAR(k.scale(), 1 / curv, 1e-5);
+  for (double e : {-20.0, -2.0, -0.3, 0.5, 4.0, 50.0})
+    EXPECT_NEAR(k.rho(e), k.scale() * (m.logDensity(k.mode()) - m.logDensity(k.mode() + e)), 1e-9) << e;
+  EXPECT_TRUE(checkKernelConformance(k, KernelFlags{false, false, false}).ok())
+      << checkKernelConformance(k, KernelFlags{false, false, false}).message();
+  // Late residuals are discounted sooner than early ones of the same size.
+  EXPECT_LT(k.weight(-4.0), k.weight(4.0));
+}
+
+TEST(MixtureKernel, AFarNarrowLateComponentGetsAFlatStretchNotANegativeWeight) {
+  // log p has a second mode near e = -10: ρ would fall there.
+  const ErrorMixture m = mixture({{0.6, 0.0, 1.0}, {0.35, -10.0, 1.0}, {0.05, 0.0, 50.0}});
+  const MixtureKernel k(m);
+  const Status c = checkKernelConformance(k, KernelFlags{false, false, false});
+  EXPECT_TRUE(c.ok()) << c.message();
+  double prev = 0;
+  for (double e = 0; e > -40; e -= 0.01) {
+    EXPECT_GE(k.rho(e), prev - 1e-12) << "rho must not fall outward, e = " << e;
+    EXPECT_GE(k.weight(e), 0.0);
+    prev = k.rho(e);
+  }
+  EXPECT_EQ(k.weight(-10.0), 0.0);  // inside the flat stretch
+}
+
+TEST(AutoKernel, RegisteredWithItsMixtureAndRefusesBadOnes) {
+  const KernelRegistry reg = KernelRegistry::withBuiltins();
+  ASSERT_TRUE(reg.contains("auto"));
+  auto k = reg.create("auto");
+  ASSERT_TRUE(k.ok()) << k.status().message();
+  EXPECT_TRUE(k->kernel->isSigned());
+  auto two = reg.create("auto:w=0.9,0.1:s=0.5,8:mu=0,-6:every=5");
+  ASSERT_TRUE(two.ok()) << two.status().message();
+  EXPECT_FALSE(reg.create("auto:w=0.5,0.5:s=1,2:mu=0,1").ok());   // early outlier mean
+  EXPECT_FALSE(reg.create("auto:w=0.5,0.5:s=1,2:mu=1,0").ok());   // inlier off 0
+  EXPECT_FALSE(reg.create("auto:w=0.5,0.3:s=1,2:mu=0,-1").ok());  // weights do not sum to 1
+  EXPECT_FALSE(reg.create("auto:w=0.9,0.1:s=1:mu=0,-1").ok());    // lengths differ
+  EXPECT_FALSE(reg.create("auto:every=2.5").ok());
+  // The spec form of a mixture creates the same kernel.
+  const ErrorMixture m = mixture({{0.8, 0.0, 0.7}, {0.15, -4.0, 3.0}, {0.05, 0.0, 30.0}});
+  auto again = reg.create("auto:" + m.toSpecParameters());
+  ASSERT_TRUE(again.ok()) << again.status().message();
+  const MixtureKernel direct(m);
+  for (double e : {-5.0, -1.0, 2.0}) EXPECT_NEAR(again->kernel->rho(e), direct.rho(e), 1e-3 * (1 + direct.rho(e)));
+}
+
+}  // namespace
+}  // namespace fixlag
