@@ -9,6 +9,7 @@ add_executable(fixlag_cli
   cmd_kernels.cpp
   cmd_run.cpp
   cmd_sweep.cpp
+  cmd_tune.cpp
 )
 set_target_properties(fixlag_cli PROPERTIES OUTPUT_NAME fixlag)
 target_compile_definitions(fixlag_cli PRIVATE FIXLAG_VERSION="${PROJECT_VERSION}")

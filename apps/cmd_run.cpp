@@ -66,6 +66,14 @@ void printHuman(const eval::RunResult& r) {
   if (auto l = eval::latencyStats(r))
     std::cout << "  latency per epoch: p50 " << std::fixed << std::setprecision(1) << l->p50 << " us, p99 " << l->p99
               << " us, max " << l->max << " us\n";
+  if (r.auto_fit.attempted > 0) {
+    const eval::AutoFitSummary& a = r.auto_fit;
+    std::cout << "  auto kernel: " << a.attempted << " fits, " << a.fitted << " improved the likelihood ("
+              << a.too_few << " too few residuals, " << a.no_spread << " all equal, " << a.failed << " failed, "
+              << a.not_improved << " not improved); fit " << std::fixed << std::setprecision(1) << a.fit_us_mean
+              << " us mean, " << a.fit_us_max << " us max; epoch p50 " << a.latency_us_p50_fit << " us with a fit, "
+              << a.latency_us_p50_no_fit << " us without\n  last mixture: auto:" << a.mixture << '\n';
+  }
   if (r.fault_detection)
     std::cout << "  fault detection: precision " << std::setprecision(3) << r.fault_detection->precision
               << ", recall " << r.fault_detection->recall << " (" << r.fault_detection->faults << " faults)\n";

@@ -36,5 +36,6 @@ void addInspectCommand(CLI::App& app);
 void addKernelsCommand(CLI::App& app);  // cmd_kernels.cpp
 void addRunCommand(CLI::App& app);      // cmd_run.cpp
 void addSweepCommand(CLI::App& app);    // cmd_sweep.cpp
+void addTuneCommand(CLI::App& app);     // cmd_tune.cpp
 
 }  // namespace fixlag::cli

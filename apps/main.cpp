@@ -16,6 +16,7 @@ constexpr Registration kCommands[] = {
     fixlag::cli::addKernelsCommand,
     fixlag::cli::addRunCommand,
     fixlag::cli::addSweepCommand,
+    fixlag::cli::addTuneCommand,
 };
 
 }  // namespace

@@ -4,4 +4,5 @@
 file(GLOB FIXLAG_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 fixlag_add_module(NAME eval
   SOURCES ${FIXLAG_EVAL_SOURCES}
-  PUBLIC_DEPS fixlag::gnss)
+  PUBLIC_DEPS fixlag::gnss
+  PRIVATE_DEPS NLopt::nlopt)

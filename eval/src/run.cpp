@@ -133,6 +133,7 @@ class RunSink {
     EpochRecord r;
     r.time = e.time;
     r.latency_us = e.latency_us;
+    r.auto_fit = e.auto_fit;
     r.update_us = e.stats.total_us;
     r.solved = e.solved;
     r.has_truth = e.truth.has_value();
@@ -201,6 +202,27 @@ class SmootherRun {
   /// The smoother cannot go on from its state: `restart_after_failures`
   /// epochs in a row failed, or an estimate left the plausible positions.
   bool needsRestart() const { return !restart_reason_.empty(); }
+
+  /// Counts the `auto` fit of the epoch just accepted, if one was due.
+  void noteAutoFit(EpochOutcome& out) {
+    const gnss::AutoAdaptation* a = problem_.autoAdaptation();
+    if (!a) return;
+    AutoFitSummary& s = result_.auto_fit;
+    s.mixture = a->mixture().toSpecParameters();
+    const gnss::AutoFitEvent& ev = a->lastEvent();
+    if (!ev.due) return;
+    out.auto_fit = true;
+    ++s.attempted;
+    switch (ev.outcome) {
+      case MixtureFitOutcome::kFitted: ++s.fitted; break;
+      case MixtureFitOutcome::kTooFew: ++s.too_few; break;
+      case MixtureFitOutcome::kNoSpread: ++s.no_spread; break;
+      case MixtureFitOutcome::kFailed: ++s.failed; break;
+      case MixtureFitOutcome::kNotImproved: ++s.not_improved; break;
+    }
+    s.fit_us_max = std::max(s.fit_us_max, ev.microseconds);
+    s.fit_us_mean += (ev.microseconds - s.fit_us_mean) / static_cast<double>(s.attempted);
+  }
   const std::string& restartReason() const { return restart_reason_; }
 
   void addEpoch(const Epoch& epoch) {
@@ -230,6 +252,7 @@ class SmootherRun {
     // is part of the epoch's cost to a real-time user.
     problem_.accept(plan, update, smoother_);
     out.latency_us = microseconds(Clock::now() - start);
+    noteAutoFit(out);
     for (const NewVariable& v : plan.request.variables)
       if (v.is_static) static_keys_.insert(v.key);
 
@@ -758,6 +781,15 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   }
   if (smoother_run) smoother_run->finish();
 
+  if (result.auto_fit.attempted > 0) {
+    std::vector<double> fit, no_fit;
+    for (const auto& r : result.epoch_records)
+      if (r.solved) (r.auto_fit ? fit : no_fit).push_back(r.latency_us);
+    std::sort(fit.begin(), fit.end());
+    std::sort(no_fit.begin(), no_fit.end());
+    result.auto_fit.latency_us_p50_fit = fit.empty() ? 0.0 : io::quantileSorted(fit, 0.5);
+    result.auto_fit.latency_us_p50_no_fit = no_fit.empty() ? 0.0 : io::quantileSorted(no_fit, 0.5);
+  }
   result.filtered_errors = errorsOf(result.epoch_records, false);
   result.smoothed_errors = errorsOf(result.epoch_records, true);
   if (fault_scorer) result.fault_detection = fault_scorer->finish();

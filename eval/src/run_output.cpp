@@ -92,6 +92,18 @@ nlohmann::json summaryJson(const RunResult& r) {
                  {"lock_in_recovery", r.lock_in_recovery_epochs},
                  {"clean_regime", r.clean_regime_epochs}, {"start_window", r.start_window_epochs},
                  {"restarts", r.restarts}};
+  if (r.auto_fit.attempted > 0 || !r.auto_fit.mixture.empty()) {
+    const AutoFitSummary& a = r.auto_fit;
+    j["auto_fit"] = {{"attempted", a.attempted},       {"fitted", a.fitted},
+                     {"too_few", a.too_few},           {"no_spread", a.no_spread},
+                     {"failed", a.failed},             {"not_improved", a.not_improved},
+                     {"fit_us_mean", a.fit_us_mean},   {"fit_us_max", a.fit_us_max},
+                     {"latency_us_p50_fit", a.latency_us_p50_fit},
+                     {"latency_us_p50_no_fit", a.latency_us_p50_no_fit},
+                     {"mixture", a.mixture}};
+  } else {
+    j["auto_fit"] = nullptr;
+  }
   long n_truth = 0;
   for (const auto& e : r.epoch_records) n_truth += e.solved && e.has_truth;
   j["measurements"] = {{"used", r.measurements_used}, {"downweighted", r.measurements_downweighted}};

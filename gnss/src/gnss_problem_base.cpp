@@ -64,11 +64,30 @@ RobustKernelPtr initialFixKernel() {
 
 }  // namespace
 
+namespace {
+
+bool isAuto(const KernelInstance& k) { return k.descriptor && k.descriptor->name == "auto"; }
+
+// `auto`'s fit replaces the hand-set policies: none of them applies to it.
+StartWindowOptions startWindowFor(const ProblemOptions& o) {
+  StartWindowOptions s = o.start_window;
+  if (isAuto(o.kernel)) s.duration_s = 0;
+  return s;
+}
+LockInGuardOptions lockInFor(const ProblemOptions& o) {
+  LockInGuardOptions l = o.lock_in;
+  if (isAuto(o.kernel)) l.enabled = false;
+  return l;
+}
+
+}  // namespace
+
 GnssProblemBase::GnssProblemBase(const ProblemOptions& options, double guard_fix_distance_m)
     : options_(options),
-      start_window_(options.start_window, options.kernel, options.nlos_aware_initial_fix),
-      lock_in_(options.lock_in, options.kernel, guard_fix_distance_m),
-      skew_(options.skew_adaptation, options.kernel) {}
+      start_window_(startWindowFor(options), options.kernel, options.nlos_aware_initial_fix),
+      lock_in_(lockInFor(options), options.kernel, guard_fix_distance_m),
+      skew_(options.skew_adaptation, options.kernel),
+      auto_(options.auto_adaptation, options.kernel) {}
 
 SingleEpochFix GnssProblemBase::solveFix(const Epoch& epoch, bool quick) const {
   SingleEpochFixOptions o = robustSingleEpochFixOptions();
@@ -144,7 +163,8 @@ Status GnssProblemBase::addPseudorange(EpochPlan& plan, const PseudorangeRecord&
     proposals.clean_regime = skew_.proposal();
     proposals.start_window = start_window_.proposal(plan.time);
   }
-  const KernelDecision decision = chooseKernel(options_.kernel, proposals);
+  KernelDecision decision = chooseKernel(options_.kernel, proposals);
+  if (auto_.active() && decision.regime == KernelRegime::kConfigured) decision.kernel = auto_.kernel();
 
   PseudorangeTarget target;
   target.state = state;
@@ -196,6 +216,13 @@ void GnssProblemBase::acceptPolicies(const EpochPlan& plan, const UpdateResult& 
     for (const auto& pm : plan.measurements)
       if (pm.request_index < result.factor_ids.size()) ids.push_back(result.factor_ids[pm.request_index]);
     skew_.accept(std::move(ids), smoother);
+  }
+  if (auto_.active()) {
+    std::vector<FactorId> ids;
+    ids.reserve(plan.measurements.size());
+    for (const auto& pm : plan.measurements)
+      if (pm.request_index < result.factor_ids.size()) ids.push_back(result.factor_ids[pm.request_index]);
+    auto_.accept(std::move(ids), smoother);
   }
 }
 

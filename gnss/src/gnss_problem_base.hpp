@@ -26,6 +26,7 @@ class GnssProblemBase : public Problem {
   /// planEpoch(), then every factor of the request checked: one that is
   /// invalid (Factor::status()) fails the plan as data the factors refuse.
   EpochPlan plan(const Epoch& epoch) noexcept final;
+  const AutoAdaptation* autoAdaptation() const final { return auto_.active() ? &auto_ : nullptr; }
 
  protected:
   /// The problem's own plan(); may leave invalid factors for plan() to find.
@@ -123,6 +124,7 @@ class GnssProblemBase : public Problem {
   StartWindow start_window_;
   LockInGuard lock_in_;
   SkewAdaptation skew_;
+  AutoAdaptation auto_;
   int reference_ = -1;
   std::vector<int> isb_systems_;
 };

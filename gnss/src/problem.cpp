@@ -10,6 +10,7 @@ Status ProblemOptions::validate() const {
   if (Status s = lock_in.validate(); !s.ok()) return s.withContext("lock_in");
   if (Status s = skew_adaptation.validate(); !s.ok()) return s.withContext("skew_adaptation");
   if (Status s = start_window.validate(); !s.ok()) return s.withContext("start_window");
+  if (Status s = auto_adaptation.validate(); !s.ok()) return s.withContext("auto_adaptation");
   if (Status s = imu.validate(); !s.ok()) return s.withContext("imu");
   return Status::success();
 }

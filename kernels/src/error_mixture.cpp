@@ -112,9 +112,12 @@ Status ErrorMixtureBounds::validate() const {
   auto bad = [](const std::string& what) { return Status::invalidArgument("error mixture bounds: " + what); };
   if (!(min_inlier_sigma > 0 && min_inlier_sigma <= max_inlier_sigma && finite(max_inlier_sigma)))
     return bad("need 0 < min_inlier_sigma <= max_inlier_sigma < inf");
-  if (!(min_outlier_sigma > 0 && min_outlier_sigma <= max_outlier_sigma && finite(max_outlier_sigma)))
-    return bad("need 0 < min_outlier_sigma <= max_outlier_sigma < inf");
-  if (!(min_mean <= 0) || !finite(min_mean)) return bad("min_mean must be finite and <= 0");
+  if (!(min_late_sigma > 0 && min_late_sigma <= max_late_sigma && finite(max_late_sigma)))
+    return bad("need 0 < min_late_sigma <= max_late_sigma < inf");
+  if (!(min_gross_sigma > 0 && min_gross_sigma <= max_gross_sigma && finite(max_gross_sigma)))
+    return bad("need 0 < min_gross_sigma <= max_gross_sigma < inf");
+  if (!(min_mean < max_late_mean && max_late_mean <= 0) || !finite(min_mean))
+    return bad("need min_mean < max_late_mean <= 0, both finite");
   if (!(min_weight > 0 && min_weight < 1)) return bad("min_weight must be in (0, 1)");
   return Status::success();
 }
@@ -177,11 +180,12 @@ void MixtureLikelihood::bounds(std::vector<double>& lower, std::vector<double>& 
     upper[j - 1] = logit;
   }
   for (std::size_t j = 0; j < k_; ++j) {
-    lower[k_ - 1 + j] = std::log(j == 0 ? bounds_.min_inlier_sigma : bounds_.min_outlier_sigma);
-    upper[k_ - 1 + j] = std::log(j == 0 ? bounds_.max_inlier_sigma : bounds_.max_outlier_sigma);
-    if (mean_index_[j] >= 0) {
+    const bool late = mean_index_[j] >= 0;
+    lower[k_ - 1 + j] = std::log(j == 0 ? bounds_.min_inlier_sigma : late ? bounds_.min_late_sigma : bounds_.min_gross_sigma);
+    upper[k_ - 1 + j] = std::log(j == 0 ? bounds_.max_inlier_sigma : late ? bounds_.max_late_sigma : bounds_.max_gross_sigma);
+    if (late) {
       lower[mean_index_[j]] = bounds_.min_mean;
-      upper[mean_index_[j]] = 0;
+      upper[mean_index_[j]] = bounds_.max_late_mean;
     }
   }
 }

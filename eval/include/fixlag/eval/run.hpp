@@ -108,6 +108,7 @@ struct EpochOutcome {
   bool lock_in_recovery = false;  ///< the lock-in guard's convex kernel was used for this epoch
   bool clean_regime = false;      ///< skew's clean-regime parameters were used for this epoch
   bool start_window = false;      ///< the start window's skew kernel was used for this epoch
+  bool auto_fit = false;          ///< the `auto` kernel's mixture was refitted after this epoch's update
   double latency_us = 0;   ///< building the request + Smoother::update()
   UpdateStats stats;
   std::optional<Eigen::Vector3d> truth;
@@ -131,6 +132,7 @@ struct EpochRecord {
   std::int32_t cliques_reeliminated = 0, cliques_backsubstituted = 0, factors_relinearized = 0;
   bool solved = false;
   bool has_truth = false;  ///< a truth point within 1 ms
+  bool auto_fit = false;   ///< EpochOutcome::auto_fit
 };
 
 /// The final state of one pseudorange.
@@ -188,6 +190,16 @@ struct RetainedPeak {
   std::size_t values = 0;        ///< variable values kept for residuals still to compute
 };
 
+/// The `auto` kernel's online fits over a run (all zero without `auto`).
+struct AutoFitSummary {
+  long attempted = 0, fitted = 0, too_few = 0, no_spread = 0, failed = 0, not_improved = 0;
+  double fit_us_mean = 0, fit_us_max = 0;  ///< the fit alone (residuals read, ML fit, kernel made)
+  /// Median latency (EpochOutcome::latency_us) of epochs with a fit and of
+  /// the solved epochs without one: what a fit adds to its epoch.
+  double latency_us_p50_fit = 0, latency_us_p50_no_fit = 0;
+  std::string mixture;  ///< the last good mixture, in the `auto` kernel's spec form
+};
+
 struct RunResult {
   bool ok = false;     ///< false: nothing could be run (`error` says why)
   std::string error;
@@ -203,6 +215,7 @@ struct RunResult {
   long clean_regime_epochs = 0;
   long start_window_epochs = 0;
   long restarts = 0;  ///< see RunOptions::restart_after_failed_epochs
+  AutoFitSummary auto_fit;
   std::vector<std::string> reader_issues;  ///< "file:line: ..." (at most what the reader kept)
   long reader_issue_count = 0;
   std::string truth_used;                  ///< path, empty without truth

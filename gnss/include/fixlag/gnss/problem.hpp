@@ -17,6 +17,7 @@
 #include "fixlag/common/records.hpp"
 #include "fixlag/kernels/kernel_registry.hpp"
 #include "fixlag/common/status.hpp"
+#include "fixlag/gnss/auto_adaptation.hpp"
 #include "fixlag/gnss/imu_options.hpp"
 #include "fixlag/gnss/lock_in_guard.hpp"
 #include "fixlag/gnss/skew_adaptation.hpp"
@@ -87,6 +88,9 @@ struct ProblemOptions {
   KernelInstance kernel;  ///< applied to the pseudorange factors only (empty: least squares)
   LockInGuardOptions lock_in;             ///< lock_in_guard.hpp
   SkewAdaptationOptions skew_adaptation;  ///< skew_adaptation.hpp
+  /// The `auto` kernel's online fit (auto_adaptation.hpp). With `auto` the
+  /// start window, lock-in guard and skew adaptation do not apply.
+  AutoAdaptationOptions auto_adaptation;
   /// The epoch-0 fix ends with an IRLS pass under the `skew` kernel (NLOS
   /// delays only lengthen ranges), so the prior does not start on the
   /// delayed solution; false: the robust Cauchy fix with outlier rejection.
@@ -120,6 +124,8 @@ class Problem {
   virtual double clock(const Eigen::VectorXd& state) const = 0;
   /// Velocity, attitude and IMU biases of an accepted epoch (`state` its
   /// state vector), for problems that estimate them (gnss-imu); nullopt otherwise.
+  /// The `auto` kernel's online fit, when the problem adapts one; nullptr otherwise.
+  virtual const AutoAdaptation* autoAdaptation() const { return nullptr; }
   virtual std::optional<InertialEstimate> inertial(const EpochPlan& plan, const Eigen::VectorXd& state,
                                                    const Smoother& smoother) const {
     (void)plan, (void)state, (void)smoother;

@@ -39,13 +39,17 @@ struct ErrorMixture {
   std::string toSpecParameters() const;
 };
 
-/// Bounds of the fit, in σ units. A component's mean is fitted only when
-/// `fit_mean` says so for it (never for the inlier); it is then kept in
-/// [min_mean, 0].
+/// Bounds of the fit, in σ units. They give each component its role, so
+/// that a fit cannot trade one for another: the inlier (component 0, mean
+/// 0); late components, whose mean is fitted (those `fit_mean` names, never
+/// the inlier), kept in [min_mean, max_late_mean] with max_late_mean < 0, so
+/// that they stay one-sided; symmetric gross components (mean 0, not
+/// fitted), at least min_gross_sigma wide.
 struct ErrorMixtureBounds {
-  double min_inlier_sigma = 0.2, max_inlier_sigma = 5.0;
-  double min_outlier_sigma = 0.3, max_outlier_sigma = 300.0;
-  double min_mean = -50.0;
+  double min_inlier_sigma = 0.3, max_inlier_sigma = 5.0;
+  double min_late_sigma = 0.3, max_late_sigma = 100.0;
+  double min_gross_sigma = 4.0, max_gross_sigma = 300.0;
+  double min_mean = -200.0, max_late_mean = -1.0;
   /// Each outlier's weight relative to the inlier's stays in [min_weight, 1/min_weight].
   double min_weight = 1e-3;
   std::vector<bool> fit_mean;  ///< per component; empty: every outlier whose start mean is < 0

@@ -1,0 +1,91 @@
+// Online adaptation of the `auto` kernel: every `every` accepted epochs the
+// error mixture (fixlag/kernels/error_mixture.hpp) is refitted by maximum
+// likelihood to the signed whitened residuals of the pseudoranges still in
+// the smoother's window, warm-started from the last fit, and new
+// pseudoranges get the kernel of the fitted mixture. A fit that is
+// degenerate (too few residuals, all equal), fails or does not improve the
+// likelihood leaves the last good mixture in place. Epochs with no fit due
+// only store their factor ids. The hand-set policies (start window, lock-in
+// guard, skew adaptation) do not apply to `auto`: the fit replaces them
+// (docs/robustness.md).
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <vector>
+
+#include "fixlag/common/status.hpp"
+#include "fixlag/core/robust_kernel.hpp"
+#include "fixlag/core/smoother.hpp"
+#include "fixlag/kernels/error_mixture.hpp"
+#include "fixlag/kernels/kernel_registry.hpp"
+
+namespace fixlag::gnss {
+
+struct AutoAdaptationOptions {
+  bool enabled = true;
+  /// Residuals of at most this many of the newest accepted epochs go into a
+  /// fit (0: every epoch whose pseudoranges are still in the window).
+  int window_epochs = 0;
+  /// At most this many residuals, the newest, go into a fit (its cost is
+  /// linear in them).
+  std::size_t max_residuals = 600;
+  /// min_residuals is the kernel's `min`. Looser than the offline defaults:
+  /// the fit is warm-started and repeated every few epochs.
+  ErrorMixtureFitOptions fit = onlineFitOptions();
+
+  static ErrorMixtureFitOptions onlineFitOptions() {
+    ErrorMixtureFitOptions o;
+    o.max_evaluations = 60;
+    o.relative_tolerance = 1e-4;
+    return o;
+  }
+
+  Status validate() const;
+};
+
+/// What the last accept() did.
+struct AutoFitEvent {
+  bool due = false;  ///< a fit was attempted at this epoch
+  MixtureFitOutcome outcome = MixtureFitOutcome::kFailed;
+  std::size_t residuals = 0;
+  double microseconds = 0;  ///< reading the residuals, the fit and making the kernel
+};
+
+/// Counts over a run.
+struct AutoFitCounts {
+  long attempted = 0, fitted = 0, too_few = 0, no_spread = 0, failed = 0, not_improved = 0;
+};
+
+class AutoAdaptation {
+ public:
+  /// Active when enabled and `kernel` is `auto` (its parameters w, s, mu are
+  /// the start, `every` the interval, `min` the residuals a fit needs).
+  AutoAdaptation(const AutoAdaptationOptions& options, const KernelInstance& kernel);
+
+  bool active() const { return active_; }
+  /// The kernel for new pseudoranges: the last good mixture's (null when inactive).
+  const RobustKernelPtr& kernel() const { return kernel_; }
+  const ErrorMixture& mixture() const { return mixture_; }
+  const AutoFitEvent& lastEvent() const { return last_; }
+  const AutoFitCounts& counts() const { return counts_; }
+
+  /// After an accepted epoch: `factors` are its pseudoranges' robust factors.
+  /// Fits when due (every `every` calls); does nothing when inactive.
+  void accept(std::vector<FactorId> factors, const Smoother& smoother);
+  /// The fit on given residuals, as accept() does it when due (tests).
+  AutoFitEvent fit(const std::vector<double>& whitened_residuals);
+
+ private:
+  AutoAdaptationOptions options_;
+  bool active_ = false;
+  int every_ = 0;
+  ErrorMixture mixture_;
+  RobustKernelPtr kernel_;
+  std::deque<std::vector<FactorId>> epochs_;  ///< newest last
+  std::uint64_t accepted_ = 0;
+  AutoFitEvent last_;
+  AutoFitCounts counts_;
+};
+
+}  // namespace fixlag::gnss
