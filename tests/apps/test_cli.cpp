@@ -276,3 +276,27 @@ TEST(Cli, RunGnssImuWithTruthState) {
   EXPECT_EQ(fixlag("run --data '" + prefix + "_Input.txt' --imu-grade mems").status, 2);
   EXPECT_EQ(fixlag("run --data '" + prefix + "_Input.txt' --imu-variances maybe").status, 2);
 }
+
+namespace {
+
+TEST(Cli, TunePrintsASpecThatRunAccepts) {
+  // Eight runs of the first 60 Berlin epochs: the objective is real, the
+  // result only has to be a spec `fixlag run` takes and no worse than the start.
+  const CliRun r = fixlag("tune --data '" + kBerlin + "' --truth '" + kData +
+                          "/Berlin_Potsdamer_Platz_GT.txt' --kernel huber --evaluations 8 --max-epochs 60 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["objective"], "2d-median");
+  EXPECT_LE(j["evaluations"].get<int>(), 8);
+  EXPECT_LE(j["best"]["value"].get<double>(), j["start"]["value"].get<double>());
+  const std::string spec = j["best"]["kernel"];
+  EXPECT_EQ(spec.rfind("huber:k=", 0), 0u) << spec;
+  EXPECT_EQ(fixlag("run --data '" + kBerlin + "' --max-epochs 20 --kernel " + spec).status, 0);
+  // Without truth only nll can be asked for; unknown parameters are refused.
+  EXPECT_EQ(fixlag("tune --data '" + kBerlin + "' --kernel huber --objective 2d-median").status, 1);
+  const CliRun bad = fixlag("tune --data '" + kBerlin + "' --kernel huber --params q --max-epochs 20");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.err.find("no parameter 'q'"), std::string::npos) << bad.err;
+}
+
+}  // namespace
