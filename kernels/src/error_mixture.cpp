@@ -70,14 +70,32 @@ Status ErrorMixture::validate() const {
   return Status::success();
 }
 
+namespace {
+
+// Scratch for the per-component logs: on the stack for the usual few
+// components (the kernel evaluates these for every factor, every update).
+class LogScratch {
+ public:
+  explicit LogScratch(std::size_t n) : heap_(n > kStack ? n : 0) {}
+  double* data() { return heap_.empty() ? stack_ : heap_.data(); }
+
+ private:
+  static constexpr std::size_t kStack = 8;
+  double stack_[kStack];
+  std::vector<double> heap_;
+};
+
+}  // namespace
+
 double ErrorMixture::logDensity(double e) const {
-  std::vector<double> logs(components.size());
+  LogScratch logs(components.size());
   return componentLogs(*this, e, logs.data());
 }
 
 double ErrorMixture::logDensityDerivative(double e) const {
-  std::vector<double> logs(components.size());
-  const double lp = componentLogs(*this, e, logs.data());
+  LogScratch scratch(components.size());
+  double* logs = scratch.data();
+  const double lp = componentLogs(*this, e, logs);
   double d = 0;
   for (std::size_t j = 0; j < components.size(); ++j) {
     const MixtureComponent& c = components[j];

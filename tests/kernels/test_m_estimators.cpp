@@ -118,8 +118,8 @@ TEST(MEstimators, Classification) {
   }
   const HuberKernel huber;
   EXPECT_DOUBLE_EQ(huber.derivative(1e6), 1.345);  // bounded, but never zero influence
-  for (const auto& d : registry.descriptors())
-    EXPECT_EQ(d->flags.symmetric, d->name != "skew") << d->name;
+  for (const auto& d : registry.descriptors())  // the signed ones: skew, and auto (its late components)
+    EXPECT_EQ(d->flags.symmetric, d->name != "skew" && d->name != "auto") << d->name;
 }
 
 TEST(MEstimators, ConvexityMatchesSecondDifferences) {
