@@ -69,7 +69,7 @@ TEST(Tune, FindsACoupledOptimumOfTwoParametersAndKeepsToBounds) {
 TEST(Tune, ListParametersWholeNumbersAndWeights) {
   const KernelRegistry reg = KernelRegistry::withBuiltins();
   TuneOptions o;
-  o.kernel = "auto:w=0.75,0.2,0.05:s=1,3,30:mu=0,-3,0";
+  o.kernel = "auto";
   o.params = {"s", "every"};
   o.max_evaluations = 300;
   auto dims = tuneDimensions(o, reg);

@@ -55,7 +55,7 @@ void expectClose(const ErrorMixture& fitted, const ErrorMixture& truth, double w
 TEST(ErrorMixtureFit, RecoversInlierLateNlosAndGrossComponents) {
   const ErrorMixture truth = mixture({{0.7, 0.0, 1.0}, {0.2, -5.0, 2.0}, {0.1, 0.0, 40.0}});
   const std::vector<double> e = draw(truth, 20000, 1);
-  const MixtureFitResult r = fitErrorMixture(e, mixture({{0.75, 0.0, 1.0}, {0.2, -3.0, 3.0}, {0.05, 0.0, 30.0}}));
+  const MixtureFitResult r = fitErrorMixture(e, defaultStart());
   ASSERT_EQ(r.outcome, MixtureFitOutcome::kFitted) << toString(r.outcome);
   EXPECT_LT(r.nll, r.start_nll);
   expectClose(r.mixture, truth, 0.02, 0.08, 0.25);

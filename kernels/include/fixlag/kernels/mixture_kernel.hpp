@@ -46,13 +46,10 @@ class MixtureKernel final : public RobustKernel {
   std::vector<double> levels_;
 };
 
-/// The `auto` kernel's defaults (the registry's): inlier, two late NLOS
-/// components (small and large delays: one Gaussian cannot follow the long
-/// late tail, and a symmetric component that does discounts early ranges
-/// too), gross.
-inline const std::vector<double> kAutoDefaultWeights{0.6, 0.2, 0.1, 0.1};
-inline const std::vector<double> kAutoDefaultSigmas{1.0, 2.0, 20.0, 30.0};
-inline const std::vector<double> kAutoDefaultMeans{0.0, -2.0, -30.0, 0.0};
+/// The `auto` kernel's defaults (the registry's): inlier, late NLOS, gross.
+inline const std::vector<double> kAutoDefaultWeights{0.75, 0.2, 0.05};
+inline const std::vector<double> kAutoDefaultSigmas{1.0, 3.0, 30.0};
+inline const std::vector<double> kAutoDefaultMeans{0.0, -3.0, 0.0};
 inline constexpr double kAutoDefaultEvery = 10;
 inline constexpr double kAutoDefaultMinResiduals = 40;
 
