@@ -64,7 +64,10 @@ Result<std::vector<TuneDimension>> tuneDimensions(const TuneOptions& options, co
   for (const std::string& name : names) {
     if (!d.findParameter(name)) {
       std::string known;
-      for (const auto& p : d.parameters) known += (known.empty() ? "" : ", ") + p.name;
+      for (const auto& p : d.parameters) {
+        if (!known.empty()) known += ", ";
+        known += p.name;
+      }
       return Status::notFound("kernel '" + d.name + "' has no parameter '" + name + "' (it has: " +
                               (known.empty() ? std::string("none") : known) + ")");
     }
@@ -125,7 +128,10 @@ std::string tuneSpec(const KernelInstance& kernel, const std::vector<TuneDimensi
         for (double& x : v) x /= total;
     }
     spec += ":" + param.name + "=";
-    for (std::size_t k = 0; k < v.size(); ++k) spec += (k ? "," : "") + formatNumber(v[k]);
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      if (k) spec += ',';
+      spec += formatNumber(v[k]);
+    }
   }
   return spec;
 }
