@@ -17,6 +17,7 @@
 // VmHWM in one process through /proc/self/clear_refs would still count pages
 // that earlier runs freed but malloc kept.) The children also give each run
 // a fresh heap, so one configuration's timings do not depend on the order.
+#include <malloc.h>
 #include <sched.h>
 #include <unistd.h>
 
@@ -263,6 +264,7 @@ struct Minute {
   double index = 0, t_start = 0, epochs = 0;
   double p50 = kNaN, p99 = kNaN, max = kNaN;  // µs, solved epochs of the minute
   double rss_mb = kNaN;                       // largest VmRSS sampled in the minute
+  double heap_mb = kNaN;                      // largest heap in use (mallinfo2) sampled in the minute
 };
 
 double quantile(std::vector<double> v, double q) {
@@ -290,71 +292,110 @@ double residentKb() {
   return n == 2 ? double(resident) * double(sysconf(_SC_PAGESIZE)) / 1024.0 : kNaN;
 }
 
-Figures figuresOf(const eval::RunResult& r) {
-  Figures f;
-  f.epochs_read = double(r.epoch_records.size());
-  std::vector<double> lat, cl, fr, bs;
-  double ranges = 0;
-  for (const auto& e : r.epoch_records) {
-    ranges += e.n_pseudoranges;
-    if (!e.solved) continue;
-    lat.push_back(e.latency_us);
-    cl.push_back(e.cliques_reeliminated);
-    fr.push_back(e.factors_relinearized);
-    bs.push_back(e.cliques_backsubstituted);
-  }
-  f.epochs_solved = double(lat.size());
-  f.ranges_per_epoch = r.epoch_records.empty() ? kNaN : ranges / double(r.epoch_records.size());
-  f.p50 = quantile(lat, 0.5);
-  f.p90 = quantile(lat, 0.9);
-  f.p99 = quantile(lat, 0.99);
-  f.p999 = quantile(lat, 0.999);
-  f.max = quantile(lat, 1.0);
-  f.cliques_p50 = quantile(cl, 0.5);
-  f.cliques_p99 = quantile(cl, 0.99);
-  f.factors_p50 = quantile(fr, 0.5);
-  f.factors_p99 = quantile(fr, 0.99);
-  f.backsub_p50 = quantile(bs, 0.5);
-  f.backsub_p99 = quantile(bs, 0.99);
-  if (r.filtered_errors.horizontal) f.err2d_median = r.filtered_errors.horizontal->median;
-  if (r.filtered_errors.spatial) f.err3d_median = r.filtered_errors.spatial->median;
-  return f;
+// Bytes the program holds in malloc'd blocks now (mallinfo2: arena blocks in
+// use plus mmap'd ones), MB: what resident memory would be without the
+// allocator's free lists and fragmentation.
+double heapInUseMb() {
+  const struct mallinfo2 mi = mallinfo2();
+  return double(mi.uordblks + mi.hblkhd) / (1024.0 * 1024.0);
 }
 
-// Minute m holds the epochs with t in [t0 + 60 m, t0 + 60 (m + 1)), t0 the
-// first epoch's time; `rss` are (epochs done, kB) samples of the progress callback.
-std::vector<Minute> minutesOf(const eval::RunResult& r, const std::vector<std::pair<long, double>>& rss) {
-  std::vector<Minute> out;
-  if (r.epoch_records.empty()) return out;
-  const double t0 = r.epoch_records.front().time;
-  auto minuteOf = [&](double t) { return static_cast<std::size_t>(std::floor((t - t0) / 60.0)); };
-  std::vector<std::vector<double>> lat(minuteOf(r.epoch_records.back().time) + 1);
-  out.resize(lat.size());
-  for (const auto& e : r.epoch_records) {
-    const std::size_t m = minuteOf(e.time);
-    out[m].epochs += 1;
-    if (e.solved) lat[m].push_back(e.latency_us);
+// The figures of a run: its streamed statistics (RunResult::statistics)
+// and, from each epoch's record as the run hands it on, the work per update,
+// in memory that does not grow with the drive (this process's resident
+// memory is what --per-minute measures).
+class FigureStream {
+ public:
+  void epoch(const eval::EpochRecord& e) {
+    ++records_;
+    if (!e.solved) return;
+    cliques_.add(e.cliques_reeliminated);
+    factors_.add(e.factors_relinearized);
+    backsub_.add(e.cliques_backsubstituted);
   }
-  for (const auto& [done, kb] : rss) {
-    if (done < 1 || done > long(r.epoch_records.size())) continue;
-    Minute& m = out[minuteOf(r.epoch_records[std::size_t(done - 1)].time)];
-    if (std::isnan(m.rss_mb) || kb / 1024.0 > m.rss_mb) m.rss_mb = kb / 1024.0;
+  Figures figures(const eval::RunResult& r) const {
+    Figures f;
+    const eval::StreamingQuantiles& lat = r.statistics.latency_us;
+    f.epochs_read = double(records_);
+    f.epochs_solved = double(lat.count());
+    f.ranges_per_epoch = records_ ? double(r.statistics.pseudoranges_read) / double(records_) : kNaN;
+    f.p50 = lat.quantile(0.5);
+    f.p90 = lat.quantile(0.9);
+    f.p99 = lat.quantile(0.99);
+    f.p999 = lat.quantile(0.999);
+    f.max = lat.max();
+    f.cliques_p50 = cliques_.quantile(0.5);
+    f.cliques_p99 = cliques_.quantile(0.99);
+    f.factors_p50 = factors_.quantile(0.5);
+    f.factors_p99 = factors_.quantile(0.99);
+    f.backsub_p50 = backsub_.quantile(0.5);
+    f.backsub_p99 = backsub_.quantile(0.99);
+    if (r.filtered_errors.horizontal) f.err2d_median = r.filtered_errors.horizontal->median;
+    if (r.filtered_errors.spatial) f.err3d_median = r.filtered_errors.spatial->median;
+    return f;
   }
-  for (std::size_t m = 0; m < out.size(); ++m) {
-    out[m].index = double(m);
-    out[m].t_start = t0 + 60.0 * double(m);
-    out[m].p50 = quantile(lat[m], 0.5);
-    out[m].p99 = quantile(lat[m], 0.99);
-    out[m].max = quantile(lat[m], 1.0);
+
+ private:
+  long records_ = 0;
+  eval::StreamingQuantiles cliques_, factors_, backsub_;
+};
+
+// --per-minute: minute m holds the epochs with t in [t0 + 60 m, t0 + 60 (m + 1)),
+// t0 the first epoch's time. Each record comes as the run hands it on (once
+// its state left the window); every 10th one (1 s at 10 Hz) samples VmRSS
+// into its minute. Only the current minute's latencies are held.
+class MinuteStream {
+ public:
+  MinuteStream() { latencies_.reserve(1 << 13); }
+  void epoch(const eval::EpochRecord& e) {
+    if (minutes_.empty()) {
+      t0_ = e.time;
+      open(0);
+    }
+    const auto m = static_cast<std::size_t>(std::max(0.0, std::floor((e.time - t0_) / 60.0)));
+    while (m > minutes_.size() - 1) {
+      close();
+      open(minutes_.size());
+    }
+    Minute& cur = minutes_.back();
+    cur.epochs += 1;
+    if (e.solved) latencies_.push_back(e.latency_us);
+    if (++records_ % 10 == 0) {
+      const double mb = residentKb() / 1024.0;
+      if (std::isnan(cur.rss_mb) || mb > cur.rss_mb) cur.rss_mb = mb;
+      const double heap = heapInUseMb();
+      if (std::isnan(cur.heap_mb) || heap > cur.heap_mb) cur.heap_mb = heap;
+    }
   }
-  return out;
-}
+  std::vector<Minute> finish() {
+    if (!minutes_.empty()) close();
+    return minutes_;
+  }
+
+ private:
+  void open(std::size_t index) {
+    Minute& m = minutes_.emplace_back();
+    m.index = double(index);
+    m.t_start = t0_ + 60.0 * double(index);
+    latencies_.clear();
+  }
+  void close() {
+    Minute& m = minutes_.back();
+    m.p50 = quantile(latencies_, 0.5);
+    m.p99 = quantile(latencies_, 0.99);
+    m.max = quantile(latencies_, 1.0);
+  }
+  double t0_ = 0;
+  long records_ = 0;
+  std::vector<double> latencies_;
+  std::vector<Minute> minutes_;
+};
 
 // The drift check of the one-hour drive: the first minute that starts once
 // the window is full (t0 + lag) against the last complete minute.
 struct Drift {
   int first = -1, last = -1;
-  double p99_ratio = kNaN, rss_ratio = kNaN;
+  double p99_ratio = kNaN, rss_ratio = kNaN, heap_ratio = kNaN;
 };
 Drift driftOf(const std::vector<Minute>& minutes, double lag) {
   Drift d;
@@ -368,6 +409,7 @@ Drift driftOf(const std::vector<Minute>& minutes, double lag) {
   const Minute& b = minutes[std::size_t(d.last)];
   d.p99_ratio = b.p99 / a.p99;
   d.rss_ratio = b.rss_mb / a.rss_mb;
+  d.heap_ratio = b.heap_mb / a.heap_mb;
   return d;
 }
 
@@ -383,8 +425,8 @@ int childMain(const Options& o) {
   ro.kernel = o.kernels.at(0);
   ro.lag = o.lags.at(0);
   ro.relinearize_horizon = o.relinearize_horizon;
-  std::vector<std::pair<long, double>> rss;
-  rss.reserve(1 << 16);
+  FigureStream figures;
+  MinuteStream minutes;
   // Under a real-time policy (--fifo) the kernel throttles a task that runs
   // longer than sched_rt_runtime_us (0.95 s) of every second, for the rest
   // of the second: a 50 ms stall inside some update. The run pauses 5 ms
@@ -394,9 +436,7 @@ int childMain(const Options& o) {
   const bool realtime = policy == SCHED_FIFO || policy == SCHED_RR;
   auto last_pause = std::chrono::steady_clock::now();
   const bool per_minute = o.per_minute;
-  eval::ProgressCallback progress = [&, per_minute, realtime](long done) {
-    // every 10th epoch (1 s at 10 Hz); reading statm costs a few µs, outside the timed update
-    if (per_minute && done % 10 == 0) rss.emplace_back(done, residentKb());
+  eval::ProgressCallback progress = [&, realtime](long) {
     if (realtime) {
       const auto now = std::chrono::steady_clock::now();
       if (now - last_pause > std::chrono::milliseconds(50)) {
@@ -408,7 +448,12 @@ int childMain(const Options& o) {
   };
   const double base_kb = statusKb("VmHWM");
   const auto start = std::chrono::steady_clock::now();
-  const eval::RunResult r = eval::run(ro, loaded.registry, progress);
+  // Outside the timed update; reading statm costs a few µs.
+  const eval::EpochCallback on_epoch = [&](const eval::EpochRecord& e) {
+    figures.epoch(e);
+    if (per_minute) minutes.epoch(e);
+  };
+  const eval::RunResult r = eval::run(ro, loaded.registry, progress, on_epoch);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double peak_kb = statusKb("VmHWM");
   std::ofstream out(o.child_out);
@@ -416,7 +461,7 @@ int childMain(const Options& o) {
     out << "error " << r.error << "\n";
     return 2;
   }
-  Figures f = figuresOf(r);
+  Figures f = figures.figures(r);
   f.rss_peak_mb = peak_kb / 1024.0;
   f.rss_base_mb = base_kb / 1024.0;
   f.wall_s = wall;
@@ -426,9 +471,9 @@ int childMain(const Options& o) {
     out << "figure " << field.name << " " << buf << "\n";
   }
   if (o.per_minute)
-    for (const auto& m : minutesOf(r, rss)) {
+    for (const auto& m : minutes.finish()) {
       out << "minute";
-      for (double v : {m.index, m.t_start, m.epochs, m.p50, m.p99, m.max, m.rss_mb}) {
+      for (double v : {m.index, m.t_start, m.epochs, m.p50, m.p99, m.max, m.rss_mb, m.heap_mb}) {
         std::snprintf(buf, sizeof buf, " %.17g", v);
         out << buf;
       }
@@ -461,10 +506,10 @@ Result<ChildResult> readChildOutput(const std::string& path) {
         if (name == field.name) c.figures.*field.member = std::strtod(v.c_str(), nullptr);
     } else if (tag == "minute") {
       Minute m;
-      std::string v[7];
+      std::string v[8];
       for (auto& s : v) ls >> s;
-      double* dst[] = {&m.index, &m.t_start, &m.epochs, &m.p50, &m.p99, &m.max, &m.rss_mb};
-      for (int k = 0; k < 7; ++k) *dst[k] = std::strtod(v[k].c_str(), nullptr);
+      double* dst[] = {&m.index, &m.t_start, &m.epochs, &m.p50, &m.p99, &m.max, &m.rss_mb, &m.heap_mb};
+      for (int k = 0; k < 8; ++k) *dst[k] = std::strtod(v[k].c_str(), nullptr);
       c.minutes.push_back(m);
     }
   }
@@ -675,18 +720,22 @@ void printRow(const Row& r) {
 void printMinutes(const Row& r) {
   std::printf("  per minute (%s, %s, f=%.2f, %s, lag %g s):\n", r.problem.c_str(), r.drive.c_str(), r.fault,
               r.kernel.c_str(), r.lag);
-  std::printf("  %6s %8s %6s %8s %8s %8s %8s\n", "minute", "t0_s", "epochs", "p50_us", "p99_us", "max_us", "rss_MB");
+  std::printf("  %6s %8s %6s %8s %8s %8s %8s %8s\n", "minute", "t0_s", "epochs", "p50_us", "p99_us", "max_us",
+              "rss_MB", "heap_MB");
   for (const auto& m : r.minutes)
-    std::printf("  %6.0f %8.1f %6.0f %8s %8s %8s %8s\n", m.index, m.t_start, m.epochs, fmt(m.p50).c_str(),
-                fmt(m.p99).c_str(), fmt(m.max).c_str(), fmt(m.rss_mb).c_str());
+    std::printf("  %6.0f %8.1f %6.0f %8s %8s %8s %8s %8s\n", m.index, m.t_start, m.epochs, fmt(m.p50).c_str(),
+                fmt(m.p99).c_str(), fmt(m.max).c_str(), fmt(m.rss_mb).c_str(), fmt(m.heap_mb).c_str());
   const Drift d = driftOf(r.minutes, r.lag);
   if (d.first < 0) {
     std::printf("  drift: the drive has no complete minute after the window fills\n");
     return;
   }
   auto within = [](double ratio) { return std::fabs(ratio - 1.0) <= 0.05 ? "within 5 %" : "NOT within 5 %"; };
-  std::printf("  drift: last minute (%d) / first minute after the window fills (%d): p99 %.3f (%s), RSS %.3f (%s)\n",
-              d.last, d.first, d.p99_ratio, within(d.p99_ratio), d.rss_ratio, within(d.rss_ratio));
+  std::printf(
+      "  drift: last minute (%d) / first minute after the window fills (%d): p99 %.3f (%s), RSS %.3f (%s), heap in "
+      "use %.3f (%s)\n",
+      d.last, d.first, d.p99_ratio, within(d.p99_ratio), d.rss_ratio, within(d.rss_ratio), d.heap_ratio,
+      within(d.heap_ratio));
 }
 
 nlohmann::json toJson(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); }
@@ -703,12 +752,14 @@ nlohmann::json rowJson(const Row& r) {
     nlohmann::json ms = nlohmann::json::array();
     for (const auto& m : r.minutes)
       ms.push_back({{"minute", m.index}, {"t_start", m.t_start}, {"epochs", m.epochs}, {"p50_us", toJson(m.p50)},
-                    {"p99_us", toJson(m.p99)}, {"max_us", toJson(m.max)}, {"rss_mb", toJson(m.rss_mb)}});
+                    {"p99_us", toJson(m.p99)}, {"max_us", toJson(m.max)}, {"rss_mb", toJson(m.rss_mb)},
+                    {"heap_mb", toJson(m.heap_mb)}});
     j["minutes"] = ms;
     const Drift d = driftOf(r.minutes, r.lag);
     if (d.first >= 0)
       j["drift"] = {{"first_minute", d.first}, {"last_minute", d.last}, {"p99_ratio", toJson(d.p99_ratio)},
-                    {"rss_ratio", toJson(d.rss_ratio)}};
+                    {"rss_ratio", toJson(d.rss_ratio)},
+                    {"heap_ratio", toJson(d.heap_ratio)}};
   }
   return j;
 }
