@@ -17,6 +17,7 @@ constexpr Registration kCommands[] = {
     fixlag::cli::addKernelsCommand,
     fixlag::cli::addRunCommand,
     fixlag::cli::addSweepCommand,
+    fixlag::cli::addTuneCommand,
 };
 
 }  // namespace

@@ -131,6 +131,7 @@ class RunSink {
     EpochRecord r;
     r.time = e.time;
     r.latency_us = e.latency_us;
+    r.auto_fit = e.auto_fit;
     r.update_us = e.stats.total_us;
     r.solved = e.solved;
     r.has_truth = e.truth.has_value();
@@ -154,6 +155,8 @@ class RunSink {
     if (r.solved) {
       st.latency_us.add(r.latency_us);
       st.update_us.add(r.update_us);
+      if (r.auto_fit) st.auto_fit_latency_us.add(r.latency_us);
+      else if (result_.auto_fit.attempted > 0 || !result_.auto_fit.mixture.empty()) st.auto_no_fit_latency_us.add(r.latency_us);
     }
     if (r.solved && r.has_truth) {
       ++st.epochs_with_truth;
@@ -213,6 +216,27 @@ class SmootherRun {
   /// The smoother cannot go on from its state: `restart_after_failures`
   /// epochs in a row failed, or an estimate left the plausible positions.
   bool needsRestart() const { return !restart_reason_.empty(); }
+
+  /// Counts the `auto` fit of the epoch just accepted, if one was due.
+  void noteAutoFit(EpochOutcome& out) {
+    const gnss::AutoAdaptation* a = problem_.autoAdaptation();
+    if (!a) return;
+    AutoFitSummary& s = result_.auto_fit;
+    s.mixture = a->mixture().toSpecParameters();
+    const gnss::AutoFitEvent& ev = a->lastEvent();
+    if (!ev.due) return;
+    out.auto_fit = true;
+    ++s.attempted;
+    switch (ev.outcome) {
+      case MixtureFitOutcome::kFitted: ++s.fitted; break;
+      case MixtureFitOutcome::kTooFew: ++s.too_few; break;
+      case MixtureFitOutcome::kNoSpread: ++s.no_spread; break;
+      case MixtureFitOutcome::kFailed: ++s.failed; break;
+      case MixtureFitOutcome::kNotImproved: ++s.not_improved; break;
+    }
+    s.fit_us_max = std::max(s.fit_us_max, ev.microseconds);
+    s.fit_us_mean += (ev.microseconds - s.fit_us_mean) / static_cast<double>(s.attempted);
+  }
   const std::string& restartReason() const { return restart_reason_; }
 
   void addEpoch(const Epoch& epoch) {
@@ -242,6 +266,7 @@ class SmootherRun {
     // is part of the epoch's cost to a real-time user.
     problem_.accept(plan, update, smoother_);
     out.latency_us = microseconds(Clock::now() - start);
+    noteAutoFit(out);
     for (const NewVariable& v : plan.request.variables)
       if (v.is_static) static_keys_.insert(v.key);
 
@@ -768,6 +793,11 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   const RunStatistics& st = result.statistics;
   result.filtered_errors = {errorStatsOf(st.filtered_2d_m), errorStatsOf(st.filtered_3d_m)};
   result.smoothed_errors = {errorStatsOf(st.smoothed_2d_m), errorStatsOf(st.smoothed_3d_m)};
+  if (result.auto_fit.attempted > 0) {
+    auto p50 = [](const StreamingQuantiles& q) { return q.empty() ? 0.0 : q.quantile(0.5); };
+    result.auto_fit.latency_us_p50_fit = p50(st.auto_fit_latency_us);
+    result.auto_fit.latency_us_p50_no_fit = p50(st.auto_no_fit_latency_us);
+  }
   if (fault_scorer) result.fault_detection = fault_scorer->finish();
   if (inertial_scorer) result.inertial = inertial_scorer->json(opt.imu_grade, opt.truth_state_path.value_or(""));
   if (group_delay)

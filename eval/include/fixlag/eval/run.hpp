@@ -110,6 +110,7 @@ struct EpochOutcome {
   bool lock_in_recovery = false;  ///< the lock-in guard's convex kernel was used for this epoch
   bool clean_regime = false;      ///< skew's clean-regime parameters were used for this epoch
   bool start_window = false;      ///< the start window's skew kernel was used for this epoch
+  bool auto_fit = false;          ///< the `auto` kernel's mixture was refitted after this epoch's update
   double latency_us = 0;   ///< building the request + Smoother::update()
   UpdateStats stats;
   std::optional<Eigen::Vector3d> truth;
@@ -133,6 +134,7 @@ struct EpochRecord {
   std::int32_t cliques_reeliminated = 0, cliques_backsubstituted = 0, factors_relinearized = 0;
   bool solved = false;
   bool has_truth = false;  ///< a truth point within 1 ms
+  bool auto_fit = false;   ///< EpochOutcome::auto_fit
 };
 
 /// The final state of one pseudorange.
@@ -190,6 +192,16 @@ struct RetainedPeak {
   std::size_t values = 0;        ///< variable values kept for residuals still to compute
 };
 
+/// The `auto` kernel's online fits over a run (all zero without `auto`).
+struct AutoFitSummary {
+  long attempted = 0, fitted = 0, too_few = 0, no_spread = 0, failed = 0, not_improved = 0;
+  double fit_us_mean = 0, fit_us_max = 0;  ///< the fit alone (residuals read, ML fit, kernel made)
+  /// Median latency (EpochOutcome::latency_us) of epochs with a fit and of
+  /// the solved epochs without one: what a fit adds to its epoch.
+  double latency_us_p50_fit = 0, latency_us_p50_no_fit = 0;
+  std::string mixture;  ///< the last good mixture, in the `auto` kernel's spec form
+};
+
 /// The run's order statistics, in memory that does not grow with the drive
 /// (streaming_quantiles.hpp: exact for the first 4096 values, within 0.1 %
 /// after).
@@ -200,6 +212,8 @@ struct RunStatistics {
   StreamingQuantiles filtered_2d_m, filtered_3d_m, smoothed_2d_m, smoothed_3d_m;
   long epochs_with_truth = 0;  ///< solved, with a truth point
   long pseudoranges_read = 0;  ///< EpochRecord::n_pseudoranges summed
+  /// latency_us split by EpochRecord::auto_fit (filled with the `auto` kernel only).
+  StreamingQuantiles auto_fit_latency_us, auto_no_fit_latency_us;
 };
 
 struct RunResult {
@@ -217,6 +231,7 @@ struct RunResult {
   long clean_regime_epochs = 0;
   long start_window_epochs = 0;
   long restarts = 0;  ///< see RunOptions::restart_after_failed_epochs
+  AutoFitSummary auto_fit;
   std::vector<std::string> reader_issues;  ///< "file:line: ..." (at most what the reader kept)
   long reader_issue_count = 0;
   std::string truth_used;                  ///< path, empty without truth
