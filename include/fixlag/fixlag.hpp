@@ -37,11 +37,13 @@
 
 // kernels: robust kernels, the registry by name, switchable constraints.
 #include "fixlag/kernels/conformance.hpp"
+#include "fixlag/kernels/error_mixture.hpp"
 #include "fixlag/kernels/floored_kernel.hpp"
 #include "fixlag/kernels/kernel_descriptor.hpp"
 #include "fixlag/kernels/kernel_params.hpp"
 #include "fixlag/kernels/kernel_registry.hpp"
 #include "fixlag/kernels/m_estimators.hpp"
+#include "fixlag/kernels/mixture_kernel.hpp"
 #include "fixlag/kernels/skewed_kernel.hpp"
 #include "fixlag/kernels/switchable_factor.hpp"
 
@@ -84,9 +86,11 @@
 // gnss: the GNSS problems, robustness policies, clock jumps, group delays,
 // the single-epoch fix, the pseudorange front door.
 #include "fixlag/gnss/atmosphere.hpp"
+#include "fixlag/gnss/auto_adaptation.hpp"
 #include "fixlag/gnss/backsubstitution.hpp"
 #include "fixlag/gnss/broadcast_orbit.hpp"
 #include "fixlag/gnss/clock_jump.hpp"
+#include "fixlag/gnss/correlated_error_inflation.hpp"
 #include "fixlag/gnss/early_outlier_monitor.hpp"
 #include "fixlag/gnss/gnss_cv_problem.hpp"
 #include "fixlag/gnss/gnss_imu_problem.hpp"
