@@ -26,8 +26,8 @@ std::string fixed(double v, int digits) {
   return buf;
 }
 
-nlohmann::json statsJson(const std::vector<double>& v) {
-  const auto s = io::computeErrorStats(v);
+nlohmann::json statsJson(const StreamingQuantiles& v) {
+  const auto s = errorStats(v);
   return s ? io::toJson(*s) : nlohmann::json(nullptr);
 }
 
@@ -117,7 +117,7 @@ void InertialScorer::add(double time, bool solved, const Eigen::Vector3d& filter
   if (in->imu_only) ++imu_only_solved_;
   if (in->zero_velocity) ++zero_velocity_;
   if (truth) {
-    if (in->imu_only) gap_2d_.push_back(truthError(filtered, *truth).horizontal_m);
+    if (in->imu_only) gap_2d_.add(truthError(filtered, *truth).horizontal_m);
     if (in->position_covariance) {
       const Eigen::Vector3d e = filtered - *truth;
       const Eigen::Matrix3d& P = *in->position_covariance;
@@ -131,11 +131,12 @@ void InertialScorer::add(double time, bool solved, const Eigen::Vector3d& filter
   if (const StateTruth* s = nearestState(truth_, time)) {
     const Eigen::Vector3d t = gnss::rollPitchYaw(s->attitude, s->position);
     const Eigen::Vector3d d = in->roll_pitch_yaw - t;
-    roll_.push_back(std::abs(wrapAngle(d[0])) * kDeg);
-    pitch_.push_back(std::abs(wrapAngle(d[1])) * kDeg);
-    yaw_.push_back(std::abs(wrapAngle(d[2])) * kDeg);
+    const double yaw = std::abs(wrapAngle(d[2])) * kDeg;
+    roll_.add(std::abs(wrapAngle(d[0])) * kDeg);
+    pitch_.add(std::abs(wrapAngle(d[1])) * kDeg);
+    yaw_.add(yaw);
     if (s->velocity.norm() > 1.0) moving_ = true;
-    if (moving_) yaw_moving_.push_back(yaw_.back());
+    if (moving_) yaw_moving_.add(yaw);
   }
 }
 

@@ -570,17 +570,6 @@ class SppRun {
   std::optional<Eigen::Vector3d> last_;
 };
 
-std::optional<io::ErrorStats> errorStatsOf(const StreamingQuantiles& q) {
-  if (q.empty()) return std::nullopt;
-  io::ErrorStats s;
-  s.count = q.count();
-  s.median = q.quantile(0.5);
-  s.mean = q.mean();
-  s.rmse = q.rms();
-  s.p95 = q.quantile(0.95);
-  s.max = q.max();
-  return s;
-}
 
 void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCallback& progress,
              const EpochCallback& on_epoch) {
@@ -791,8 +780,8 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   if (smoother_run) smoother_run->finish();
 
   const RunStatistics& st = result.statistics;
-  result.filtered_errors = {errorStatsOf(st.filtered_2d_m), errorStatsOf(st.filtered_3d_m)};
-  result.smoothed_errors = {errorStatsOf(st.smoothed_2d_m), errorStatsOf(st.smoothed_3d_m)};
+  result.filtered_errors = {errorStats(st.filtered_2d_m), errorStats(st.filtered_3d_m)};
+  result.smoothed_errors = {errorStats(st.smoothed_2d_m), errorStats(st.smoothed_3d_m)};
   if (result.auto_fit.attempted > 0) {
     auto p50 = [](const StreamingQuantiles& q) { return q.empty() ? 0.0 : q.quantile(0.5); };
     result.auto_fit.latency_us_p50_fit = p50(st.auto_fit_latency_us);

@@ -124,4 +124,16 @@ double StreamingQuantiles::quantile(double q) const {
   return a + (pos - double(lo)) * (valueAtRank(lo + 1) - a);
 }
 
+std::optional<io::ErrorStats> errorStats(const StreamingQuantiles& q) {
+  if (q.empty()) return std::nullopt;
+  io::ErrorStats s;
+  s.count = q.count();
+  s.median = q.quantile(0.5);
+  s.mean = q.mean();
+  s.rmse = q.rms();
+  s.p95 = q.quantile(0.95);
+  s.max = q.max();
+  return s;
+}
+
 }  // namespace fixlag::eval

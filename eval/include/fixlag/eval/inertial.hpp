@@ -15,6 +15,7 @@
 #include "fixlag/common/records.hpp"
 #include "fixlag/common/status.hpp"
 #include "fixlag/io/summary_writer.hpp"
+#include "fixlag/eval/streaming_quantiles.hpp"
 
 namespace fixlag::eval {
 
@@ -79,7 +80,6 @@ class InertialScorer {
   // For tests.
   long insideEllipsoid() const { return inside_95_; }
   long withCovariance() const { return with_covariance_; }
-  const std::vector<double>& yawErrorsMovingDeg() const { return yaw_moving_; }
 
  private:
   std::vector<StateTruth> truth_;
@@ -87,8 +87,8 @@ class InertialScorer {
   long gap_epochs_ = 0, imu_only_solved_ = 0, zero_velocity_ = 0;
   long inside_95_ = 0, with_covariance_ = 0;
   bool moving_ = false;  ///< the truth speed has exceeded 1 m/s
-  std::vector<double> roll_, pitch_, yaw_, yaw_moving_;  ///< |error| deg
-  std::vector<double> gap_2d_;  ///< 2D error of solved IMU-only epochs, m
+  StreamingQuantiles roll_, pitch_, yaw_, yaw_moving_;  ///< |error| deg
+  StreamingQuantiles gap_2d_;  ///< 2D error of solved IMU-only epochs, m
 };
 
 /// Trajectory CSV columns gnss-imu adds (after the common ones) and one

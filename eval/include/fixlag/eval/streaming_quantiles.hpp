@@ -15,9 +15,11 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "fixlag/common/status.hpp"
+#include "fixlag/io/summary_writer.hpp"
 
 namespace fixlag::eval {
 
@@ -69,5 +71,9 @@ class StreamingQuantiles {
   std::size_t count_ = 0;
   double sum_ = 0, sum_sq_ = 0, min_ = 0, max_ = 0;
 };
+
+/// The summary of a run's error kind (median, p95, mean, RMSE, max) from
+/// its stream; nullopt when empty.
+std::optional<io::ErrorStats> errorStats(const StreamingQuantiles& q);
 
 }  // namespace fixlag::eval
