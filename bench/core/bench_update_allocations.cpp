@@ -31,6 +31,13 @@
 #include "fixlag/io/data_reader.hpp"
 #include "fixlag/plugins/plugin_loader.hpp"
 
+extern "C" {
+void* __libc_malloc(std::size_t);
+void __libc_free(void*);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+}
+
 namespace {
 
 // Counting is on only inside update(); the bench is single-threaded.
@@ -59,14 +66,38 @@ void* allocate(std::size_t n) {
       g_counting = true;
     }
   }
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
+  return __libc_malloc(n ? n : 1);
 }
 
 }  // namespace
 
-void* operator new(std::size_t n) { return allocate(n); }
-void* operator new[](std::size_t n) { return allocate(n); }
+// Counted at the C allocator, under operator new: Eigen's dense matrices
+// allocate with malloc (aligned_malloc), not operator new, and a count of
+// operator new alone does not see a matrix resized in a warm update.
+extern "C" {
+void* malloc(std::size_t n) { return allocate(n); }
+void free(void* p) { __libc_free(p); }
+void* calloc(std::size_t n, std::size_t size) {
+  if (g_counting) {
+    ++g_count;
+    g_bytes += static_cast<long>(n * size);
+  }
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t n) {
+  if (g_counting) {
+    ++g_count;
+    g_bytes += static_cast<long>(n);
+  }
+  return __libc_realloc(p, n);
+}
+}
+
+void* operator new(std::size_t n) {
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }

@@ -14,13 +14,13 @@ namespace fixlag::bayes_tree {
 // R x = rhs in place; the frontal sizes of one epoch (1 to 9) through
 // fixed-size types, which unroll (the dynamic solve costs several times more).
 template <int N>
-void BayesTreeSmoother::solveUpperFixed(const Eigen::MatrixXd& R, double* x) {
+void BayesTreeSmoother::solveUpperFixed(const Eigen::Ref<const Eigen::MatrixXd>& R, double* x) {
   const Eigen::Map<const Eigen::Matrix<double, N, N>> Rm(R.data());
   Eigen::Map<Eigen::Matrix<double, N, 1>> xm(x);
   Rm.template triangularView<Eigen::Upper>().solveInPlace(xm);
 }
 template <class Vector>
-void BayesTreeSmoother::solveUpper(const Eigen::MatrixXd& R, Vector&& x) {
+void BayesTreeSmoother::solveUpper(const Eigen::Ref<const Eigen::MatrixXd>& R, Vector&& x) {
   switch (R.rows()) {
     case 1: x[0] /= R(0, 0); break;
     case 2: solveUpperFixed<2>(R, x.data()); break;
@@ -66,14 +66,14 @@ void BayesTreeSmoother::backSubstitute(UpdateStats& stats) {
     // to each would allocate once a clique.
     if (rhs_.size() < q.frontal_dim) rhs_.resize(std::max<Eigen::Index>(q.frontal_dim, 2 * rhs_.size()));
     auto rhs = rhs_.head(q.frontal_dim);
-    rhs = q.d;
+    rhs = q.d.view();
     int o = 0;
     for (int v : q.separator) {
       const int dv = vars_[v].type.dim;
-      rhs.noalias() -= q.S.middleCols(o, dv) * vars_[v].delta;
+      rhs.noalias() -= q.S.view().middleCols(o, dv) * vars_[v].delta;
       o += dv;
     }
-    solveUpper(q.R, rhs);
+    solveUpper(q.R.view(), rhs);
     o = 0;
     for (int v : q.frontals) {
       journalVariable(v);
@@ -128,7 +128,7 @@ void BayesTreeSmoother::solveFrozenPath(int c) const {
     const Clique& q = cliques_[*it];
     if (solve_rhs_.size() < q.frontal_dim) solve_rhs_.resize(q.frontal_dim);
     auto rhs = solve_rhs_.head(q.frontal_dim);
-    rhs = q.d;
+    rhs = q.d.view();
     int o = 0;
     for (int w : q.separator) {
       const int dw = vars_[w].type.dim;
@@ -136,10 +136,10 @@ void BayesTreeSmoother::solveFrozenPath(int c) const {
       // Separators sit in ancestors: solved above on this path, or kept up
       // to date by back-substitution.
       const Eigen::VectorXd& dy = y.solved_stamp == solve_stamp_ ? y.solved : y.delta;
-      rhs.noalias() -= q.S.middleCols(o, dw) * dy;
+      rhs.noalias() -= q.S.view().middleCols(o, dw) * dy;
       o += dw;
     }
-    solveUpper(q.R, rhs);
+    solveUpper(q.R.view(), rhs);
     o = 0;
     for (int f : q.frontals) {
       const Variable& y = vars_[f];

@@ -112,7 +112,7 @@ std::optional<Failure> BayesTreeSmoother::run(const UpdateRequest& request, Upda
   double newest_time = -std::numeric_limits<double>::infinity();
   int newest_var = -1;
   for (const NewVariable& nv : request.variables) {
-    const int v = vars_.acquireFitting([&](const Variable& x) { return x.delta.size() == nv.type.dim; });
+    const int v = vars_.acquire(variableShape(nv.type));
     journal_.added_vars.push_back(v);
     Variable& x = vars_[v];
     reserveList(x.factors);
@@ -122,14 +122,18 @@ std::optional<Failure> BayesTreeSmoother::run(const UpdateRequest& request, Upda
     x.journal_stamp = update_serial_;  // released on undo: nothing to record
     x.time = nv.is_static ? std::numeric_limits<double>::infinity() : nv.time;
     x.theta = nv.initial;
-    x.delta = Eigen::VectorXd::Zero(nv.type.dim);
-    x.relin_threshold = nv.relinearize_threshold.size() == nv.type.dim
-                            ? nv.relinearize_threshold
-                            : Eigen::VectorXd::Constant(nv.type.dim, options_.relinearize_threshold);
-    x.wildfire = nv.wildfire_threshold.size() == nv.type.dim
-                     ? nv.wildfire_threshold
-                     : Eigen::VectorXd::Constant(nv.type.dim, options_.wildfire_threshold);
-    x.delta_sent = Eigen::VectorXd::Constant(nv.type.dim, kUnknownDelta);
+    x.delta.setZero(nv.type.dim);
+    // (Not as `c ? vector : Constant(...)`: the conditional would make a
+    // temporary vector, an allocation per variable.)
+    if (nv.relinearize_threshold.size() == nv.type.dim)
+      x.relin_threshold = nv.relinearize_threshold;
+    else
+      x.relin_threshold.setConstant(nv.type.dim, options_.relinearize_threshold);
+    if (nv.wildfire_threshold.size() == nv.type.dim)
+      x.wildfire = nv.wildfire_threshold;
+    else
+      x.wildfire.setConstant(nv.type.dim, options_.wildfire_threshold);
+    x.delta_sent.setConstant(nv.type.dim, kUnknownDelta);
     x.clique = -1;
     x.order = 0;
     x.mark_stamp = pass_;
@@ -239,14 +243,14 @@ void BayesTreeSmoother::rebuildFromNewestMarginal() {
   journal_.reset();
   ++pass_;
   for (const NewVariable& nv : survivors) {
-    const int v = vars_.acquireFitting([&](const Variable& x) { return x.delta.size() == nv.type.dim; });
+    const int v = vars_.acquire(variableShape(nv.type));
     Variable& x = vars_[v];
     x.key = nv.key;
     x.type = nv.type;
     x.is_static = nv.is_static;
     x.time = nv.time;
     x.theta = nv.initial;
-    x.delta = Eigen::VectorXd::Zero(nv.type.dim);
+    x.delta.setZero(nv.type.dim);
     x.relin_threshold = nv.relinearize_threshold;
     x.wildfire = nv.wildfire_threshold;
     x.delta_sent = Eigen::VectorXd::Constant(nv.type.dim, kUnknownDelta);

@@ -128,8 +128,8 @@ class BayesTreeSmoother final : public Smoother {
   std::optional<Failure> eliminate(Staged& st, UpdateStats& stats);
   std::optional<Failure> eliminateClique(int c, UpdateStats& stats);
   template <int N>
-  bool choleskyUpper(Eigen::MatrixXd& R) const;
-  bool factorPD(Eigen::MatrixXd& R) const;
+  bool choleskyUpper(detail::ReusableMatrix::View R) const;
+  bool factorPD(detail::ReusableMatrix::View R) const;
   Failure rankDeficient(const Clique& q);
   void commit(Staged& st) noexcept;
 
@@ -141,9 +141,9 @@ class BayesTreeSmoother final : public Smoother {
   void solveFrozenPath(int c) const;
   void invalidateSolved() { ++solve_stamp_; }
   template <int N>
-  static void solveUpperFixed(const Eigen::MatrixXd& R, double* x);
+  static void solveUpperFixed(const Eigen::Ref<const Eigen::MatrixXd>& R, double* x);
   template <class Vector>
-  static void solveUpper(const Eigen::MatrixXd& R, Vector&& x);
+  static void solveUpper(const Eigen::Ref<const Eigen::MatrixXd>& R, Vector&& x);
 
   // marginal_covariance.cpp
   Eigen::MatrixXd covarianceOf(int v) const;
@@ -204,10 +204,11 @@ class BayesTreeSmoother final : public Smoother {
 
   // Scratch buffers reused by every update (no allocation once warm).
   std::vector<const double*> x_ptrs_, est_ptrs_;
-  Eigen::VectorXd moved_;  // applyRelinearization: the retracted value
+  detail::ReusableVector moved_;  // applyRelinearization: the retracted value
   std::vector<double> estimate_values_;  // ambient values, one factor's variables after another
-  Eigen::VectorXd rhs_, g_;
-  Eigen::MatrixXd H_, Hff_;
+  Eigen::VectorXd rhs_;
+  detail::ReusableVector g_;
+  detail::ReusableMatrix H_, Hff_;
   detail::NestedRows structures_, adjacency_, separators_;
   detail::ConstrainedOrdering ordering_;
   Staged staged_;
@@ -222,6 +223,9 @@ class BayesTreeSmoother final : public Smoother {
   std::vector<VariableType> prior_types_;
   std::vector<const double*> prior_lin_;
   std::vector<std::shared_ptr<LinearFactor>> prior_pool_;
+  // Storage for the values that result.marginalized_variables reports,
+  // handed back and forth (bounded by the most variables that ever left at once).
+  std::vector<Eigen::VectorXd> spare_values_;
   std::shared_ptr<LinearFactor> makePrior(const Clique& q);
 };
 

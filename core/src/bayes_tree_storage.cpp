@@ -34,17 +34,17 @@ Eigen::VectorXd BayesTreeSmoother::exactEstimateOf(int v) const {
 }
 
 int BayesTreeSmoother::addFactor(const FactorPtr& f) {
-  // A slot whose Jacobian blocks had this factor's shape (they outlive the
-  // factor), so that none is resized.
-  const int fi = factors_.acquireFitting([&](const FactorSlot& s) {
-    const auto& keys = f->keys();
-    if (s.jacobian_blocks.size() != keys.size() || s.residual.size() != f->residualDim()) return false;
-    for (std::size_t i = 0; i < keys.size(); ++i) {
-      const int v = find(keys[i]);
-      if (v < 0 || s.jacobian_blocks[i].cols() != vars_[v].type.dim) return false;
-    }
-    return true;
-  });
+  // A slot that last held a factor of this shape, so that nothing is resized.
+  std::uint64_t shape = f->isLinear() ? linearFactorShape(0) : nonlinearFactorShape(f->residualDim());
+  int total = 0;
+  for (Key k : f->keys()) {
+    const int v = find(k);
+    const int d = v < 0 ? 0 : vars_[v].type.dim;
+    total += d;
+    if (!f->isLinear()) shape = mixShape(shape, static_cast<std::uint64_t>(d));
+  }
+  if (f->isLinear()) shape = linearFactorShape(total);
+  const int fi = factors_.acquire(shape);
   journal_.added_factors.push_back(fi);  // first, so that an undo finds a half-added factor
   FactorSlot& s = factors_[fi];
   reserveList(s.vars);

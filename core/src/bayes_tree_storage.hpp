@@ -14,6 +14,8 @@
 #include "fixlag/core/linear_factor.hpp"
 #include "fixlag/core/manifold.hpp"
 #include "fixlag/core/smoother.hpp"
+#include "reusable_dense.hpp"
+#include "slot_pool.hpp"
 
 namespace fixlag::bayes_tree {
 
@@ -28,8 +30,22 @@ inline void reserveList(std::vector<int>& list) {
   if (list.capacity() < kMinListCapacity) list.reserve(kMinListCapacity);
 }
 
+// Slot shapes (see detail::SlotPool): signatures of the sizes a slot's
+// vectors and matrices take for a use. A collision costs a reallocation,
+// never a wrong result.
+inline std::uint64_t mixShape(std::uint64_t h, std::uint64_t x) {
+  return (h ^ (x + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2))) * 0x100000001b3ULL;
+}
+inline std::uint64_t variableShape(const VariableType& type) {
+  return mixShape(mixShape(1, static_cast<std::uint64_t>(type.dim)), static_cast<std::uint64_t>(type.ambientDim()));
+}
+// A nonlinear factor's: its residual dimension, then mixShape() with each key's tangent dimension.
+inline std::uint64_t nonlinearFactorShape(int residual_dim) { return mixShape(2, static_cast<std::uint64_t>(residual_dim)); }
+inline std::uint64_t linearFactorShape(int total_dim) { return mixShape(3, static_cast<std::uint64_t>(total_dim)); }
+
 struct Variable {
   bool alive = false;
+  detail::SlotLink link;
   Key key = 0;
   VariableType type;
   bool is_static = false;
@@ -66,6 +82,7 @@ struct Variable {
 
 struct FactorSlot {
   bool alive = false;
+  detail::SlotLink link;
   FactorPtr factor;
   const LinearFactor* linear = nullptr;  // set for marginal priors
   FactorId id = 0;
@@ -104,6 +121,7 @@ struct FactorSlot {
 
 struct Clique {
   bool alive = false;
+  detail::SlotLink link;
   std::vector<int> frontals;
   std::vector<int> separator;
   std::vector<int> factors;
@@ -111,11 +129,13 @@ struct Clique {
   int parent = -1;
   int frontal_dim = 0;
   int sep_dim = 0;
-  Eigen::MatrixXd R;  // upper triangular, frontal × frontal
-  Eigen::MatrixXd S;  // frontal × separator
-  Eigen::VectorXd d;
-  Eigen::MatrixXd cache_H;  // information passed up, on the separator
-  Eigen::VectorXd cache_g;
+  // Reused storage (a slot serves cliques of every shape in turn): read
+  // through view(), sized by reshape().
+  detail::ReusableMatrix R;  // upper triangular, frontal × frontal
+  detail::ReusableMatrix S;  // frontal × separator
+  detail::ReusableVector d;
+  detail::ReusableMatrix cache_H;  // information passed up, on the separator
+  detail::ReusableVector cache_g;
   std::uint64_t stamp = 0;  // detached or created in the current pass
 
   void reset() {

@@ -196,7 +196,9 @@ std::optional<Failure> BayesTreeSmoother::eliminate(Staged& st, UpdateStats& sta
         c = pc;
     }
     if (c < 0) {
-      c = cliques_.acquire();
+      // Shaped by its last frontal and separator count, which tell a state's
+      // clique from a switch variable's, so that its storage mostly fits.
+      c = cliques_.acquire(mixShape(mixShape(4, static_cast<std::uint64_t>(vars_[v].type.dim)), sep[k].size()));
       Clique& q = cliques_[c];
       for (auto* list : {&q.frontals, &q.separator, &q.factors, &q.children}) reserveList(*list);
       q.stamp = pass_;
@@ -269,29 +271,33 @@ std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& st
     n += vars_[v].type.dim;
   }
   q.sep_dim = n - q.frontal_dim;
-  H_.setZero(n, n);
-  g_.setZero(n);
+  auto H = H_.reshape(n, n);
+  auto g = g_.reshape(n);
+  H.setZero();
+  g.setZero();
   for (int fi : q.factors) {
     const FactorSlot& s = factors_[fi];
     for (std::size_t i = 0; i < s.vars.size(); ++i) {
       const int oi = vars_[s.vars[i]].local, di = vars_[s.vars[i]].type.dim;
-      g_.segment(oi, di) += s.b.segment(s.offsets[i], di);
+      g.segment(oi, di) += s.b.segment(s.offsets[i], di);
       for (std::size_t j = 0; j < s.vars.size(); ++j) {
         const int oj = vars_[s.vars[j]].local, dj = vars_[s.vars[j]].type.dim;
-        H_.block(oi, oj, di, dj) += s.A.block(s.offsets[i], s.offsets[j], di, dj);
+        H.block(oi, oj, di, dj) += s.A.block(s.offsets[i], s.offsets[j], di, dj);
       }
     }
   }
   for (int child : q.children) {
     const Clique& k = cliques_[child];
+    const auto child_H = k.cache_H.view();
+    const auto child_g = k.cache_g.view();
     int oi_child = 0;
     for (int vi : k.separator) {
       const int di = vars_[vi].type.dim, oi = vars_[vi].local;
-      g_.segment(oi, di) += k.cache_g.segment(oi_child, di);
+      g.segment(oi, di) += child_g.segment(oi_child, di);
       int oj_child = 0;
       for (int vj : k.separator) {
         const int dj = vars_[vj].type.dim;
-        H_.block(oi, vars_[vj].local, di, dj) += k.cache_H.block(oi_child, oj_child, di, dj);
+        H.block(oi, vars_[vj].local, di, dj) += child_H.block(oi_child, oj_child, di, dj);
         oj_child += dj;
       }
       oi_child += di;
@@ -299,44 +305,63 @@ std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& st
   }
 
   const int nf = q.frontal_dim, ns = q.sep_dim;
-  const double max_diag = std::max(H_.diagonal().head(nf).cwiseAbs().maxCoeff(), 1e-300);
-  Hff_ = H_.topLeftCorner(nf, nf);
-  bool ok = factorPD(q.R);
+  const double max_diag = std::max(H.diagonal().head(nf).cwiseAbs().maxCoeff(), 1e-300);
+  auto Hff = Hff_.reshape(nf, nf);
+  Hff = H.topLeftCorner(nf, nf);
+  const auto R = q.R.reshape(nf, nf);
+  bool ok = factorPD(R);
   if (!ok) {
-    if (options_.degeneracy_policy != DegeneracyPolicy::kDamping || !H_.allFinite())
+    if (options_.degeneracy_policy != DegeneracyPolicy::kDamping || !H.allFinite())
       return rankDeficient(q);
     const double lambda = options_.damping * std::max(1.0, max_diag);
-    Hff_.diagonal().array() += lambda;
-    H_.topLeftCorner(nf, nf) = Hff_;
-    ok = factorPD(q.R);
+    Hff.diagonal().array() += lambda;
+    H.topLeftCorner(nf, nf) = Hff;
+    ok = factorPD(R);
     if (!ok) return rankDeficient(q);
     stats.damped = true;
   }
-  const auto L = q.R.transpose().triangularView<Eigen::Lower>();
-  q.d = g_.head(nf);
-  L.solveInPlace(q.d);
+  const auto L = R.transpose().triangularView<Eigen::Lower>();
+  auto d = q.d.reshape(nf);
+  d = g.head(nf);
+  L.solveInPlace(d);
   if (ns == 0) {  // a root: nothing to pass up (and no empty-matrix algebra)
-    q.S.resize(nf, 0);
-    q.cache_H.resize(0, 0);
-    q.cache_g.resize(0);
+    q.S.reshape(nf, 0);
+    q.cache_H.reshape(0, 0);
+    q.cache_g.reshape(0);
     return std::nullopt;
   }
-  q.S = H_.topRightCorner(nf, ns);
-  L.solveInPlace(q.S);
-  q.cache_H = H_.bottomRightCorner(ns, ns);
-  q.cache_H.noalias() -= q.S.transpose() * q.S;
-  q.cache_g = g_.tail(ns);
-  q.cache_g.noalias() -= q.S.transpose() * q.d;
+  auto S = q.S.reshape(nf, ns);
+  S = H.topRightCorner(nf, ns);
+  L.solveInPlace(S);
+  auto cache_H = q.cache_H.reshape(ns, ns);
+  cache_H = H.bottomRightCorner(ns, ns);
+  cache_H.noalias() -= S.transpose() * S;
+  auto cache_g = q.cache_g.reshape(ns);
+  cache_g = g.tail(ns);
+  cache_g.noalias() -= S.transpose() * d;
   return std::nullopt;
 }
 
 template <int N>
-bool BayesTreeSmoother::choleskyUpper(Eigen::MatrixXd& R) const {
+bool BayesTreeSmoother::choleskyUpper(detail::ReusableMatrix::View R) const {
   using M = Eigen::Matrix<double, N, N>;
-  const M A = Hff_;
+  const M A = Hff_.view();
   const Eigen::LLT<M> llt(A);
   if (llt.info() != Eigen::Success) return false;
   R = llt.matrixU();
+  return true;
+}
+
+// Above the fixed sizes: factored in place in R's own storage (an
+// Eigen::LLT<MatrixXd> would allocate its matrix at every change of size).
+template <>
+bool BayesTreeSmoother::choleskyUpper<Eigen::Dynamic>(detail::ReusableMatrix::View R) const {
+  R = Hff_.view();
+  Eigen::Ref<Eigen::MatrixXd> in_place(R);
+  const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(in_place);  // L in the lower triangle
+  if (llt.info() != Eigen::Success) return false;
+  R.triangularView<Eigen::StrictlyUpper>() = R.transpose();
+  R.triangularView<Eigen::StrictlyLower>().setZero();
   return true;
 }
 
@@ -349,9 +374,10 @@ bool BayesTreeSmoother::choleskyUpper(Eigen::MatrixXd& R) const {
 // 1 is not rank deficient, while a direction that elimination within the
 // block cancels (only a difference observed) still is. A relative test
 // against the largest diagonal called the first singular.
-bool BayesTreeSmoother::factorPD(Eigen::MatrixXd& R) const {
+bool BayesTreeSmoother::factorPD(detail::ReusableMatrix::View R) const {
   bool ok = false;
-  switch (Hff_.rows()) {
+  const auto Hff = Hff_.view();
+  switch (Hff.rows()) {
     case 1: ok = choleskyUpper<1>(R); break;
     case 2: ok = choleskyUpper<2>(R); break;
     case 3: ok = choleskyUpper<3>(R); break;
@@ -366,7 +392,7 @@ bool BayesTreeSmoother::factorPD(Eigen::MatrixXd& R) const {
   if (!ok) return false;
   for (int i = 0; i < R.rows(); ++i) {
     const double p = R(i, i);
-    if (!std::isfinite(p) || p * p <= options_.rank_tolerance * Hff_(i, i)) return false;
+    if (!std::isfinite(p) || p * p <= options_.rank_tolerance * Hff(i, i)) return false;
   }
   return true;
 }
@@ -375,12 +401,13 @@ Failure BayesTreeSmoother::rankDeficient(const Clique& q) {
   // Name the variables whose own information block is singular; if each
   // alone is fine, the clique's frontals together are the culprit.
   std::vector<Key> keys;
+  const auto Hff_view = Hff_.view();
   for (int v : q.frontals) {
     const int o = vars_[v].local, d = vars_[v].type.dim;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hff_.block(o, o, d, d));
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hff_view.block(o, o, d, d));
     const double top = std::max(es.eigenvalues().cwiseAbs().maxCoeff(), 1e-300);
     if (!(es.eigenvalues().minCoeff() > options_.rank_tolerance * top) ||
-        !Hff_.block(o, o, d, d).allFinite())
+        !Hff_view.block(o, o, d, d).allFinite())
       keys.push_back(vars_[v].key);
   }
   if (keys.empty())

@@ -40,8 +40,8 @@ void LinearFactor::computeOffsets() {
 }
 
 void LinearFactor::refill(std::span<const Key> keys, std::span<const VariableType> types,
-                          std::span<const double* const> linearization_point, const Eigen::MatrixXd& H,
-                          const Eigen::VectorXd& g) {
+                          std::span<const double* const> linearization_point,
+                          const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& g) {
   assignKeys(keys);
   if (noise().dim() != std::max<Eigen::Index>(H.rows(), 1)) {
     Result<NoiseModelPtr> noise = unitNoise(H);

@@ -29,7 +29,7 @@ void BayesTreeSmoother::covarianceInto(int v, Eigen::MatrixXd& out) const {
   const int n = own.frontal_dim - o, d = vars_[v].type.dim;
   Eigen::MatrixXd& Tinv = cov_scratch_;
   Tinv.setIdentity(n, n);
-  own.R.bottomRightCorner(n, n).triangularView<Eigen::Upper>().solveInPlace(Tinv);
+  own.R.view().bottomRightCorner(n, n).triangularView<Eigen::Upper>().solveInPlace(Tinv);
   out.resize(d, d);
   out.noalias() = Tinv.topRows(d) * Tinv.topRows(d).transpose();
 }
@@ -50,7 +50,7 @@ Eigen::MatrixXd BayesTreeSmoother::covarianceOf(int v) const {
     const Clique& q = cliques_[*it];
     const int nf = q.frontal_dim, ns = q.sep_dim;
     const Eigen::MatrixXd Rinv =
-        q.R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(nf, nf));
+        q.R.view().triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(nf, nf));
     Eigen::MatrixXd Sigma_S(ns, ns);
     if (ns > 0) {
       // Pick the separator's block out of the parent's joint covariance.
@@ -75,7 +75,7 @@ Eigen::MatrixXd BayesTreeSmoother::covarianceOf(int v) const {
     }
     Eigen::MatrixXd next(nf + ns, nf + ns);
     if (ns > 0) {
-      const Eigen::MatrixXd K = Rinv * q.S;  // δ_F = R⁻¹d − K δ_S
+      const Eigen::MatrixXd K = Rinv * q.S.view();  // δ_F = R⁻¹d − K δ_S
       next.topLeftCorner(nf, nf) = Rinv * Rinv.transpose() + K * Sigma_S * K.transpose();
       next.topRightCorner(nf, ns) = -K * Sigma_S;
       next.bottomLeftCorner(ns, nf) = next.topRightCorner(nf, ns).transpose();

@@ -17,10 +17,12 @@
 namespace fixlag::bayes_tree {
 
 std::optional<Failure> BayesTreeSmoother::marginalize(UpdateResult& result) {
-  // marginalized_variables is resized below (its estimates keep their
-  // storage when the count stays), and emptied where nothing leaves.
+  // marginalized_variables is refilled below, and emptied where nothing
+  // leaves; either way its values' storage is kept (spare_values_).
+  auto& reported = result.marginalized_variables;
+  for (auto& r : reported) spare_values_.push_back(std::move(r.value));
+  reported.clear();
   if (!std::isfinite(newest_time_)) {
-    result.marginalized_variables.clear();
     return std::nullopt;
   }
   const double cutoff = newest_time_ - options_.lag;
@@ -28,17 +30,11 @@ std::optional<Failure> BayesTreeSmoother::marginalize(UpdateResult& result) {
   old.clear();
   for (auto it = by_time_.begin(); it != by_time_.end() && it->first < cutoff; ++it)
     old.push_back(it->second);
-  if (old.empty()) {
-    result.marginalized_variables.clear();
-    return std::nullopt;
-  }
+  if (old.empty()) return std::nullopt;
   if (!marginalizable(old)) {
     rebuildWholeTree();
     result.stats.full_rebuild = true;
-    if (!marginalizable(old)) {  // keep them; try again next update
-      result.marginalized_variables.clear();
-      return std::nullopt;
-    }
+    if (!marginalizable(old)) return std::nullopt;  // keep them; try again next update
   }
   ++scratch_stamp_;
   const std::uint64_t gone = scratch_stamp_;
@@ -70,7 +66,7 @@ std::optional<Failure> BayesTreeSmoother::marginalize(UpdateResult& result) {
                      {}};
     std::shared_ptr<LinearFactor> prior = makePrior(q);
     journal_.added_factors.reserve(journal_.added_factors.size() + 1);
-    const int fi = factors_.acquireFitting([&](const FactorSlot& s) { return s.A.rows() == q.cache_H.rows(); });
+    const int fi = factors_.acquire(linearFactorShape(static_cast<int>(q.cache_H.rows())));
     journal_.added_factors.push_back(fi);
     FactorSlot& s = factors_[fi];
     s.factor = prior;
@@ -81,8 +77,8 @@ std::optional<Failure> BayesTreeSmoother::marginalize(UpdateResult& result) {
       s.offsets.push_back(s.total_dim);
       s.total_dim += vars_[v].type.dim;
     }
-    s.A = q.cache_H;
-    s.b = q.cache_g;
+    s.A = q.cache_H.view();
+    s.b = q.cache_g.view();
     // Sized like addFactor's, so that factorState() on the prior evaluates
     // into a buffer of its own dimension (a recycled slot keeps another's).
     s.residual.resize(prior->residualDim());
@@ -105,12 +101,23 @@ std::optional<Failure> BayesTreeSmoother::marginalize(UpdateResult& result) {
       result.marginalized_factors.push_back(mf);
     }
   }
-  result.marginalized_variables.resize(old.size());  // same count each update: the estimates keep their storage
+  // The estimates go into storage kept from earlier updates: the count and
+  // the kinds of leaving variables change from update to update, and a
+  // vector resized to another kind would allocate.
+  reported.resize(old.size());
   for (std::size_t i = 0; i < old.size(); ++i) {
     const Variable& x = vars_[old[i]];
-    MarginalizedVariable& out = result.marginalized_variables[i];
+    MarginalizedVariable& out = reported[i];
     out.key = x.key;
     out.time = x.time;
+    const Eigen::Index n = x.type.ambientDim();
+    for (std::size_t j = spare_values_.size(); j-- > 0;)
+      if (spare_values_[j].size() == n || j == 0) {
+        out.value.swap(spare_values_[j]);
+        spare_values_[j].swap(spare_values_.back());
+        spare_values_.pop_back();
+        break;
+      }
     estimateInto(old[i], out.value);
   }
   marginalized_.reserve(old.size());
@@ -189,14 +196,19 @@ std::shared_ptr<LinearFactor> BayesTreeSmoother::makePrior(const Clique& q) {
     prior_types_.push_back(vars_[v].type);
     prior_lin_.push_back(vars_[v].theta.data());
   }
-  for (const auto& pooled : prior_pool_)
-    if (pooled.use_count() == 1) {
-      pooled->refill(prior_keys_, prior_types_, prior_lin_, q.cache_H, q.cache_g);
-      return pooled;
-    }
+  // One over the same types first, else of the same size: refilling
+  // another layout reallocates what differs.
+  const auto rows = q.cache_H.rows();
+  for (const int fit : {2, 1, 0})
+    for (const auto& pooled : prior_pool_)
+      if (pooled.use_count() == 1 && (fit == 0 || (pooled->information().rows() == rows &&
+                                                   (fit == 1 || std::ranges::equal(pooled->types(), prior_types_))))) {
+        pooled->refill(prior_keys_, prior_types_, prior_lin_, q.cache_H.view(), q.cache_g.view());
+        return pooled;
+      }
   std::vector<Eigen::VectorXd> lin;
   for (int v : q.separator) lin.push_back(vars_[v].theta);
-  auto prior = std::make_shared<LinearFactor>(prior_keys_, prior_types_, std::move(lin), q.cache_H, q.cache_g);
+  auto prior = std::make_shared<LinearFactor>(prior_keys_, prior_types_, std::move(lin), q.cache_H.view(), q.cache_g.view());
   // A bounded pool: priors the caller keeps (Smoother::factors()) are not
   // reused, and past the bound new ones are simply not pooled.
   constexpr std::size_t kMaxPooled = 64;

@@ -8,6 +8,25 @@
 namespace fixlag {
 
 namespace {
+
+// x = W x for a column x. W x cannot be written over x without a
+// temporary; one of a measurement's size lives on the stack, so that
+// whitening allocates nothing in the smoother's warm update.
+constexpr int kStackDim = 32;
+template <class Column>
+void multiplyInPlace(const Eigen::MatrixXd& W, Column&& x) {
+  if (W.rows() > kStackDim) {
+    x = W * x;
+    return;
+  }
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kStackDim, 1> tmp(W.rows());
+  tmp.noalias() = W * x;
+  x = tmp;
+}
+
+}  // namespace
+
+namespace {
 bool allPositiveFinite(const Eigen::VectorXd& v) {
   for (int i = 0; i < v.size(); ++i)
     if (!(v[i] > 0) || !std::isfinite(v[i])) return false;
@@ -85,15 +104,17 @@ void NoiseModel::whiten(Eigen::Ref<Eigen::VectorXd> r) const {
   switch (kind_) {
     case Kind::kIsotropic: r *= inv_sigma_; break;
     case Kind::kDiagonal: r.array() *= inv_sigmas_.array(); break;
-    case Kind::kFull: r = W_ * r; break;
+    case Kind::kFull: multiplyInPlace(W_, r); break;
   }
 }
 
 void NoiseModel::whitenRows(Eigen::Ref<Eigen::MatrixXd> J) const {
   switch (kind_) {
     case Kind::kIsotropic: J *= inv_sigma_; break;
-    case Kind::kDiagonal: J = inv_sigmas_.asDiagonal() * J; break;
-    case Kind::kFull: J = W_ * J; break;
+    case Kind::kDiagonal: J.array().colwise() *= inv_sigmas_.array(); break;
+    case Kind::kFull:
+      for (Eigen::Index j = 0; j < J.cols(); ++j) multiplyInPlace(W_, J.col(j));
+      break;
   }
 }
 

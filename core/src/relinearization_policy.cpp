@@ -55,9 +55,9 @@ bool BayesTreeSmoother::applyRelinearization(UpdateStats& stats) {
     journalVariable(v);
     journalTheta(v);
     Variable& x = vars_[v];
-    moved_.resize(x.type.ambientDim());
-    manifold::retract(x.type, x.theta.data(), x.delta.data(), moved_.data());
-    x.theta = moved_;
+    auto moved = moved_.reshape(x.type.ambientDim());
+    manifold::retract(x.type, x.theta.data(), x.delta.data(), moved.data());
+    x.theta = moved;
     x.delta.setZero();
     x.delta_sent.setConstant(kUnknownDelta);  // a new tangent space
     x.mark_stamp = pass_;

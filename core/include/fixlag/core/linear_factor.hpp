@@ -30,8 +30,8 @@ class LinearFactor final : public Factor {
   /// not safe while anything else reads the factor. Same checks as the
   /// constructor (invalid on a mismatch).
   void refill(std::span<const Key> keys, std::span<const VariableType> types,
-              std::span<const double* const> linearization_point, const Eigen::MatrixXd& H,
-              const Eigen::VectorXd& g);
+              std::span<const double* const> linearization_point, const Eigen::Ref<const Eigen::MatrixXd>& H,
+              const Eigen::Ref<const Eigen::VectorXd>& g);
 
   const Eigen::MatrixXd& information() const { return H_; }
   const Eigen::VectorXd& informationVector() const { return g_; }
