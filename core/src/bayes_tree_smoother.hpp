@@ -150,7 +150,7 @@ class BayesTreeSmoother final : public Smoother {
   // The same into out's storage; without allocating for a variable of a root
   // clique (the newest state).
   void covarianceInto(int v, Eigen::MatrixXd& out) const;
-  mutable Eigen::MatrixXd cov_scratch_;
+  mutable detail::ReusableMatrix cov_scratch_;
 
   // marginalization.cpp: what leaves the window, and the whole-tree fallback.
   std::optional<Failure> marginalize(UpdateResult& result);
@@ -205,6 +205,7 @@ class BayesTreeSmoother final : public Smoother {
   // Scratch buffers reused by every update (no allocation once warm).
   std::vector<const double*> x_ptrs_, est_ptrs_;
   detail::ReusableVector moved_;  // applyRelinearization: the retracted value
+  detail::ReusableVector linear_delta_;  // linearize: a marginal prior's δ
   std::vector<double> estimate_values_;  // ambient values, one factor's variables after another
   Eigen::VectorXd rhs_;
   detail::ReusableVector g_;

@@ -48,8 +48,11 @@ std::optional<Failure> BayesTreeSmoother::linearize(int fi) {
     const LinearFactor& lf = *s.linear;
     x_ptrs_.clear();
     for (int v : s.vars) x_ptrs_.push_back(vars_[v].theta.data());
+    auto d = linear_delta_.reshape(lf.information().rows());
+    lf.deltaInto(x_ptrs_, d);
     s.A = lf.information();
-    s.b = lf.informationVector() - lf.information() * lf.delta(x_ptrs_);
+    s.b = lf.informationVector();
+    s.b.noalias() -= lf.information() * d;
     s.weight = 1;
     s.dirty = false;
     return std::nullopt;

@@ -84,9 +84,13 @@ void LinearFactor::computeSquareRoot() const {
 
 Eigen::VectorXd LinearFactor::delta(std::span<const double* const> x) const {
   Eigen::VectorXd d(H_.rows());
-  for (std::size_t i = 0; i < types_.size(); ++i)
-    manifold::local(types_[i], lin_[i].data(), x[i], d.data() + offsets_[i]);
+  deltaInto(x, d);
   return d;
+}
+
+void LinearFactor::deltaInto(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> out) const {
+  for (std::size_t i = 0; i < types_.size(); ++i)
+    manifold::local(types_[i], lin_[i].data(), x[i], out.data() + offsets_[i]);
 }
 
 bool LinearFactor::evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> residual,

@@ -27,8 +27,8 @@ void BayesTreeSmoother::covarianceInto(int v, Eigen::MatrixXd& out) const {
     o += vars_[f].type.dim;
   }
   const int n = own.frontal_dim - o, d = vars_[v].type.dim;
-  Eigen::MatrixXd& Tinv = cov_scratch_;
-  Tinv.setIdentity(n, n);
+  auto Tinv = cov_scratch_.reshape(n, n);
+  Tinv.setIdentity();
   own.R.view().bottomRightCorner(n, n).triangularView<Eigen::Upper>().solveInPlace(Tinv);
   out.resize(d, d);
   out.noalias() = Tinv.topRows(d) * Tinv.topRows(d).transpose();

@@ -55,7 +55,8 @@ const ImuPreintegration& ImuFactor::preintegrationAt(const Eigen::Vector3d& ba, 
   };
   const Eigen::Vector3d sa = snap(ba, 0.5 * th.accel_bias), sg = snap(bg, 0.5 * th.gyro_bias);
   if (!cached_ || cached_->accelBias() != sa || cached_->gyroBias() != sg) {
-    cached_ = pim_.reintegrated(sa, sg);
+    if (!cached_) cached_.emplace();
+    pim_.reintegrateInto(sa, sg, *cached_);
     ++reintegrations_;
   }
   return *cached_;

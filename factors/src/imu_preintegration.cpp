@@ -69,9 +69,18 @@ ImuPreintegration ImuPreintegration::reintegrated(const Eigen::Vector3d& accel_b
   ImuPreintegration out(accel_bias, gyro_bias);
   if (!all_kept_ || steps_.empty()) return out;
   out.keepSteps(true);
+  out.steps_.reserve(steps_.size());  // one allocation, not one per doubling
   for (const ImuStep& s : steps_)
     out.integrate(s.specific_force, s.angular_rate, s.dt, s.force_variance, s.rate_variance);
   return out;
+}
+
+void ImuPreintegration::reintegrateInto(const Eigen::Vector3d& accel_bias, const Eigen::Vector3d& gyro_bias,
+                                        ImuPreintegration& out) const {
+  out = ImuPreintegration(accel_bias, gyro_bias);  // moves an empty step list in: frees nothing kept
+  if (!all_kept_ || steps_.empty()) return;
+  for (const ImuStep& s : steps_)
+    out.integrate(s.specific_force, s.angular_rate, s.dt, s.force_variance, s.rate_variance);
 }
 
 }  // namespace fixlag

@@ -49,6 +49,8 @@ class LinearFactor final : public Factor {
 
   /// Stacked δ = local(θ_lin, x) for the given ambient values.
   Eigen::VectorXd delta(std::span<const double* const> x) const;
+  /// The same into `out`, of the stacked tangent dimension (no allocation).
+  void deltaInto(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> out) const;
 
  private:
   static Result<NoiseModelPtr> unitNoise(const Eigen::MatrixXd& H);

@@ -46,6 +46,11 @@ class ImuPreintegration {
   /// The same samples integrated at other biases; empty (dt() == 0) unless
   /// every sample was kept.
   ImuPreintegration reintegrated(const Eigen::Vector3d& accel_bias, const Eigen::Vector3d& gyro_bias) const;
+  /// As reintegrated(), into `out`, which keeps no steps of its own (it
+  /// cannot be re-integrated itself): no allocation, for a factor that
+  /// re-integrates in its evaluation.
+  void reintegrateInto(const Eigen::Vector3d& accel_bias, const Eigen::Vector3d& gyro_bias,
+                       ImuPreintegration& out) const;
 
   /// Covariance of [δφ, δv, δp] (9 x 9).
   const Eigen::Matrix<double, 9, 9>& covariance() const { return cov_; }
