@@ -158,6 +158,9 @@ void addRunCommand(CLI::App& app) {
   addTwoWordOption(cmd, "--imu-gap-epochs", a->options.imu_gap_epochs, "on", "off",
                    "gnss-imu: through a GNSS gap, make epochs at the GNSS rate from the IMU alone (flagged "
                    "imu_only in trajectory.csv)");
+  addTwoWordOption(cmd, "--fix-check", a->options.fix_plausibility.enabled, "on", "off",
+                   "Once a second, judge the estimate against the epoch's own single-epoch fix (chi-square of its "
+                   "covariance, and over 500 m): far off is a failed epoch, three such checks in a row restart the run");
   addTwoWordOption(cmd, "--correlated-errors", a->options.correlated_error_inflation, "on", "off",
                    "gnss-imu: inflate a pseudorange's variance where its satellite's innovations persist longer "
                    "than white noise does (multipath; docs/imu.md)");

@@ -14,6 +14,7 @@
 #include "fixlag/io/truth.hpp"
 #include "fixlag/kernels/switchable_factor.hpp"
 #include "fixlag/eval/fault_injection.hpp"
+#include "fixlag/eval/fix_plausibility.hpp"
 #include "fixlag/gnss/gnss_imu_problem.hpp"
 #include "fixlag/gnss/group_delay.hpp"
 #include "fixlag/gnss/problem.hpp"
@@ -209,9 +210,9 @@ class RunSink {
 class SmootherRun {
  public:
   SmootherRun(RunResult& result, RunSink& sink, gnss::Problem& problem, Smoother& smoother,
-              int restart_after_failures)
+              int restart_after_failures, const FixPlausibilityOptions& plausibility)
       : result_(result), sink_(sink), problem_(problem), smoother_(smoother),
-        restart_after_failures_(restart_after_failures) {}
+        restart_after_failures_(restart_after_failures), plausibility_(plausibility) {}
 
   /// The smoother cannot go on from its state: `restart_after_failures`
   /// epochs in a row failed, or an estimate left the plausible positions.
@@ -277,6 +278,22 @@ class SmootherRun {
       fail(std::move(out), "implausible estimate (not a position on or near the earth)");
       if (restart_after_failures_ > 0) restart_reason_ = "implausible estimate at t=" + formatTime(epoch.time);
       // What left the window in this update is final all the same.
+      absorbMarginalized(update);
+      return;
+    }
+    std::optional<Eigen::Matrix3d> position_covariance;
+    if (update.newest == plan.state_key && update.newest_covariance.rows() >= 3)
+      position_covariance = update.newest_covariance.topLeftCorner<3, 3>();
+    const FixPlausibilityCheck::Outcome check =
+        plausibility_.check(epoch.time, epoch.pseudoranges, problem_.position(x), position_covariance);
+    if (check.verdict != FixPlausibilityCheck::Verdict::kNotChecked) out.latency_us = microseconds(Clock::now() - start);
+    if (check.verdict == FixPlausibilityCheck::Verdict::kImplausible) {
+      fail(std::move(out), "estimate far from the single-epoch fix (chi-square test of its covariance)");
+      if (restart_after_failures_ > 0 && plausibility_.restartDue() && restart_reason_.empty()) {
+        char buf[96];
+        std::snprintf(buf, sizeof buf, " (%.0f m, chi2 %.3g)", check.distance_m, check.chi_square);
+        restart_reason_ = "estimate far from the single-epoch fix at t=" + formatTime(epoch.time) + buf;
+      }
       absorbMarginalized(update);
       return;
     }
@@ -505,6 +522,7 @@ class SmootherRun {
   gnss::Problem& problem_;
   Smoother& smoother_;
   int restart_after_failures_ = 0;
+  FixPlausibilityCheck plausibility_;
   int consecutive_failures_ = 0;
   std::string restart_reason_;  ///< empty until a restart is needed
   std::deque<PendingEpoch> epochs_;                ///< not yet handed on, file order
@@ -603,6 +621,10 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   if (!(opt.reweight_threshold >= 0) || !std::isfinite(opt.reweight_threshold)) {
     result.error = "the re-weighting threshold must be a finite number >= 0 (0: re-weight every robust factor "
                    "every update)";
+    return;
+  }
+  if (const Status valid = opt.fix_plausibility.validate(); !valid.ok()) {
+    result.error = "fix plausibility check: " + valid.message();
     return;
   }
   if (opt.guard_fix_distance_m && !(*opt.guard_fix_distance_m > 0 && std::isfinite(*opt.guard_fix_distance_m))) {
@@ -740,7 +762,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
                                       : makeIncrementalSmoother(smoother_options))
                    .value();
     problem = gnss::makeProblem(result.problem, problem_options).value();  // checked above, before the first start()
-    smoother_run.emplace(result, sink, *problem, *smoother, opt.restart_after_failed_epochs);
+    smoother_run.emplace(result, sink, *problem, *smoother, opt.restart_after_failed_epochs, opt.fix_plausibility);
   };
   if (result.problem == "spp") spp_run.emplace(result, sink);
   else start();

@@ -221,13 +221,52 @@ std::string timeShifted(const std::string& file, double after, double shift, con
   return out;
 }
 
+TEST(RunRobustness, AStateFarFromItsFixStartsAfresh) {
+  // A 1e4 s outage (a car parked for three hours, the receiver kept on)
+  // leaves gnss-odo's state far off: its heading and clock drifted without
+  // bound, and the first epochs after it are solved 45 km from the truth
+  // with a covariance of metres. The runner's check against the epoch's own
+  // fix (FixPlausibilityCheck) judges them failed and restarts.
+  RunOptions o = test::berlinOptions("gnss-odo", "skew", 120);
+  o.data_path = timeShifted(test::berlinInput(), 12.0, 1e4, "gap4_input.txt");
+  o.truth_path = timeShifted(test::berlinTruth(), 12.0, 1e4, "gap4_truth.txt");
+  const auto worstAfter = [](const RunResult& r, double t0) {
+    double worst = 0;
+    for (const EpochOutcome& e : r.epochs)
+      if (e.solved && e.time >= t0 && e.truth) worst = std::max(worst, (e.filtered - *e.truth).norm());
+    return worst;
+  };
+  o.fix_plausibility.enabled = false;
+  const RunResult unchecked = run(o, test::registry());
+  ASSERT_TRUE(unchecked.ok) << unchecked.error;
+  ASSERT_EQ(unchecked.epochs_read, 120);
+  EXPECT_EQ(unchecked.restarts, 0);
+  ASSERT_GT(worstAfter(unchecked, 1e4 + 12.0), 1e4) << "the outage no longer throws the smoother off: pick another";
+
+  o.fix_plausibility.enabled = true;
+  const RunResult r = run(o, test::registry());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_GE(r.restarts, 1);
+  bool warned = false;
+  for (const auto& w : r.warnings) warned = warned || w.find("far from the single-epoch fix") != std::string::npos;
+  EXPECT_TRUE(warned);
+  // Three checks a second apart, then a fresh start from the fix: from 3 s
+  // after the outage on every solved epoch is within what a fresh start on
+  // this drive allows (one epoch's fix is 30-100 m off; measured 15-42 m).
+  EXPECT_LT(worstAfter(r, 1e4 + 12.0 + 3.0), 150.0);
+  EXPECT_GE(r.failure_reasons.count("estimate far from the single-epoch fix (chi-square test of its covariance)"), 1u);
+  // Without the outage the check never fires.
+  RunOptions clean = test::berlinOptions("gnss-odo", "skew", 120);
+  const RunResult c = run(clean, test::registry());
+  ASSERT_TRUE(c.ok) << c.error;
+  EXPECT_EQ(c.restarts, 0);
+  EXPECT_EQ(c.epochs_failed, 0);
+}
+
 TEST(RunRobustness, ASmootherThatCannotGoOnStartsAfresh) {
-  // A 1e8 s outage leaves gnss-odo's state with no information that holds
-  // (the heading and clock have drifted without bound): the updates after
-  // it fail. Without a restart none recovers. (A 1e4 s outage failed as
-  // rank deficient under a pivot test relative to the clique's largest
-  // diagonal; judged against each variable's own diagonal the smoother now
-  // goes through it, 45 km off for 6 s, then 30-80 m.)
+  // A 1e8 s outage leaves gnss-odo's state with no information that holds:
+  // the updates after it fail. Without a restart none recovers. (A 1e4 s
+  // outage is solved, far off: AStateFarFromItsFixStartsAfresh.)
   RunOptions o = test::berlinOptions("gnss-odo", "skew", 120);
   o.data_path = timeShifted(test::berlinInput(), 12.0, 1e8, "gap_input.txt");
   o.truth_path = timeShifted(test::berlinTruth(), 12.0, 1e8, "gap_truth.txt");

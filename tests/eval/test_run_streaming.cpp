@@ -264,8 +264,9 @@ TEST(RunStreaming, SummaryStatisticsEqualThoseOfTheWholeRun) {
 }
 
 TEST(RunStreaming, FailedEpochsKeepTheirReasonAsAnIndex) {
-  // The outage of RunRobustness.ASmootherThatCannotGoOnStartsAfresh without
-  // restarts: many epochs fail, each record points at its reason's text.
+  // The 1e4 s outage of RunRobustness.AStateFarFromItsFixStartsAfresh
+  // without restarts: the epochs after it that the fix check judges fail
+  // (one a second while far off), each record points at its reason's text.
   const std::string input = test::tempPath("streaming_gap_Input.txt");
   test::copyEdited(test::berlinInput(), input, [](const std::string& line, int) {
     std::istringstream ss(line);
@@ -273,7 +274,7 @@ TEST(RunStreaming, FailedEpochsKeepTheirReasonAsAnIndex) {
     for (std::string w; ss >> w;) f.push_back(w);
     if (f.size() < 2 || !(std::stod(f[1]) > 12.0)) return line;
     char buf[64];
-    std::snprintf(buf, sizeof buf, "%.6f", std::stod(f[1]) + 1e8);
+    std::snprintf(buf, sizeof buf, "%.6f", std::stod(f[1]) + 1e4);
     f[1] = buf;
     std::string joined;
     for (const auto& w : f) joined += (joined.empty() ? "" : " ") + w;
@@ -287,7 +288,7 @@ TEST(RunStreaming, FailedEpochsKeepTheirReasonAsAnIndex) {
   std::vector<EpochRecord> records;
   const RunResult r = run(o, test::registry(), {}, [&](const EpochRecord& e) { records.push_back(e); });
   ASSERT_TRUE(r.ok) << r.error;
-  ASSERT_GT(r.epochs_failed, 40);
+  ASSERT_GE(r.epochs_failed, 3);
   ASSERT_EQ(r.epochs.size(), records.size());
   std::map<std::string, long> counted;
   for (std::size_t k = 0; k < r.epochs.size(); ++k) {

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "fixlag/core/smoother.hpp"
+#include "fixlag/eval/fix_plausibility.hpp"
 #include "fixlag/eval/inertial.hpp"
 #include "fixlag/eval/streaming_quantiles.hpp"
 #include "fixlag/io/summary_writer.hpp"
@@ -78,6 +79,10 @@ struct RunOptions {
   /// position near the earth, the smoother and problem start afresh from the
   /// next epoch's own fix (a warning and `epochs.restarts` say so); 0: never.
   int restart_after_failed_epochs = 10;
+  /// The estimate against the epoch's own fix, once a second: far off by
+  /// its covariance (and by more than min_distance_m) is a failed epoch,
+  /// `failures_to_restart` of them in a row restart the run (fix_plausibility.hpp).
+  FixPlausibilityOptions fix_plausibility;
 
   // gnss-imu (docs/imu.md).
   std::string imu_grade = "consumer";      ///< consumer | tactical | navigation (factors/imu_noise.hpp)
