@@ -175,6 +175,39 @@ TEST(RunImu, GnssGapIsBridgedByTheImu) {
   EXPECT_LT(after, 1.0) << "2 s after the gap the pseudoranges hold it again";
 }
 
+TEST(RunImu, GnssGapIsBridgedByANavigationGradeImu) {
+  // The navigation-grade target: 30 s of pseudoranges removed after
+  // 120 s, the IMU-only rows of the gap's last second within 1 m (2D). The
+  // navigation set of ../shared is the deep-urban drive: switch is the
+  // kernel that holds it before the gap (0.27 m at 119-120 s; cauchy 2.3 m,
+  // l2 9.8 m, and a dead-reckoned gap cannot end better than it started).
+  REQUIRE_SIM("deep-urban_s1_navigation");
+  const std::string prefix = simPrefix("deep-urban_s1_navigation");
+  const std::string gap = withoutPseudoranges("deep-urban_s1_navigation", "imu_gap_nav_Input.txt",
+                                              [](double t) { return t >= 120 && t < 150; });
+  RunOptions o = imuOptions(prefix, "switch");
+  o.data_path = gap;
+  o.imu_grade = "navigation";
+  o.max_epochs = 1510;  // to 151 s
+  const RunResult r = run(o, test::registry());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.inertial["gap_epochs"].get<long>(), 300);
+  long last_second = 0;
+  double worst = 0;
+  for (const EpochOutcome& e : r.epochs) {
+    if (!(e.time >= 149 - 1e-9 && e.time < 150 - 1e-9)) continue;
+    ASSERT_TRUE(e.solved && e.inertial && e.truth) << e.time << " " << e.failure;
+    EXPECT_TRUE(e.inertial->imu_only) << e.time;
+    // 2D: the error without its part along the (geocentric) vertical; the
+    // geodetic vertical differs by 0.2 degrees, 3 mm of a metre.
+    const Eigen::Vector3d d = e.filtered - *e.truth, up = e.truth->normalized();
+    worst = std::max(worst, (d - d.dot(up) * up).norm());
+    ++last_second;
+  }
+  EXPECT_EQ(last_second, 10);
+  EXPECT_LT(worst, 1.0);
+}
+
 // A lever arm made here: every pseudorange of the open-sky drive moved to an
 // antenna at p + R l (truth position and attitude), l = (0.8, 0.3, 1.2) m.
 // With --lever-arm the IMU's position is found as without one; ignoring it
