@@ -406,7 +406,7 @@ class GnssImuProblem final : public GnssProblemBase {
     // and its weak information (earth rate against the gyro bias) moves it
     // by more than kAttitude per update, which relinearized the whole
     // window every epoch of the standstill (measured: 6-13 ms updates).
-    const double z_relin = heading_known_ ? relinearization::kAttitude : relinearization::kUnknownHeading;
+    const double z_relin = heading_known_ ? relinearization::kImuHeading : relinearization::kUnknownHeading;
     const double z_wild = heading_known_ ? backsubstitution::kAttitude : backsubstitution::kUnknownHeading;
     plan.request.variables.back().relinearize_threshold =
         Eigen::Vector3d(relinearization::kAttitude, relinearization::kAttitude, z_relin);
