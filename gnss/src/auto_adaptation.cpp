@@ -50,28 +50,45 @@ AutoFitEvent AutoAdaptation::fit(const std::vector<double>& residuals) {
   return ev;
 }
 
-void AutoAdaptation::accept(std::vector<FactorId> factors, const Smoother& smoother) {
+void AutoAdaptation::addFactor(FactorId id) {
+  if (!active_ || every_ <= 0) return;
+  ids_.push_back(id);
+  ++open_;
+}
+
+void AutoAdaptation::dropOldestEpoch() {
+  for (std::uint32_t i = 0; i < epoch_sizes_.front(); ++i) ids_.pop_front();
+  epoch_sizes_.pop_front();
+}
+
+void AutoAdaptation::accept(const Smoother& smoother) {
   last_ = AutoFitEvent{};
   if (!active_ || every_ <= 0) return;
-  epochs_.push_back(std::move(factors));
+  epoch_sizes_.push_back(open_);
+  open_ = 0;
   if (options_.window_epochs > 0)
-    while (static_cast<int>(epochs_.size()) > options_.window_epochs) epochs_.pop_front();
+    while (static_cast<int>(epoch_sizes_.size()) > options_.window_epochs) dropOldestEpoch();
   if (++accepted_ % static_cast<std::uint64_t>(every_) != 0) return;
   const auto start = std::chrono::steady_clock::now();
-  // Epochs whose pseudoranges have all left the window are dropped.
-  std::vector<double> residuals;
-  for (auto it = epochs_.rbegin(); it != epochs_.rend() && residuals.size() < options_.max_residuals; ++it)
-    for (FactorId id : *it)
-      if (const auto st = smoother.factorState(id)) residuals.push_back(st->whitened_value);
+  // The newest epochs first, until max_residuals are read.
+  residuals_.clear();
+  std::size_t end = ids_.size();
+  for (std::size_t k = epoch_sizes_.size(); k > 0 && residuals_.size() < options_.max_residuals; --k) {
+    const std::size_t begin = end - epoch_sizes_[k - 1];
+    for (std::size_t i = begin; i < end; ++i)
+      if (const auto st = smoother.factorState(ids_[i])) residuals_.push_back(st->whitened_value);
+    end = begin;
+  }
   // The oldest epochs whose pseudoranges have all left the window are dropped.
-  while (!epochs_.empty()) {
+  while (epoch_sizes_.size() > 1) {
     bool any = false;
-    for (FactorId id : epochs_.front()) any = any || smoother.factorState(id).has_value();
-    if (any || epochs_.size() == 1) break;
-    epochs_.pop_front();
+    for (std::uint32_t i = 0; i < epoch_sizes_.front() && !any; ++i)
+      any = smoother.factorState(ids_[i]).has_value();
+    if (any) break;
+    dropOldestEpoch();
   }
   const double read_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
-  last_ = fit(residuals);
+  last_ = fit(residuals_);
   last_.microseconds += read_us;
 }
 

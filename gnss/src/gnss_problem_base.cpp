@@ -219,11 +219,9 @@ void GnssProblemBase::acceptPolicies(const EpochPlan& plan, const UpdateResult& 
     skew_.accept(std::move(ids), smoother);
   }
   if (auto_.active()) {
-    std::vector<FactorId> ids;
-    ids.reserve(plan.measurements.size());
     for (const auto& pm : plan.measurements)
-      if (pm.request_index < result.factor_ids.size()) ids.push_back(result.factor_ids[pm.request_index]);
-    auto_.accept(std::move(ids), smoother);
+      if (pm.request_index < result.factor_ids.size()) auto_.addFactor(result.factor_ids[pm.request_index]);
+    auto_.accept(smoother);
   }
 }
 

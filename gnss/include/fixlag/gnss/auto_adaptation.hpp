@@ -5,18 +5,18 @@
 // pseudoranges get the kernel of the fitted mixture. A fit that is
 // degenerate (too few residuals, all equal), fails or does not improve the
 // likelihood leaves the last good mixture in place. Epochs with no fit due
-// only store their factor ids. The hand-set policies (start window, lock-in
-// guard, skew adaptation) do not apply to `auto`: the fit replaces them
-// (docs/robustness.md).
+// only store their factor ids, in rings that, once warm, allocate nothing.
+// The hand-set policies (start window, lock-in guard, skew adaptation) do
+// not apply to `auto`: the fit replaces them (docs/robustness.md).
 #pragma once
 
 #include <cstdint>
-#include <deque>
 #include <vector>
 
 #include "fixlag/common/status.hpp"
 #include "fixlag/core/robust_kernel.hpp"
 #include "fixlag/core/smoother.hpp"
+#include "fixlag/gnss/ring.hpp"
 #include "fixlag/kernels/error_mixture.hpp"
 #include "fixlag/kernels/kernel_registry.hpp"
 
@@ -70,19 +70,32 @@ class AutoAdaptation {
   const AutoFitEvent& lastEvent() const { return last_; }
   const AutoFitCounts& counts() const { return counts_; }
 
-  /// After an accepted epoch: `factors` are its pseudoranges' robust factors.
-  /// Fits when due (every `every` calls); does nothing when inactive.
-  void accept(std::vector<FactorId> factors, const Smoother& smoother);
+  /// One of the pseudorange factors of the epoch being accepted (before
+  /// accept()): `id` the robust factor in the smoother. Does nothing when
+  /// inactive.
+  void addFactor(FactorId id);
+  /// After an accepted epoch whose pseudoranges' robust factors went in by
+  /// addFactor(): fits when due (every `every` calls); does nothing when
+  /// inactive.
+  void accept(const Smoother& smoother);
+  /// The residuals the last fit due in accept() read, newest epoch first.
+  const std::vector<double>& lastFitResiduals() const { return residuals_; }
   /// The fit on given residuals, as accept() does it when due (tests).
   AutoFitEvent fit(const std::vector<double>& whitened_residuals);
 
  private:
+  void dropOldestEpoch();
+
   AutoAdaptationOptions options_;
   bool active_ = false;
   int every_ = 0;
   ErrorMixture mixture_;
   RobustKernelPtr kernel_;
-  std::deque<std::vector<FactorId>> epochs_;  ///< newest last
+
+  Ring<FactorId> ids_;                  ///< the epochs' factors, oldest first
+  Ring<std::uint32_t> epoch_sizes_;     ///< ids per epoch, oldest first
+  std::uint32_t open_ = 0;              ///< ids of the epoch not yet accepted
+  std::vector<double> residuals_;       ///< a fit's input, reused
   std::uint64_t accepted_ = 0;
   AutoFitEvent last_;
   AutoFitCounts counts_;
