@@ -1,7 +1,9 @@
 #include "fixlag/gnss/auto_adaptation.hpp"
 
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <span>
 
 #include "fixlag/kernels/mixture_kernel.hpp"
 
@@ -25,6 +27,7 @@ AutoAdaptation::AutoAdaptation(const AutoAdaptationOptions& options, const Kerne
   active_ = true;
   every_ = options_.enabled ? static_cast<int>(kernel.params.scalar("every")) : 0;
   options_.fit.min_residuals = static_cast<std::size_t>(kernel.params.scalar("min"));
+  max_leverage_ = kernel.params.scalar("loo");
 }
 
 AutoFitEvent AutoAdaptation::fit(const std::vector<double>& residuals) {
@@ -50,15 +53,61 @@ AutoFitEvent AutoAdaptation::fit(const std::vector<double>& residuals) {
   return ev;
 }
 
-void AutoAdaptation::addFactor(FactorId id) {
+void AutoAdaptation::addFactor(FactorId id, std::shared_ptr<const Factor> gaussian) {
   if (!active_ || every_ <= 0) return;
-  ids_.push_back(id);
+  ids_.push_back({id, std::move(gaussian)});
   ++open_;
 }
 
 void AutoAdaptation::dropOldestEpoch() {
   for (std::uint32_t i = 0; i < epoch_sizes_.front(); ++i) ids_.pop_front();
   epoch_sizes_.pop_front();
+}
+
+// A residual of the estimate the kernel itself shaped is shrunk by the
+// factor's leverage h = w·J Σ Jᵀ (w its kernel weight, J its whitened
+// Jacobian, Σ the marginal covariance of its state): e = (1 − h)·ε. Where
+// the kernel discounts many ranges, the few it keeps carry the solution
+// (h near 1), their residuals shrink, the fit narrows the inlier and the
+// kernel discounts more. The leave-one-out residual e/(1 − h) is what the
+// range would show against the estimate made without it. Only the
+// factor's first variable (the epoch state) counts: the covariance of a
+// separate ISB or attitude variable is left out.
+std::optional<double> AutoAdaptation::residualOf(const Entry& entry, const Smoother& smoother) {
+  const auto st = smoother.factorState(entry.id);
+  if (!st) return std::nullopt;
+  const double e = st->whitened_value;
+  if (max_leverage_ <= 0 || !entry.gaussian || !std::isfinite(e) || st->weight <= 0) return e;
+  const Factor& f = *entry.gaussian;
+  const Key key = f.keys().front();
+  if (key != cov_key_) {
+    const auto cov = smoother.marginalCovariance(key);
+    if (!cov) return e;
+    cov_ = *cov;
+    cov_key_ = key;
+  }
+  // The Jacobian at the current estimate of every variable of the factor.
+  const std::size_t n = f.keys().size();
+  std::array<Eigen::VectorXd, 4> values;
+  std::array<const double*, 4> x{};
+  std::array<Eigen::MatrixXd, 4> jacobians;
+  if (n > values.size()) return e;
+  for (std::size_t k = 0; k < n; ++k) {
+    auto v = smoother.estimate(f.keys()[k]);
+    if (!v) return e;
+    values[k] = std::move(*v);
+    x[k] = values[k].data();
+    // Only the first block is used; the others get their ambient size (a
+    // tangent of another size would be the factor's to size: none has one).
+    jacobians[k].resize(1, k == 0 ? cov_.rows() : values[k].size());
+  }
+  Eigen::VectorXd r(1);
+  if (!f.whitened(std::span<const double* const>(x.data(), n), r,
+                  std::span<Eigen::MatrixXd>(jacobians.data(), n)))
+    return e;
+  const Eigen::MatrixXd& J = jacobians[0];
+  const double h = std::min(max_leverage_, st->weight * (J * cov_ * J.transpose())(0, 0));
+  return h > 0 ? e / (1 - h) : e;
 }
 
 void AutoAdaptation::accept(const Smoother& smoother) {
@@ -72,18 +121,19 @@ void AutoAdaptation::accept(const Smoother& smoother) {
   const auto start = std::chrono::steady_clock::now();
   // The newest epochs first, until max_residuals are read.
   residuals_.clear();
+  cov_key_ = 0;  // covariances change with every update
   std::size_t end = ids_.size();
   for (std::size_t k = epoch_sizes_.size(); k > 0 && residuals_.size() < options_.max_residuals; --k) {
     const std::size_t begin = end - epoch_sizes_[k - 1];
     for (std::size_t i = begin; i < end; ++i)
-      if (const auto st = smoother.factorState(ids_[i])) residuals_.push_back(st->whitened_value);
+      if (const auto e = residualOf(ids_[i], smoother)) residuals_.push_back(*e);
     end = begin;
   }
   // The oldest epochs whose pseudoranges have all left the window are dropped.
   while (epoch_sizes_.size() > 1) {
     bool any = false;
     for (std::uint32_t i = 0; i < epoch_sizes_.front() && !any; ++i)
-      any = smoother.factorState(ids_[i]).has_value();
+      any = smoother.factorState(ids_[i].id).has_value();
     if (any) break;
     dropOldestEpoch();
   }

@@ -220,7 +220,7 @@ void GnssProblemBase::acceptPolicies(const EpochPlan& plan, const UpdateResult& 
   }
   if (auto_.active()) {
     for (const auto& pm : plan.measurements)
-      if (pm.request_index < result.factor_ids.size()) auto_.addFactor(result.factor_ids[pm.request_index]);
+      if (pm.request_index < result.factor_ids.size()) auto_.addFactor(result.factor_ids[pm.request_index], pm.factor);
     auto_.accept(smoother);
   }
 }

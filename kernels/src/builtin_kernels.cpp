@@ -124,7 +124,10 @@ Status KernelRegistry::addBuiltins() {
       {"s", kAutoDefaultSigmas, "component standard deviations (sigma units), one per weight", true},
       {"mu", kAutoDefaultMeans, "component means (sigma units): inlier 0, outliers <= 0 (< 0: fitted, late)", true},
       {"every", {kAutoDefaultEvery}, "accepted epochs between two fits to the window's residuals (0: never refit)", false},
-      {"min", {kAutoDefaultMinResiduals}, "residuals a fit needs (fewer: keep the last parameters)", false}};
+      {"min", {kAutoDefaultMinResiduals}, "residuals a fit needs (fewer: keep the last parameters)", false},
+      {"loo", {kAutoDefaultMaxLeverage},
+       "the fit reads leave-one-out residuals e/(1-h), h the factor's leverage capped at this (0: plain residuals)",
+       false}};
   au.family = KernelFamily::kMixture;
   au.flags = {false, false, false};
   add(std::move(au), [](const KernelParams& p) -> Result<RobustKernelPtr> {
@@ -135,6 +138,8 @@ Status KernelRegistry::addBuiltins() {
       return Status::invalidArgument("every must be a whole number >= 0");
     if (!(min >= 2) || !std::isfinite(min) || min != std::floor(min))
       return Status::invalidArgument("min must be a whole number >= 2");
+    const double loo = p.scalar("loo");
+    if (!(loo >= 0 && loo <= 0.99)) return Status::invalidArgument("loo must be in [0, 0.99]");
     return RobustKernelPtr(std::make_shared<const MixtureKernel>(std::move(*m)));
   });
 

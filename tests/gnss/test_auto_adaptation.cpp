@@ -4,8 +4,11 @@
 // policies stay off for it.
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <random>
 
+#include "fixlag/core/smoother.hpp"
+#include "fixlag/factors/prior_factor.hpp"
 #include "fixlag/gnss/auto_adaptation.hpp"
 #include "fixlag/kernels/kernel_registry.hpp"
 #include "fixlag/kernels/mixture_kernel.hpp"
@@ -58,6 +61,74 @@ TEST(AutoAdaptation, RefitsAndKeepsTheLastGoodMixtureOnDegenerateWindows) {
   EXPECT_EQ(a.counts().fitted, 1);
   EXPECT_EQ(a.counts().too_few, 1);
   EXPECT_EQ(a.counts().no_spread, 1);
+}
+
+// One scalar x measured 6 times (z_i, σ_i), no kernel (weight 1): the fit
+// reads (x̂ − z_i)/σ_i with `loo=0` and, with `loo`, what measurement i
+// shows against the weighted mean of the other five, each computed here by
+// that refit, not by the leverage formula.
+TEST(AutoAdaptation, LeaveOneOutResidualsAreThoseOfTheRefitWithoutTheMeasurement) {
+  const std::vector<double> z{1.0, -0.5, 2.5, 0.3, 7.0, -1.2}, sigma{1.0, 0.5, 2.0, 0.8, 3.0, 1.5};
+  const KernelRegistry reg = KernelRegistry::withBuiltins();
+  for (const double loo : {0.0, 0.9}) {
+    AutoAdaptation a({}, *reg.create("auto:every=1:min=2:loo=" + std::to_string(loo)));
+    SmootherOptions options;
+    options.lag = 100;
+    auto smoother = makeIncrementalSmoother(options).value();
+    UpdateRequest req;
+    const Key x = symbol('x', 0);
+    req.addVector(x, Eigen::VectorXd::Constant(1, 0.0), 0.0);
+    std::vector<std::shared_ptr<const Factor>> factors;
+    for (std::size_t i = 0; i < z.size(); ++i) {
+      factors.push_back(std::make_shared<PriorFactor>(x, Eigen::VectorXd::Constant(1, z[i]),
+                                                      NoiseModel::isotropic(1, sigma[i])));
+      req.addFactor(factors.back());
+    }
+    const UpdateResult r = smoother->update(req);
+    ASSERT_TRUE(r.ok()) << r.message;
+    for (std::size_t i = 0; i < z.size(); ++i) a.addFactor(r.factor_ids[i], factors[i]);
+    a.accept(*smoother);
+    ASSERT_TRUE(a.lastEvent().due);
+    const std::vector<double>& read = a.lastFitResiduals();
+    ASSERT_EQ(read.size(), z.size());
+    const double x_hat = (*smoother->estimate(x))[0];
+    for (std::size_t i = 0; i < z.size(); ++i) {
+      double num = 0, den = 0;
+      for (std::size_t j = 0; j < z.size(); ++j)
+        if (loo == 0 || j != i) {
+          num += z[j] / (sigma[j] * sigma[j]);
+          den += 1 / (sigma[j] * sigma[j]);
+        }
+      const double expected = (num / den - z[i]) / sigma[i];
+      EXPECT_NEAR(read[i], expected, 1e-6) << "loo " << loo << ", measurement " << i << ", x " << x_hat;
+    }
+  }
+}
+
+TEST(AutoAdaptation, LeverageIsCappedAtLoo) {
+  // Two measurements of x, one 100 times more precise: its leverage is
+  // 100/101 > 0.5, so its residual is inflated by 1/(1 − 0.5) only.
+  const KernelRegistry reg = KernelRegistry::withBuiltins();
+  AutoAdaptation a({}, *reg.create("auto:every=1:min=2:loo=0.5"));
+  SmootherOptions options;
+  options.lag = 100;
+  auto smoother = makeIncrementalSmoother(options).value();
+  UpdateRequest req;
+  const Key x = symbol('x', 0);
+  req.addVector(x, Eigen::VectorXd::Constant(1, 0.0), 0.0);
+  const auto precise = std::make_shared<PriorFactor>(x, Eigen::VectorXd::Constant(1, 1.0), NoiseModel::isotropic(1, 0.1));
+  const auto loose = std::make_shared<PriorFactor>(x, Eigen::VectorXd::Constant(1, 0.0), NoiseModel::isotropic(1, 1.0));
+  req.addFactor(precise);
+  req.addFactor(loose);
+  const UpdateResult r = smoother->update(req);
+  ASSERT_TRUE(r.ok());
+  a.addFactor(r.factor_ids[0], precise);
+  a.addFactor(r.factor_ids[1], loose);
+  a.accept(*smoother);
+  const double x_hat = 100.0 / 101.0;  // (1/0.01)/(1/0.01 + 1)
+  ASSERT_EQ(a.lastFitResiduals().size(), 2u);
+  EXPECT_NEAR(a.lastFitResiduals()[0], (x_hat - 1.0) / 0.1 / 0.5, 1e-6);
+  EXPECT_NEAR(a.lastFitResiduals()[1], (1.0 - 0.0) / 1.0, 1e-6);  // leverage 1/101: against the other alone
 }
 
 TEST(AutoAdaptation, OptionsAreChecked) {

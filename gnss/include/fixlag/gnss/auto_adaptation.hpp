@@ -6,14 +6,21 @@
 // degenerate (too few residuals, all equal), fails or does not improve the
 // likelihood leaves the last good mixture in place. Epochs with no fit due
 // only store their factor ids, in rings that, once warm, allocate nothing.
-// The hand-set policies (start window, lock-in guard, skew adaptation) do
-// not apply to `auto`: the fit replaces them (docs/robustness.md).
+// With the kernel's `loo` > 0 the fit reads leave-one-out residuals (see
+// residualOf()). The hand-set policies (start window, lock-in guard, skew
+// adaptation) do not apply to `auto`: the fit replaces them
+// (docs/robustness.md).
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "fixlag/common/status.hpp"
+#include "fixlag/core/factor.hpp"
 #include "fixlag/core/robust_kernel.hpp"
 #include "fixlag/core/smoother.hpp"
 #include "fixlag/gnss/ring.hpp"
@@ -71,9 +78,10 @@ class AutoAdaptation {
   const AutoFitCounts& counts() const { return counts_; }
 
   /// One of the pseudorange factors of the epoch being accepted (before
-  /// accept()): `id` the robust factor in the smoother. Does nothing when
-  /// inactive.
-  void addFactor(FactorId id);
+  /// accept()): `id` the robust factor in the smoother, `gaussian` the same
+  /// measurement without a kernel (its Jacobian gives the leverage; null:
+  /// the plain residual is read). Does nothing when inactive.
+  void addFactor(FactorId id, std::shared_ptr<const Factor> gaussian = nullptr);
   /// After an accepted epoch whose pseudoranges' robust factors went in by
   /// addFactor(): fits when due (every `every` calls); does nothing when
   /// inactive.
@@ -92,10 +100,21 @@ class AutoAdaptation {
   ErrorMixture mixture_;
   RobustKernelPtr kernel_;
 
-  Ring<FactorId> ids_;                  ///< the epochs' factors, oldest first
+  struct Entry {
+    FactorId id = 0;
+    std::shared_ptr<const Factor> gaussian;
+  };
+  /// The residual of `e` as the fit reads it: leave-one-out when the
+  /// kernel's `loo` is > 0 (see the .cpp); none when it left the window.
+  std::optional<double> residualOf(const Entry& e, const Smoother& smoother);
+
+  Ring<Entry> ids_;                     ///< the epochs' factors, oldest first
   Ring<std::uint32_t> epoch_sizes_;     ///< ids per epoch, oldest first
   std::uint32_t open_ = 0;              ///< ids of the epoch not yet accepted
   std::vector<double> residuals_;       ///< a fit's input, reused
+  double max_leverage_ = 0;             ///< the kernel's `loo`
+  Key cov_key_ = 0;                     ///< the variable whose covariance is cached in cov_
+  Eigen::MatrixXd cov_;
   std::uint64_t accepted_ = 0;
   AutoFitEvent last_;
   AutoFitCounts counts_;

@@ -52,6 +52,7 @@ inline const std::vector<double> kAutoDefaultSigmas{1.0, 3.0, 30.0};
 inline const std::vector<double> kAutoDefaultMeans{0.0, -3.0, 0.0};
 inline constexpr double kAutoDefaultEvery = 10;
 inline constexpr double kAutoDefaultMinResiduals = 40;
+inline constexpr double kAutoDefaultMaxLeverage = 0;
 
 /// The mixture of an `auto` kernel's parameters (w, s, mu, defaults filled
 /// in): fails (invalid argument) when the lists differ in length or the
