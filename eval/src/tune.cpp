@@ -246,10 +246,7 @@ Result<double> evaluateRunObjective(const RunOptions& run_options, TuneObjective
       e.reserve(r.measurements.size());
       for (const auto& m : r.measurements)
         if (std::isfinite(m.whitened_residual)) e.push_back(m.whitened_residual);
-      ErrorMixture start;
-      for (std::size_t j = 0; j < kAutoDefaultWeights.size(); ++j)
-        start.components.push_back({kAutoDefaultWeights[j], kAutoDefaultMeans[j], kAutoDefaultSigmas[j]});
-      const MixtureFitResult fit = fitErrorMixture(e, start);
+      const MixtureFitResult fit = fitErrorMixture(e, autoDefaultMixture());
       if (fit.outcome == MixtureFitOutcome::kTooFew || fit.outcome == MixtureFitOutcome::kNoSpread)
         return Status::invalidArgument(std::string("nll: ") + toString(fit.outcome));
       return fit.nll;

@@ -45,10 +45,17 @@ Result<ErrorMixture> autoKernelMixture(const KernelParams& p) {
   if (w.size() != s.size() || w.size() != mu.size())
     return Status::invalidArgument("w, s and mu need one value per component (got " + std::to_string(w.size()) +
                                    ", " + std::to_string(s.size()) + " and " + std::to_string(mu.size()) + ")");
+  // tau left at its default with another number of components (w given,
+  // tau not): no delayed component.
+  const std::vector<double>& tau = p.list("tau");
+  const bool no_delays = tau.size() != w.size() && ((tau.size() == 1 && tau[0] == 0) || tau == kAutoDefaultDelays);
+  if (!no_delays && tau.size() != w.size())
+    return Status::invalidArgument("tau needs one value per component (got " + std::to_string(tau.size()) + " for " +
+                                   std::to_string(w.size()) + "), or 0 alone: no delayed component");
   ErrorMixture m;
   double total = 0;
   for (double v : w) total += v;
-  for (std::size_t j = 0; j < w.size(); ++j) m.components.push_back({w[j], mu[j], s[j]});
+  for (std::size_t j = 0; j < w.size(); ++j) m.components.push_back({w[j], mu[j], s[j], no_delays ? 0.0 : tau[j]});
   // Weights as written to 4 digits need not sum to 1 exactly: normalize small slips.
   if (total > 0 && std::isfinite(total) && std::abs(total - 1) < 1e-3)
     for (auto& c : m.components) c.weight /= total;
@@ -123,6 +130,10 @@ Status KernelRegistry::addBuiltins() {
       {"w", kAutoDefaultWeights, "component weights, inlier first (they must sum to 1)", true},
       {"s", kAutoDefaultSigmas, "component standard deviations (sigma units), one per weight", true},
       {"mu", kAutoDefaultMeans, "component means (sigma units): inlier 0, outliers <= 0 (< 0: fitted, late)", true},
+      {"tau", kAutoDefaultDelays,
+       "per component: 0 Gaussian; > 0 a late component with an exponential delay of this mean (sigma units); "
+       "0 alone, or left out with another number of components: none",
+       true},
       {"every", {kAutoDefaultEvery}, "accepted epochs between two fits to the window's residuals (0: never refit)", false},
       {"min", {kAutoDefaultMinResiduals}, "residuals a fit needs (fewer: keep the last parameters)", false},
       {"loo", {kAutoDefaultMaxLeverage},

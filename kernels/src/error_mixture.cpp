@@ -22,13 +22,47 @@ std::string number(double v) {
   return os.str();
 }
 
+// log Φ̄(z) = log P(N(0,1) > z), stable for large z.
+double logUpperTail(double z) {
+  if (z < 25) return std::log(0.5 * std::erfc(z / std::sqrt(2.0)));
+  const double iz2 = 1 / (z * z);
+  return -0.5 * z * z - std::log(z) - kHalfLog2Pi + std::log1p(-iz2 + 3 * iz2 * iz2 - 15 * iz2 * iz2 * iz2);
+}
+
+// φ(z)/Φ̄(z), the inverse Mills ratio.
+double millsRatio(double z) {
+  if (z < 25) return std::exp(-0.5 * z * z - kHalfLog2Pi - logUpperTail(z));
+  const double iz2 = 1 / (z * z);
+  return z / (1 - iz2 + 3 * iz2 * iz2 - 15 * iz2 * iz2 * iz2);
+}
+
+}  // namespace
+
+double componentLogDensity(const MixtureComponent& c, double e) {
+  const double x = e - c.mean;
+  if (c.delay <= 0) {
+    const double z = x / c.sigma;
+    return -std::log(c.sigma) - kHalfLog2Pi - 0.5 * z * z;
+  }
+  // p(x) = (1/τ) exp(x/τ + s²/(2τ²)) Φ̄(x/s + s/τ), x = e − mean.
+  const double tau = c.delay, sg = c.sigma;
+  return -std::log(tau) + x / tau + sg * sg / (2 * tau * tau) + logUpperTail(x / sg + sg / tau);
+}
+
+double componentLogDensityDerivative(const MixtureComponent& c, double e) {
+  const double x = e - c.mean;
+  if (c.delay <= 0) return -x / (c.sigma * c.sigma);
+  return 1 / c.delay - millsRatio(x / c.sigma + c.sigma / c.delay) / c.sigma;
+}
+
+namespace {
+
 // log N(e; mean, sigma²) + log weight for every component, and their log-sum-exp.
 double componentLogs(const ErrorMixture& m, double e, double* logs) {
   double best = -std::numeric_limits<double>::infinity();
   for (std::size_t j = 0; j < m.components.size(); ++j) {
     const MixtureComponent& c = m.components[j];
-    const double z = (e - c.mean) / c.sigma;
-    logs[j] = std::log(c.weight) - std::log(c.sigma) - kHalfLog2Pi - 0.5 * z * z;
+    logs[j] = std::log(c.weight) + componentLogDensity(c, e);
     best = std::max(best, logs[j]);
   }
   double sum = 0;
@@ -60,11 +94,13 @@ Status ErrorMixture::validate() const {
     if (!(c.weight > 0) || !finite(c.weight)) return Status::invalidArgument(which + "weight must be positive and finite; got " + number(c.weight));
     if (!(c.sigma > 0) || !finite(c.sigma)) return Status::invalidArgument(which + "sigma must be positive and finite; got " + number(c.sigma));
     if (!finite(c.mean)) return Status::invalidArgument(which + "mean must be finite");
+    if (!(c.delay >= 0) || !finite(c.delay)) return Status::invalidArgument(which + "delay must be >= 0 and finite; got " + number(c.delay));
     if (c.mean > 0)
       return Status::invalidArgument(which + "mean must be <= 0 (an outlier component is symmetric or late, e < 0); got " +
                                      number(c.mean));
     total += c.weight;
   }
+  if (components[0].delay != 0) return Status::invalidArgument("component 0 (the inlier) cannot have a delay");
   if (components[0].mean != 0) return Status::invalidArgument("component 0 (the inlier) must have mean 0; got " + number(components[0].mean));
   if (std::abs(total - 1) > 1e-6) return Status::invalidArgument("the weights must sum to 1; they sum to " + number(total));
   return Status::success();
@@ -99,7 +135,7 @@ double ErrorMixture::logDensityDerivative(double e) const {
   double d = 0;
   for (std::size_t j = 0; j < components.size(); ++j) {
     const MixtureComponent& c = components[j];
-    d -= std::exp(logs[j] - lp) * (e - c.mean) / (c.sigma * c.sigma);
+    d += std::exp(logs[j] - lp) * componentLogDensityDerivative(c, e);
   }
   return d;
 }
@@ -113,17 +149,21 @@ double ErrorMixture::meanNegativeLogLikelihood(const std::vector<double>& residu
 }
 
 std::string ErrorMixture::toSpecParameters() const {
-  std::ostringstream w, s, mu;
+  std::ostringstream w, s, mu, tau;
   w.precision(4);
   s.precision(4);
   mu.precision(4);
+  tau.precision(4);
+  bool delays = false;
   for (std::size_t j = 0; j < components.size(); ++j) {
     const char* sep = j ? "," : "";
     w << sep << components[j].weight;
     s << sep << components[j].sigma;
     mu << sep << components[j].mean;
+    tau << sep << components[j].delay;
+    delays = delays || components[j].delay > 0;
   }
-  return "w=" + w.str() + ":s=" + s.str() + ":mu=" + mu.str();
+  return "w=" + w.str() + ":s=" + s.str() + ":mu=" + mu.str() + (delays ? ":tau=" + tau.str() : "");
 }
 
 Status ErrorMixtureBounds::validate() const {
@@ -162,6 +202,9 @@ MixtureLikelihood::MixtureLikelihood(const ErrorMixture& structure, const ErrorM
     fixed_mean_[j] = structure.components[j].mean;
     if (fit_mean_[j]) mean_index_[j] = static_cast<int>(n++);
   }
+  delay_index_.assign(k_, -1);
+  for (std::size_t j = 1; j < k_; ++j)
+    if (structure.components[j].delay > 0) delay_index_[j] = static_cast<int>(n++);
   dimension_ = n;
 }
 
@@ -172,6 +215,8 @@ std::vector<double> MixtureLikelihood::pack(const ErrorMixture& m) const {
   for (std::size_t j = 0; j < k_; ++j) x[k_ - 1 + j] = std::log(m.components[j].sigma);
   for (std::size_t j = 0; j < k_; ++j)
     if (mean_index_[j] >= 0) x[mean_index_[j]] = m.components[j].mean;
+  for (std::size_t j = 0; j < k_; ++j)
+    if (delay_index_[j] >= 0) x[delay_index_[j]] = std::log(m.components[j].delay);
   return x;
 }
 
@@ -185,6 +230,7 @@ ErrorMixture MixtureLikelihood::unpack(const std::vector<double>& x) const {
     c.weight = (j == 0 ? 1.0 : std::exp(x[j - 1])) / total;
     c.sigma = std::exp(x[k_ - 1 + j]);
     c.mean = mean_index_[j] >= 0 ? x[mean_index_[j]] : fixed_mean_[j];
+    c.delay = delay_index_[j] >= 0 ? std::exp(x[delay_index_[j]]) : 0.0;
   }
   return m;
 }
@@ -205,6 +251,13 @@ void MixtureLikelihood::bounds(std::vector<double>& lower, std::vector<double>& 
       lower[mean_index_[j]] = bounds_.min_mean;
       upper[mean_index_[j]] = bounds_.max_late_mean;
     }
+    if (delay_index_[j] >= 0) {
+      // A delayed component is late: its noise part has the late bounds.
+      lower[k_ - 1 + j] = std::log(bounds_.min_late_sigma);
+      upper[k_ - 1 + j] = std::log(bounds_.max_late_sigma);
+      lower[delay_index_[j]] = std::log(bounds_.min_delay);
+      upper[delay_index_[j]] = std::log(bounds_.max_delay);
+    }
   }
 }
 
@@ -222,8 +275,24 @@ double MixtureLikelihood::value(const std::vector<double>& x, const std::vector<
     for (std::size_t j = 0; j < k_; ++j) {
       const MixtureComponent& c = m.components[j];
       const double gamma = std::exp(logs[j] - lp);
-      const double d = (e - c.mean) / c.sigma;
       if (j > 0) g[j - 1] -= gamma - c.weight;
+      if (delay_index_[j] >= 0) {
+        // d log p_j / d log s and d log τ by central differences (exact
+        // forms of the exponentially modified Gaussian's are long).
+        constexpr double h = 1e-6;
+        MixtureComponent a = c, b = c;
+        a.sigma = c.sigma * std::exp(h);
+        b.sigma = c.sigma * std::exp(-h);
+        g[k_ - 1 + j] -= gamma * (componentLogDensity(a, e) - componentLogDensity(b, e)) / (2 * h);
+        a = c;
+        b = c;
+        a.delay = c.delay * std::exp(h);
+        b.delay = c.delay * std::exp(-h);
+        g[delay_index_[j]] -= gamma * (componentLogDensity(a, e) - componentLogDensity(b, e)) / (2 * h);
+        if (mean_index_[j] >= 0) g[mean_index_[j]] += gamma * componentLogDensityDerivative(c, e);
+        continue;
+      }
+      const double d = (e - c.mean) / c.sigma;
       g[k_ - 1 + j] -= gamma * (d * d - 1);
       if (mean_index_[j] >= 0) g[mean_index_[j]] -= gamma * d / c.sigma;
     }

@@ -10,7 +10,17 @@ namespace {
 // g(x) = −(log p)'(x) and its derivative, for the mode search.
 double score(const ErrorMixture& m, double x) { return -m.logDensityDerivative(x); }
 
+bool hasDelays(const ErrorMixture& m) {
+  for (const auto& c : m.components)
+    if (c.delay > 0) return true;
+  return false;
+}
+
 double curvature(const ErrorMixture& m, double x) {
+  if (hasDelays(m)) {  // by central differences of the score
+    const double h = 1e-5;
+    return (score(m, x + h) - score(m, x - h)) / (2 * h);
+  }
   // −(log p)'' = Σγ_j/σ_j² − Var_γ[(x − μ_j)/σ_j²]
   std::vector<double> l(m.components.size());
   double best = -INFINITY;
@@ -52,7 +62,7 @@ MixtureKernel::MixtureKernel(ErrorMixture mixture) : mixture_(std::move(mixture)
   double smallest = INFINITY, lowest_mean = 0;
   for (const auto& c : mixture_.components) {
     smallest = std::min(smallest, c.sigma);
-    lowest_mean = std::min(lowest_mean, c.mean);
+    lowest_mean = std::min(lowest_mean, c.mean - 5 * c.delay);
   }
   const double step = smallest / 16;
   // Every mean is ≤ 0, so g > 0 for x > 0: the mode next to 0 is the first
@@ -121,6 +131,13 @@ double MixtureKernel::derivative(double e) const {
 double MixtureKernel::weight(double e) const {
   if (std::abs(e) < 1e-6) return 1.0;
   return std::max(0.0, derivative(e) / e);
+}
+
+ErrorMixture autoDefaultMixture() {
+  ErrorMixture m;
+  for (std::size_t j = 0; j < kAutoDefaultWeights.size(); ++j)
+    m.components.push_back({kAutoDefaultWeights[j], kAutoDefaultMeans[j], kAutoDefaultSigmas[j], kAutoDefaultDelays[j]});
+  return m;
 }
 
 }  // namespace fixlag

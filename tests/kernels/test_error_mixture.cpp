@@ -27,19 +27,19 @@ std::vector<double> draw(const ErrorMixture& m, std::size_t n, unsigned seed) {
       acc += m.components[j].weight;
       if (r < acc) break;
     }
-    out.push_back(m.components[j].mean + m.components[j].sigma * z(rng));
+    double v = m.components[j].mean + m.components[j].sigma * z(rng);
+    if (m.components[j].delay > 0) v -= std::exponential_distribution<double>(1 / m.components[j].delay)(rng);
+    out.push_back(v);
   }
   return out;
 }
 
 ErrorMixture mixture(std::vector<MixtureComponent> c) { return ErrorMixture{std::move(c)}; }
 
-ErrorMixture defaultStart() {
-  ErrorMixture m;
-  for (std::size_t j = 0; j < kAutoDefaultWeights.size(); ++j)
-    m.components.push_back({kAutoDefaultWeights[j], kAutoDefaultMeans[j], kAutoDefaultSigmas[j]});
-  return m;
-}
+ErrorMixture defaultStart() { return autoDefaultMixture(); }
+
+// The start of the Gaussian-only tests: the former default (late N(-3, 3²)).
+ErrorMixture gaussianStart() { return mixture({{0.75, 0.0, 1.0}, {0.2, -3.0, 3.0}, {0.05, 0.0, 30.0}}); }
 
 void expectClose(const ErrorMixture& fitted, const ErrorMixture& truth, double weight_tol, double sigma_rel,
                  double mean_tol) {
@@ -55,7 +55,7 @@ void expectClose(const ErrorMixture& fitted, const ErrorMixture& truth, double w
 TEST(ErrorMixtureFit, RecoversInlierLateNlosAndGrossComponents) {
   const ErrorMixture truth = mixture({{0.7, 0.0, 1.0}, {0.2, -5.0, 2.0}, {0.1, 0.0, 40.0}});
   const std::vector<double> e = draw(truth, 20000, 1);
-  const MixtureFitResult r = fitErrorMixture(e, defaultStart());
+  const MixtureFitResult r = fitErrorMixture(e, gaussianStart());
   ASSERT_EQ(r.outcome, MixtureFitOutcome::kFitted) << toString(r.outcome);
   EXPECT_LT(r.nll, r.start_nll);
   expectClose(r.mixture, truth, 0.02, 0.08, 0.25);
@@ -137,6 +137,75 @@ TEST(ErrorMixtureFit, GradientMatchesFiniteDifferences) {
   }
 }
 
+TEST(DelayedComponent, IsADensityWithTheDelayAsMeanAndItsDerivative) {
+  // By quadrature: ∫p = 1, ∫e·p = mean − delay; the derivative against central differences.
+  const MixtureComponent c{1.0, -0.5, 0.7, 3.0};
+  double total = 0, first = 0;
+  const double h = 1e-3;
+  for (double e = -80; e < 15; e += h) {
+    const double p = std::exp(componentLogDensity(c, e + h / 2)) * h;
+    total += p;
+    first += (e + h / 2) * p;
+  }
+  EXPECT_NEAR(total, 1.0, 1e-6);
+  EXPECT_NEAR(first, -0.5 - 3.0, 1e-4);
+  for (double e : {-40.0, -6.0, -1.0, 0.0, 0.8, 4.0, 12.0}) {
+    const double d = 1e-6 * std::max(1.0, std::abs(e));
+    const double fd = (componentLogDensity(c, e + d) - componentLogDensity(c, e - d)) / (2 * d);
+    EXPECT_NEAR(componentLogDensityDerivative(c, e), fd, 1e-5 * (1 + std::abs(fd))) << "e " << e;
+  }
+  // Far below: the log-density falls linearly, with slope 1/delay.
+  EXPECT_NEAR(componentLogDensityDerivative(c, -60.0), 1 / 3.0, 1e-6);
+}
+
+TEST(ErrorMixtureFit, RecoversADelayedLateComponent) {
+  // Inlier, late = N(0, 0.8²) minus an exponential delay of mean 4, gross.
+  const ErrorMixture truth = mixture({{0.6, 0.0, 0.5}, {0.3, 0.0, 0.8, 4.0}, {0.1, 0.0, 25.0}});
+  const std::vector<double> e = draw(truth, 20000, 13);
+  const MixtureFitResult r = fitErrorMixture(e, defaultStart());
+  ASSERT_EQ(r.outcome, MixtureFitOutcome::kFitted) << toString(r.outcome);
+  // The delayed component's noise part overlaps the inlier: its sigma is
+  // the least determined parameter (checked to 25 %, the others tighter).
+  expectClose(r.mixture, truth, 0.03, 0.25, 0.0);
+  EXPECT_NEAR(r.mixture.components[0].sigma, 0.5, 0.05);
+  EXPECT_NEAR(r.mixture.components[1].delay, 4.0, 0.4);
+  EXPECT_EQ(r.mixture.components[0].delay, 0.0);
+  EXPECT_EQ(r.mixture.components[2].delay, 0.0);
+  EXPECT_LE(r.nll, truth.meanNegativeLogLikelihood(e) + 1e-4);
+}
+
+TEST(ErrorMixtureFit, GradientWithADelayedComponentMatchesFiniteDifferences) {
+  const ErrorMixture m = mixture({{0.6, 0.0, 0.8}, {0.3, 0.0, 1.5, 3.0}, {0.1, 0.0, 25.0}});
+  const std::vector<double> e = draw(m, 300, 17);
+  const MixtureLikelihood L(m, ErrorMixtureBounds{});
+  ASSERT_EQ(L.dimension(), 2u + 3u + 1u);  // two logits, three log sigmas, one log delay
+  std::vector<double> x = L.pack(mixture({{0.5, 0.0, 1.2}, {0.3, 0.0, 2.0, 5.0}, {0.2, 0.0, 15.0}}));
+  std::vector<double> g;
+  L.value(x, e, &g);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double h = 1e-5;
+    std::vector<double> xp = x, xm = x;
+    xp[i] += h;
+    xm[i] -= h;
+    const double fd = (L.value(xp, e, nullptr) - L.value(xm, e, nullptr)) / (2 * h);
+    EXPECT_NEAR(g[i], fd, 1e-5 * (1 + std::abs(fd))) << "parameter " << i;
+  }
+  EXPECT_NEAR(L.unpack(L.pack(m)).components[1].delay, 3.0, 1e-12);
+}
+
+TEST(MixtureKernel, WithADelayedComponentConformsAndWeighsLongDelaysLikeL1) {
+  const MixtureKernel d(autoDefaultMixture());
+  const Status conforms = checkKernelConformance(d, KernelFlags{false, false, false});
+  EXPECT_TRUE(conforms.ok()) << conforms.message();
+  // Inlier and delayed component only: far on the late side ρ grows
+  // linearly (slope c/τ), the weight falls as 1/|e|.
+  const MixtureKernel k(mixture({{0.7, 0.0, 1.0}, {0.3, 0.0, 1.0, 3.0}}));
+  EXPECT_TRUE(checkKernelConformance(k, KernelFlags{false, false, false}).ok());
+  const double w1 = k.weight(-40.0), w2 = k.weight(-80.0);
+  EXPECT_GT(w1, 0);
+  EXPECT_NEAR(w1 / w2, 2.0, 0.1);
+}
+
 TEST(MixtureKernel, IsTheScaledNegativeLogDensityAboutItsMode) {
   const ErrorMixture m = mixture({{0.7, 0.0, 1.0}, {0.2, -3.0, 3.0}, {0.1, 0.0, 30.0}});
   const MixtureKernel k(m);
@@ -184,8 +253,11 @@ TEST(AutoKernel, RegisteredWithItsMixtureAndRefusesBadOnes) {
   EXPECT_FALSE(reg.create("auto:w=0.5,0.3:s=1,2:mu=0,-1").ok());  // weights do not sum to 1
   EXPECT_FALSE(reg.create("auto:w=0.9,0.1:s=1:mu=0,-1").ok());    // lengths differ
   EXPECT_FALSE(reg.create("auto:every=2.5").ok());
+  EXPECT_FALSE(reg.create("auto:w=0.9,0.1:s=1,2:mu=0,0:tau=0,2,0").ok());  // tau's length differs
+  EXPECT_FALSE(reg.create("auto:tau=1,1,0").ok());                          // the inlier has no delay
+  EXPECT_TRUE(reg.create("auto:w=0.9,0.1:s=1,2:mu=0,0:tau=0,2").ok());
   // The spec form of a mixture creates the same kernel.
-  const ErrorMixture m = mixture({{0.8, 0.0, 0.7}, {0.15, -4.0, 3.0}, {0.05, 0.0, 30.0}});
+  const ErrorMixture m = mixture({{0.8, 0.0, 0.7}, {0.15, 0.0, 3.0, 2.5}, {0.05, 0.0, 30.0}});
   auto again = reg.create("auto:" + m.toSpecParameters());
   ASSERT_TRUE(again.ok()) << again.status().message();
   const MixtureKernel direct(m);

@@ -20,6 +20,11 @@ struct MixtureComponent {
   double weight = 1;  ///< in (0, 1]; the weights of a mixture sum to 1
   double mean = 0;    ///< σ units
   double sigma = 1;   ///< σ units, > 0
+  /// 0: Gaussian N(mean, sigma²). > 0: a late component whose residual is
+  /// e = mean + n − d, n ~ N(0, sigma²), d ≥ 0 an exponentially distributed
+  /// delay of this mean (σ units): an exponentially modified Gaussian, whose
+  /// log-density falls linearly, not quadratically, with the delay.
+  double delay = 0;
 };
 
 struct ErrorMixture {
@@ -39,6 +44,10 @@ struct ErrorMixture {
   std::string toSpecParameters() const;
 };
 
+/// log of one component's density at e (no weight), and its derivative in e.
+double componentLogDensity(const MixtureComponent& c, double e);
+double componentLogDensityDerivative(const MixtureComponent& c, double e);
+
 /// Bounds of the fit, in σ units. They give each component its role, so
 /// that a fit cannot trade one for another: the inlier (component 0, mean
 /// 0); late components, whose mean is fitted (those `fit_mean` names, never
@@ -50,6 +59,7 @@ struct ErrorMixtureBounds {
   double min_late_sigma = 0.3, max_late_sigma = 100.0;
   double min_gross_sigma = 4.0, max_gross_sigma = 300.0;
   double min_mean = -200.0, max_late_mean = -1.0;
+  double min_delay = 0.3, max_delay = 100.0;  ///< of delayed components (MixtureComponent::delay)
   /// Each outlier's weight relative to the inlier's stays in [min_weight, 1/min_weight].
   double min_weight = 1e-3;
   std::vector<bool> fit_mean;  ///< per component; empty: every outlier whose start mean is < 0
@@ -113,6 +123,7 @@ class MixtureLikelihood {
   std::size_t k_ = 0;
   std::vector<bool> fit_mean_;
   std::vector<int> mean_index_;  ///< index in x of a component's free mean, -1 when fixed
+  std::vector<int> delay_index_;  ///< index in x of a delayed component's log delay, -1 for a Gaussian
   std::vector<double> fixed_mean_;
   ErrorMixtureBounds bounds_;
   std::size_t dimension_ = 0;

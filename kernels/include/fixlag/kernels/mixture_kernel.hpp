@@ -46,10 +46,12 @@ class MixtureKernel final : public RobustKernel {
   std::vector<double> levels_;
 };
 
-/// The `auto` kernel's defaults (the registry's): inlier, late NLOS, gross.
-inline const std::vector<double> kAutoDefaultWeights{0.75, 0.2, 0.05};
-inline const std::vector<double> kAutoDefaultSigmas{1.0, 3.0, 30.0};
-inline const std::vector<double> kAutoDefaultMeans{0.0, -3.0, 0.0};
+/// The `auto` kernel's defaults (the registry's): inlier, late NLOS with an
+/// exponential delay, gross.
+inline const std::vector<double> kAutoDefaultWeights{0.7, 0.2, 0.1};
+inline const std::vector<double> kAutoDefaultSigmas{1.0, 2.0, 30.0};
+inline const std::vector<double> kAutoDefaultMeans{0.0, 0.0, 0.0};
+inline const std::vector<double> kAutoDefaultDelays{0.0, 1.0, 0.0};
 inline constexpr double kAutoDefaultEvery = 10;
 inline constexpr double kAutoDefaultMinResiduals = 40;
 inline constexpr double kAutoDefaultMaxLeverage = 0;
@@ -58,5 +60,7 @@ inline constexpr double kAutoDefaultMaxLeverage = 0;
 /// in): fails (invalid argument) when the lists differ in length or the
 /// mixture is invalid (ErrorMixture::validate()).
 Result<ErrorMixture> autoKernelMixture(const KernelParams& params);
+/// The mixture of the defaults above.
+ErrorMixture autoDefaultMixture();
 
 }  // namespace fixlag
