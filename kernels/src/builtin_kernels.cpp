@@ -125,7 +125,8 @@ Status KernelRegistry::addBuiltins() {
   KernelDescriptor au;
   au.name = "auto";
   au.description =
-      "error mixture fitted online by maximum likelihood: inlier N(0,s0), late NLOS N(mu1<=0,s1), gross N(0,s2)";
+      "error mixture fitted online by maximum likelihood: inlier N(0,s0), late NLOS N(mu1,s1) minus an exponential "
+      "delay of mean tau1, gross N(0,s2)";
   au.parameters = {
       {"w", kAutoDefaultWeights, "component weights, inlier first (they must sum to 1)", true},
       {"s", kAutoDefaultSigmas, "component standard deviations (sigma units), one per weight", true},
