@@ -7,6 +7,9 @@ the best fixed kernel of the row (median 2D and 3D).
     scripts/kernel_table.py --fixlag build/apps/fixlag --out results/table \
         --drive berlin=data/Berlin_Potsdamer_Platz_Input.txt:gnss-cv,gnss-odo:0,0.2,0.3,0.49:1,2 \
         --drive open-sky=../shared/data/sim/open-sky_s1_consumer_Input.txt:gnss-cv:0:1
+
+With --sweep-args the sweep options go to every kernel's runs (`auto` has
+no hand-set rule on either way).
 """
 import argparse, json, os, subprocess, sys
 
@@ -25,12 +28,26 @@ def sweep(fixlag, data, problem, levels, seed, kernels, out, extra):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--fixlag", required=True)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--drive", action="append", required=True, help="NAME=FILE:PROBLEMS:LEVELS:SEEDS")
+    ap.add_argument("--fixlag")
+    ap.add_argument("--out")
+    ap.add_argument("--drive", action="append", help="NAME=FILE:PROBLEMS:LEVELS:SEEDS")
+    ap.add_argument("--render", help="no runs: write --markdown from this rows JSON (of --json)")
     ap.add_argument("--auto", default="auto", help="spec of the adaptive kernel")
     ap.add_argument("--json", help="write the rows here too")
+    ap.add_argument("--markdown", help="write docs/kernels.md's median and mean tables here")
+    ap.add_argument("--sweep-args", default="",
+                    help="more fixlag sweep options for every kernel, e.g. '--start-window 0 --lock-in-guard off "
+                         "--skew-adaptation off' (the fixed kernels without the hand-set rules)")
     a = ap.parse_args()
+    if a.render:
+        with open(a.render) as f:
+            rows = json.load(f)
+        with open(a.markdown or "/dev/stdout", "w") as f:
+            for stat, title in (("med", "medians"), ("mean", "means")):
+                f.write(markdown_table(rows, a.auto, stat, title) + "\n\n")
+        return
+    if not (a.fixlag and a.out and a.drive):
+        ap.error("--fixlag, --out and --drive are needed (or --render)")
     rows = []
     for d in a.drive:
         name, rest = d.split("=", 1)
@@ -43,7 +60,7 @@ def main():
                     lv = ",".join(x for x in levels.split(",") if float(x) != 0)
                 if not lv:
                     continue
-                j = sweep(a.fixlag, data, problem, lv, seed, FIXED + [a.auto], out, [])
+                j = sweep(a.fixlag, data, problem, lv, seed, FIXED + [a.auto], out, a.sweep_args.split())
                 by = {}
                 for c in j["cells"]:
                     by.setdefault(c["fault_level"], {})[c["kernel"]] = c
@@ -59,6 +76,43 @@ def main():
     if a.json:
         with open(a.json, "w") as f:
             json.dump(rows, f, indent=1)
+    if a.markdown:
+        with open(a.markdown, "w") as f:
+            for stat, title in (("med", "medians"), ("mean", "means")):
+                f.write(markdown_table(rows, a.auto, stat, title) + "\n\n")
+
+
+def label(row):
+    problem = {"gnss-cv": "cv", "gnss-odo": "odo", "gnss-imu": "imu"}.get(row["problem"], row["problem"])
+    seed = "" if row["seed"] is None else f" s{row['seed']}"
+    level = f"{row['level']:g}"
+    return f"{row['drive']} {problem} f={level}{seed}"
+
+
+def markdown_table(rows, auto, stat, title):
+    """One table of the docs: every kernel's 2D/3D `stat` (med or mean), the best fixed kernel, auto's gap."""
+    k2, k3 = stat + "2", stat + "3"
+    out = [f"**{title}**, 2D/3D m (filtered, lag 10 s); *best fixed* in the last columns; "
+           f"auto's gap to it on the 2D and the 3D {title[:-1]}", "",
+           "| row | " + " | ".join(FIXED) + " | **auto** | best fixed 2D, 3D | auto gap 2D/3D | within 5 % |",
+           "|---" * (len(FIXED) + 5) + "|"]
+    met = 0
+    for row in rows:
+        ks = row["kernels"]
+        fixed = {k: v for k, v in ks.items() if k != auto and v}
+        au = ks.get(auto)
+        if not fixed or not au:
+            continue
+        b2 = min(fixed.items(), key=lambda kv: kv[1][k2])
+        b3 = min(fixed.items(), key=lambda kv: kv[1][k3])
+        g2, g3 = au[k2] / b2[1][k2] - 1, au[k3] / b3[1][k3] - 1
+        ok = g2 <= 0.05 and g3 <= 0.05
+        met += ok
+        cells = " | ".join(f"{ks[k][k2]:.2f}/{ks[k][k3]:.2f}" if ks.get(k) else "-" for k in FIXED)
+        out.append(f"| {label(row)} | {cells} | **{au[k2]:.2f}/{au[k3]:.2f}** | {b2[0]} {b2[1][k2]:.2f}, "
+                   f"{b3[0]} {b3[1][k3]:.2f} | {g2:+.0%}/{g3:+.0%} | {'yes' if ok else 'no'} |")
+    out += ["", f"within 5 % on both: {met} of {len(out) - 4} rows"]
+    return "\n".join(out)
 
 
 def print_row(row, auto):
