@@ -103,6 +103,7 @@
 #include "fixlag/gnss/problem.hpp"
 #include "fixlag/gnss/relinearization.hpp"
 #include "fixlag/gnss/rinex_pseudoranges.hpp"
+#include "fixlag/gnss/ring.hpp"
 #include "fixlag/gnss/robust_pseudorange.hpp"
 #include "fixlag/gnss/satellite_ephemerides.hpp"
 #include "fixlag/gnss/signal_transmission.hpp"

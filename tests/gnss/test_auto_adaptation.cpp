@@ -37,7 +37,8 @@ TEST(AutoAdaptation, ActiveOnlyForTheAutoKernel) {
 
 TEST(AutoAdaptation, RefitsAndKeepsTheLastGoodMixtureOnDegenerateWindows) {
   const KernelRegistry reg = KernelRegistry::withBuiltins();
-  AutoAdaptation a({}, *reg.create("auto:min=50"));
+  // A Gaussian late component, the structure the samples are drawn from.
+  AutoAdaptation a({}, *reg.create("auto:min=50:w=0.75,0.2,0.05:s=1,3,30:mu=0,-3,0"));
   const RobustKernelPtr before = a.kernel();
   AutoFitEvent ev = a.fit(samples(2000, 3));
   ASSERT_EQ(ev.outcome, MixtureFitOutcome::kFitted);
