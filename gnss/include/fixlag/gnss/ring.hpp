@@ -30,7 +30,6 @@ class Ring {
     head_ = (head_ + 1) % storage_.size();
     --size_;
   }
-  void clear() { head_ = size_ = 0; }
 
  private:
   void grow() {
