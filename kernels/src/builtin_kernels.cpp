@@ -45,10 +45,17 @@ Result<ErrorMixture> autoKernelMixture(const KernelParams& p) {
   if (w.size() != s.size() || w.size() != mu.size())
     return Status::invalidArgument("w, s and mu need one value per component (got " + std::to_string(w.size()) +
                                    ", " + std::to_string(s.size()) + " and " + std::to_string(mu.size()) + ")");
+  // tau left at its default with another number of components (w given,
+  // tau not): no delayed component.
+  const std::vector<double>& tau = p.list("tau");
+  const bool no_delays = tau.size() != w.size() && ((tau.size() == 1 && tau[0] == 0) || tau == kAutoDefaultDelays);
+  if (!no_delays && tau.size() != w.size())
+    return Status::invalidArgument("tau needs one value per component (got " + std::to_string(tau.size()) + " for " +
+                                   std::to_string(w.size()) + "), or 0 alone: no delayed component");
   ErrorMixture m;
   double total = 0;
   for (double v : w) total += v;
-  for (std::size_t j = 0; j < w.size(); ++j) m.components.push_back({w[j], mu[j], s[j]});
+  for (std::size_t j = 0; j < w.size(); ++j) m.components.push_back({w[j], mu[j], s[j], no_delays ? 0.0 : tau[j]});
   // Weights as written to 4 digits need not sum to 1 exactly: normalize small slips.
   if (total > 0 && std::isfinite(total) && std::abs(total - 1) < 1e-3)
     for (auto& c : m.components) c.weight /= total;
@@ -118,13 +125,21 @@ Status KernelRegistry::addBuiltins() {
   KernelDescriptor au;
   au.name = "auto";
   au.description =
-      "error mixture fitted online by maximum likelihood: inlier N(0,s0), late NLOS N(mu1<=0,s1), gross N(0,s2)";
+      "error mixture fitted online by maximum likelihood: inlier N(0,s0), late NLOS N(mu1,s1) minus an exponential "
+      "delay of mean tau1, gross N(0,s2)";
   au.parameters = {
       {"w", kAutoDefaultWeights, "component weights, inlier first (they must sum to 1)", true},
       {"s", kAutoDefaultSigmas, "component standard deviations (sigma units), one per weight", true},
       {"mu", kAutoDefaultMeans, "component means (sigma units): inlier 0, outliers <= 0 (< 0: fitted, late)", true},
+      {"tau", kAutoDefaultDelays,
+       "per component: 0 Gaussian; > 0 a late component with an exponential delay of this mean (sigma units); "
+       "0 alone, or left out with another number of components: none",
+       true},
       {"every", {kAutoDefaultEvery}, "accepted epochs between two fits to the window's residuals (0: never refit)", false},
-      {"min", {kAutoDefaultMinResiduals}, "residuals a fit needs (fewer: keep the last parameters)", false}};
+      {"min", {kAutoDefaultMinResiduals}, "residuals a fit needs (fewer: keep the last parameters)", false},
+      {"loo", {kAutoDefaultMaxLeverage},
+       "the fit reads leave-one-out residuals e/(1-h), h the factor's leverage capped at this (0: plain residuals)",
+       false}};
   au.family = KernelFamily::kMixture;
   au.flags = {false, false, false};
   add(std::move(au), [](const KernelParams& p) -> Result<RobustKernelPtr> {
@@ -135,6 +150,8 @@ Status KernelRegistry::addBuiltins() {
       return Status::invalidArgument("every must be a whole number >= 0");
     if (!(min >= 2) || !std::isfinite(min) || min != std::floor(min))
       return Status::invalidArgument("min must be a whole number >= 2");
+    const double loo = p.scalar("loo");
+    if (!(loo >= 0 && loo <= 0.99)) return Status::invalidArgument("loo must be in [0, 0.99]");
     return RobustKernelPtr(std::make_shared<const MixtureKernel>(std::move(*m)));
   });
 
