@@ -11,6 +11,7 @@ add_executable(fixlag_cli
   cmd_run.cpp
   cmd_sweep.cpp
   cmd_tune.cpp
+  rinex_options.cpp
 )
 set_target_properties(fixlag_cli PROPERTIES OUTPUT_NAME fixlag)
 target_compile_definitions(fixlag_cli PRIVATE FIXLAG_VERSION="${PROJECT_VERSION}")

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -13,6 +14,7 @@
 #include "fixlag/eval/run.hpp"
 #include "fixlag/io/data_reader.hpp"
 #include "fixlag/io/line_parser.hpp"
+#include "fixlag/io/rinex_obs.hpp"
 #include "fixlag/io/truth.hpp"
 
 namespace fixlag::cli {
@@ -55,6 +57,113 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 
+// A RINEX observation file starts with "RINEX VERSION / TYPE" (columns
+// 61-80) and an 'O' at column 21.
+bool isRinexObservationFile(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line) || line.size() < 61) return false;
+  return line.compare(60, 20, "RINEX VERSION / TYPE") == 0 && line.size() > 20 && line[20] == 'O';
+}
+
+// What a RINEX observation file holds, streamed epoch by epoch (the raw
+// observations; modelling them needs navigation: `fixlag convert`).
+void inspectRinex(const InspectOptions& opt) {
+  io::RinexObsReader reader(opt.file, {.strict = opt.strict});
+  if (!reader.ok()) fail(reader.status().message());
+  struct SystemCount {
+    long records = 0;
+    std::set<int> satellites;
+  };
+  std::map<char, SystemCount> systems;
+  std::map<int, long> flags;
+  long epochs = 0, with_clock = 0, sat_min = std::numeric_limits<long>::max(), sat_max = 0, sat_total = 0;
+  std::optional<io::CivilTime> first, last;
+  io::ObservationEpoch e;
+  io::ReadStatus st;
+  while ((st = reader.next(e)) == io::ReadStatus::kOk) {
+    ++flags[static_cast<int>(e.flag)];
+    if (e.flag != io::EpochFlag::kOk && e.flag != io::EpochFlag::kPowerFailure) continue;
+    ++epochs;
+    if (!first) first = e.time;
+    last = e.time;
+    with_clock += e.clock_offset.has_value();
+    const long n = static_cast<long>(e.satellites.size());
+    sat_total += n;
+    sat_min = std::min(sat_min, n);
+    sat_max = std::max(sat_max, n);
+    for (const auto& sat : e.satellites) {
+      ++systems[sat.system].records;
+      systems[sat.system].satellites.insert(sat.prn);
+    }
+  }
+  if (st == io::ReadStatus::kError) fail(reader.status().message());
+  const io::ObservationHeader& h = reader.header();
+  const io::ObservationStats& stats = reader.stats();
+  const double span = first && last ? io::secondsSinceGpsEpoch(*last) - io::secondsSinceGpsEpoch(*first) : 0.0;
+  const double mean = epochs ? static_cast<double>(sat_total) / static_cast<double>(epochs) : 0.0;
+  if (opt.json) {
+    nlohmann::json j;
+    j["file"] = opt.file;
+    j["format"] = "rinex-observation";
+    j["version"] = h.version;
+    j["marker"] = h.marker_name;
+    j["receiver"] = h.receiver_type;
+    j["antenna"] = h.antenna_type;
+    j["approx_position"] = h.has_approx_position ? nlohmann::json(h.approx_position) : nlohmann::json(nullptr);
+    j["antenna_delta_hen"] = h.antenna_delta_hen;
+    j["interval_s"] = h.interval;
+    j["observation_types"] = h.observation_types;
+    j["epochs"] = epochs;
+    j["first"] = first ? nlohmann::json(first->toString()) : nlohmann::json(nullptr);
+    j["last"] = last ? nlohmann::json(last->toString()) : nlohmann::json(nullptr);
+    j["duration_s"] = span;
+    j["epochs_with_receiver_clock"] = with_clock;
+    j["satellites_per_epoch"] = {{"min", epochs ? sat_min : 0}, {"mean", mean}, {"max", sat_max}};
+    nlohmann::json sys = nlohmann::json::array();
+    for (const auto& [c, n] : systems)
+      sys.push_back({{"system", std::string(1, c)}, {"records", n.records}, {"satellites", n.satellites.size()}});
+    j["systems"] = sys;
+    nlohmann::json f = nlohmann::json::object();
+    for (const auto& [flag, n] : flags) f[std::to_string(flag)] = n;
+    j["epoch_flags"] = f;
+    j["skipped_epochs"] = stats.skipped_epochs;
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& i : reader.issues()) list.push_back(issueJson(i));
+    j["problems"] = {{"count", stats.issues}, {"list", list}};
+    std::cout << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+    return;
+  }
+  std::ostringstream out;
+  out << "file:            " << opt.file << " (RINEX " << fmt("%.2f", h.version) << " observations)\n"
+      << "marker:          " << (h.marker_name.empty() ? "-" : h.marker_name) << ", receiver "
+      << (h.receiver_type.empty() ? "-" : h.receiver_type) << ", antenna "
+      << (h.antenna_type.empty() ? "-" : h.antenna_type) << '\n';
+  if (h.has_approx_position)
+    out << "approx position: " << fmt("%.3f", h.approx_position[0]) << ' ' << fmt("%.3f", h.approx_position[1]) << ' '
+        << fmt("%.3f", h.approx_position[2]) << " m (antenna H/E/N " << fmt("%.4f", h.antenna_delta_hen[0]) << ' '
+        << fmt("%.4f", h.antenna_delta_hen[1]) << ' ' << fmt("%.4f", h.antenna_delta_hen[2]) << ")\n";
+  for (const auto& [c, types] : h.observation_types) {
+    out << "types " << c << ":         ";
+    for (const auto& t : types) out << ' ' << t;
+    out << '\n';
+  }
+  out << "epochs:          " << epochs << (first ? " from " + first->toString() + " to " + last->toString() : "")
+      << " (" << fmt("%.1f", span) << " s";
+  if (h.interval > 0) out << ", interval " << fmt("%.3f", h.interval) << " s";
+  out << ")\n"
+      << "satellites:      per epoch min " << (epochs ? sat_min : 0) << ", mean " << fmt("%.2f", mean) << ", max "
+      << sat_max << '\n';
+  for (const auto& [c, n] : systems)
+    out << "  " << c << ": " << n.records << " records, " << n.satellites.size() << " satellites\n";
+  out << "epoch flags:    ";
+  for (const auto& [flag, n] : flags) out << ' ' << flag << ":" << n;
+  out << "\nreceiver clock:  given in " << with_clock << " epochs\n"
+      << "problems:        " << stats.issues << " (" << stats.skipped_epochs << " epochs skipped)\n";
+  for (const auto& i : reader.issues()) out << "  " << i.toString() << '\n';
+  std::cout << out.str();
+}
+
 void runInspect(const InspectOptions& opt) {
   // A directory opens as a stream and fails only at the first read, which the
   // readers would report as an internal error.
@@ -62,6 +171,11 @@ void runInspect(const InspectOptions& opt) {
   if (std::filesystem::is_directory(opt.file, ec)) fail(opt.file + ": is a directory, not a data file");
   if (!opt.truth.empty() && std::filesystem::is_directory(opt.truth, ec))
     fail(opt.truth + ": is a directory, not a truth file");
+  if (isRinexObservationFile(opt.file)) {
+    if (!opt.truth.empty()) fail("--truth is for the text format; a RINEX observation file is inspected alone");
+    inspectRinex(opt);
+    return;
+  }
   io::DataReader reader(opt.file, {.strict = opt.strict});
   if (!reader.ok()) fail(reader.error()->toString());
 
@@ -183,7 +297,7 @@ void runInspect(const InspectOptions& opt) {
 void addInspectCommand(CLI::App& app) {
   auto opt = std::make_shared<InspectOptions>();
   CLI::App* cmd = app.add_subcommand("inspect", "Summarize a measurement file and report problems in it");
-  cmd->add_option("FILE", opt->file, "Measurement file (pseudorange3/odom3/imu lines)")->required();
+  cmd->add_option("FILE", opt->file, "Measurement file (pseudorange3/odom3/imu lines) or RINEX observation file")->required();
   cmd->add_option("--truth", opt->truth,
                   "Ground-truth file (point3 lines); default: the _GT.txt beside an _Input.txt")
       ->type_name("FILE");

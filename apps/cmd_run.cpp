@@ -14,6 +14,7 @@
 #include "fixlag/eval/run_output.hpp"
 #include "fixlag/plugins/plugin_loader.hpp"
 #include "progress.hpp"
+#include "rinex_options.hpp"
 
 namespace fixlag::cli {
 namespace {
@@ -21,8 +22,10 @@ namespace {
 struct RunArgs {
   eval::RunOptions options;
   bool json = false;
-  std::string truth, faults, nav, out, truth_state;
-  std::vector<double> lever_arm;
+  std::string truth, faults, out, truth_state;
+  std::vector<std::string> nav;
+  gnss::RinexInput rinex;
+  std::vector<double> lever_arm, truth_ecef;
   long max_epochs = 0;
 };
 
@@ -80,6 +83,10 @@ void printHuman(const eval::RunResult& r) {
   if (r.group_delay)
     std::cout << "  group delays from " << r.group_delay->file << ": " << r.group_delay->corrected
               << " GPS pseudoranges corrected (" << r.group_delay->satellites << " satellites)\n";
+  if (const auto& c = r.rinex_conversion)
+    std::cout << "  rinex: " << c->ranges << " ranges modelled in " << c->epochs << " epochs; left out "
+              << c->no_ephemeris << " without ephemeris, " << c->no_code << " without a code, " << c->below_mask
+              << " below the mask, " << c->other_system << " of other systems\n";
   if (r.reader_issue_count) std::cout << "  " << r.reader_issue_count << " input lines skipped (see summary.json)\n";
   if (r.inertial.is_object()) {  // gnss-imu (summary.json "imu", docs/imu.md)
     const nlohmann::json& i = r.inertial;
@@ -109,12 +116,26 @@ void runCommand(RunArgs& a) {
   if (!a.truth_state.empty()) o.truth_state_path = a.truth_state;
   if (a.lever_arm.size() == 3) o.lever_arm = {a.lever_arm[0], a.lever_arm[1], a.lever_arm[2]};
   if (!a.faults.empty()) o.faults_path = a.faults;
-  if (!a.nav.empty()) o.nav_path = a.nav;
+  if (o.data_path.empty() == a.rinex.obs.empty())
+    fail("run needs either --data FILE (the text format) or --obs FILE (RINEX observations with --nav/--sp3)");
+  if (!a.rinex.obs.empty()) {
+    a.rinex.nav = a.nav;
+    o.data_path = a.rinex.obs;
+    o.rinex = a.rinex;
+  } else if (a.nav.size() > 1) {
+    fail("--nav with --data is the one navigation file of the group delays; several are for --obs");
+  } else if (!a.nav.empty()) {
+    o.nav_path = a.nav.front();
+  }
+  if (a.truth_ecef.size() == 3) {
+    if (!a.truth.empty()) fail("give --truth FILE or --truth-ecef X,Y,Z, not both");
+    o.truth_position = std::array<double, 3>{a.truth_ecef[0], a.truth_ecef[1], a.truth_ecef[2]};
+  }
   if (!a.out.empty()) o.output_dir = a.out;
   if (a.max_epochs > 0) o.max_epochs = a.max_epochs;
 
   const bool bar_on = ProgressBar::stderrIsTerminal();
-  std::size_t total = bar_on ? countEpochs(o.data_path) : 0;
+  std::size_t total = bar_on && !o.rinex ? countEpochs(o.data_path) : 0;
   if (o.max_epochs && static_cast<std::size_t>(*o.max_epochs) < total) total = static_cast<std::size_t>(*o.max_epochs);
   ProgressBar bar(std::cerr, bar_on, "run", total);
   const eval::RunResult r =
@@ -135,8 +156,16 @@ void runCommand(RunArgs& a) {
 void addRunCommand(CLI::App& app) {
   auto a = std::make_shared<RunArgs>();
   CLI::App* cmd = app.add_subcommand("run", "Run a data file through a problem and the fixed-lag smoother, as in real time");
-  cmd->add_option("--data", a->options.data_path, "Measurement file (pseudorange3/odom3 lines)")->required();
+  cmd->add_option("--data", a->options.data_path, "Measurement file (pseudorange3/odom3 lines)");
+  cmd->add_option("--obs", a->rinex.obs,
+                  "Instead of --data: RINEX observations (2.10/2.11, 3.02-3.05), modelled epoch by epoch as "
+                  "`fixlag convert` does, with --nav (repeatable) or --sp3")
+      ->check(CLI::ExistingFile);
+  addRinexModelOptions(cmd, a->rinex);
   cmd->add_option("--truth", a->truth, "Ground truth (point3 lines); default X_GT.txt beside X_Input.txt");
+  cmd->add_option("--truth-ecef", a->truth_ecef, "A static receiver's truth, ECEF metres X,Y,Z, for every epoch")
+      ->delimiter(',')
+      ->expected(3);
   cmd->add_option("--kernel", a->options.kernel, "Robust kernel spec for the pseudoranges, e.g. cauchy, huber:k=2")
       ->capture_default_str();
   cmd->add_option("--lag", a->options.lag, "Window length, s")->capture_default_str();
@@ -170,9 +199,11 @@ void addRunCommand(CLI::App& app) {
                   "gnss-imu: full-state truth (the simulator's _truth.txt) for attitude errors in summary.json")
       ->check(CLI::ExistingFile);
   cmd->add_option("--nav", a->nav,
-                  "RINEX navigation file: subtract each GPS satellite's broadcast group delay (c*TGD) from its "
-                  "pseudoranges, for receiver data that left it out (not for RTKLIB-processed files)")
-      ->check(CLI::ExistingFile);
+                  "RINEX navigation file. With --obs: the broadcast orbits (repeatable). With --data: subtract each "
+                  "GPS satellite's broadcast group delay (c*TGD) from its pseudoranges, for receiver data that left "
+                  "it out (not for RTKLIB-processed files)")
+      ->check(CLI::ExistingFile)
+      ->take_all();
   cmd->add_option("--out", a->out, "Directory for trajectory.csv, measurements.csv, summary.json");
   cmd->add_flag("--json", a->json, "Print the JSON summary on stdout");
   cmd->add_option("--max-epochs", a->max_epochs, "Stop after N epochs");

@@ -571,6 +571,37 @@ class SppRun {
 };
 
 
+// The run's epochs: the text format, or RINEX files modelled on the fly.
+class EpochInput {
+ public:
+  static Result<EpochInput> open(const RunOptions& opt) {
+    EpochInput in;
+    if (opt.rinex) {
+      gnss::RinexInput rinex = *opt.rinex;
+      rinex.strict = opt.strict_reader;
+      Result<std::unique_ptr<gnss::RinexEpochSource>> source = gnss::RinexEpochSource::open(rinex);
+      if (!source.ok()) return source.status();
+      in.rinex_ = std::move(*source);
+      return in;
+    }
+    io::ReaderOptions reader_options;
+    reader_options.strict = opt.strict_reader;
+    in.text_ = std::make_unique<io::DataReader>(opt.data_path, reader_options);
+    if (!in.text_->ok()) return Status::parseError(in.text_->error()->toString());
+    return in;
+  }
+  io::ReadStatus next(Epoch& e) { return text_ ? text_->nextEpoch(e) : rinex_->next(e); }
+  bool ok() const { return text_ ? text_->ok() : rinex_->status().ok(); }
+  std::string error() const { return text_ ? text_->error()->toString() : rinex_->status().message(); }
+  const std::vector<io::Issue>& issues() const { return text_ ? text_->issues() : rinex_->issues(); }
+  long issueCount() const { return text_ ? text_->stats().issues : rinex_->issueCount(); }
+  const gnss::RinexEpochSource* rinex() const { return rinex_.get(); }
+
+ private:
+  std::unique_ptr<io::DataReader> text_;
+  std::unique_ptr<gnss::RinexEpochSource> rinex_;
+};
+
 void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCallback& progress,
              const EpochCallback& on_epoch) {
   const RunOptions& opt = result.options;
@@ -619,17 +650,24 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     result.error = opt.data_path + ": is a directory, not a data file";
     return;
   }
-  io::ReaderOptions reader_options;
-  reader_options.strict = opt.strict_reader;
-  io::DataReader reader(opt.data_path, reader_options);
-  if (!reader.ok()) {
-    result.error = reader.error()->toString();
+  Result<EpochInput> opened = EpochInput::open(opt);
+  if (!opened.ok()) {
+    result.error = opened.status().message();
     return;
   }
+  EpochInput& reader = *opened;
+  if (const gnss::RinexEpochSource* rinex = reader.rinex())
+    for (const auto& w : rinex->fileWarnings()) result.warnings.push_back("navigation/orbit file: " + w);
 
   io::Truth truth;
-  const std::optional<std::string> truth_path = opt.truth_path ? opt.truth_path : defaultTruthPath(opt.data_path);
-  if (truth_path && isDirectory(*truth_path)) {
+  const std::optional<std::string> truth_path =
+      opt.truth_path ? opt.truth_path : (opt.rinex ? std::nullopt : defaultTruthPath(opt.data_path));
+  if (opt.truth_position) {
+    PointRecord p;
+    p.position = *opt.truth_position;
+    truth = io::Truth::stationary(p);
+    result.truth_used = "static position";
+  } else if (truth_path && isDirectory(*truth_path)) {
     result.warnings.push_back("ground truth not used: " + *truth_path + ": is a directory, not a truth file");
   } else if (truth_path) {
     Result<io::LoadedTruth> t = io::loadTruth(*truth_path);
@@ -757,7 +795,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     }
   };
   while (!opt.max_epochs || result.epochs_read < *opt.max_epochs) {
-    const io::ReadStatus status = reader.nextEpoch(epoch);
+    const io::ReadStatus status = reader.next(epoch);
     if (status != io::ReadStatus::kOk) break;
     ++result.epochs_read;
     if (group_delay) group_delay->apply(epoch);
@@ -794,22 +832,25 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
                                            group_delay->corrected(), group_delay->uncorrected(),
                                            group_delay->varying()};
 
+  if (reader.rinex()) result.rinex_conversion = reader.rinex()->stats();
   for (const auto& issue : reader.issues()) result.reader_issues.push_back(issue.toString());
-  result.reader_issue_count = reader.stats().issues;
-  if (!reader.ok()) result.warnings.push_back("reading stopped: " + reader.error()->toString());
+  result.reader_issue_count = reader.issueCount();
+  if (!reader.ok()) result.warnings.push_back("reading stopped: " + reader.error());
   // --strict: a bad line is an error of the run (exit 1); the epochs solved
   // before it are still written.
   result.ok = opt.strict_reader ? reader.ok() : true;
-  if (!result.ok) result.error = "bad input (--strict): " + reader.error()->toString();
+  if (!result.ok) result.error = "bad input (--strict): " + reader.error();
   if (result.ok && result.epochs_read == 0 && reader.ok() && (!opt.max_epochs || *opt.max_epochs > 0)) {
     // Not one pseudorange3 line: a wrong file (a _GT.txt, odometry only) is
     // far likelier than a drive with no GNSS at all, and empty outputs with
     // exit status 0 would hide it.
     result.ok = false;
-    result.error = opt.data_path + ": no pseudorange3 line";
+    result.error = opt.data_path + (opt.rinex ? ": no epoch with a modelled range" : ": no pseudorange3 line");
     if (result.reader_issue_count > 0)
       result.error += " (" + std::to_string(result.reader_issue_count) + " lines skipped as bad)";
-    result.error += ": nothing to solve; is it a data file in the format of data/README.md?";
+    result.error += opt.rinex ? ": nothing to solve; do the navigation or SP3 files cover the observations' time "
+                                "and satellites (fixlag convert reports what it left out)?"
+                              : ": nothing to solve; is it a data file in the format of data/README.md?";
   }
 
   if (files)
@@ -823,6 +864,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
 
 std::string resolveProblem(const RunOptions& options) {
   if (options.problem != "auto") return options.problem;
+  if (options.rinex) return "gnss-cv";
   return problemForFile(options.data_path);
 }
 

@@ -68,6 +68,22 @@ nlohmann::json summaryJson(const RunResult& r) {
   nlohmann::json j;
   j["data"] = r.options.data_path;
   j["truth"] = r.truth_used.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.truth_used);
+  if (r.options.rinex) {
+    const gnss::RinexInput& in = *r.options.rinex;
+    nlohmann::json rinex = {{"obs", in.obs},
+                            {"nav", in.nav},
+                            {"sp3", in.sp3.empty() ? nlohmann::json(nullptr) : nlohmann::json(in.sp3)},
+                            {"dcb", in.dcb.empty() ? nlohmann::json(nullptr) : nlohmann::json(in.dcb)},
+                            {"systems", in.model.systems},
+                            {"ionosphere_free", in.model.ionosphere_free},
+                            {"elevation_mask_deg", in.model.elevation_mask_deg}};
+    if (const auto& c = r.rinex_conversion)
+      rinex["conversion"] = {{"epochs", c->epochs},           {"ranges", c->ranges},
+                             {"no_code", c->no_code},         {"no_ephemeris", c->no_ephemeris},
+                             {"below_mask", c->below_mask},   {"other_system", c->other_system},
+                             {"no_fix", c->no_fix},           {"event_epochs", c->event_epochs}};
+    j["rinex"] = rinex;
+  }
   j["problem"] = r.problem;
   j["kernel"] = r.kernel;
   j["kernel_spec"] = r.options.kernel;

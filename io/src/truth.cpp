@@ -13,8 +13,15 @@ Truth::Truth(std::vector<PointRecord> points) : points_(std::move(points)) {
                    [](const PointRecord& a, const PointRecord& b) { return a.time < b.time; });
 }
 
+Truth Truth::stationary(const PointRecord& position) {
+  Truth truth({position});
+  truth.stationary_ = true;
+  return truth;
+}
+
 const PointRecord* Truth::nearest(double t, double tolerance) const {
   if (points_.empty() || !std::isfinite(t)) return nullptr;
+  if (stationary_) return &points_.front();
   const auto it = std::lower_bound(points_.begin(), points_.end(), t,
                                    [](const PointRecord& p, double v) { return p.time < v; });
   const PointRecord* best = nullptr;

@@ -28,6 +28,7 @@
 #include "fixlag/core/smoother.hpp"
 #include "fixlag/eval/inertial.hpp"
 #include "fixlag/eval/streaming_quantiles.hpp"
+#include "fixlag/gnss/rinex_epoch_source.hpp"
 #include "fixlag/io/summary_writer.hpp"
 #include "fixlag/kernels/kernel_registry.hpp"
 
@@ -35,7 +36,14 @@ namespace fixlag::eval {
 
 struct RunOptions {
   std::string data_path;
+  /// Read a receiver's RINEX files instead of data_path (which then only
+  /// names the run: the observation file), each epoch modelled as `fixlag
+  /// convert` models it (gnss::RinexEpochSource), streamed. `auto` is
+  /// gnss-cv: RINEX holds no odometry or IMU.
+  std::optional<gnss::RinexInput> rinex;
   std::optional<std::string> truth_path;   ///< point3 ground truth
+  /// A static receiver's truth (ECEF, m) at every epoch, instead of truth_path.
+  std::optional<std::array<double, 3>> truth_position;
   std::string kernel = "l2";               ///< kernel spec (`huber:k=2`), pseudoranges only
   double lag = 10.0;                       ///< s
   std::string problem = "auto";            ///< auto | gnss-cv | gnss-odo | gnss-imu | spp
@@ -250,6 +258,8 @@ struct RunResult {
   ErrorSummary filtered_errors, smoothed_errors;
   std::optional<FaultDetection> fault_detection;
   std::optional<GroupDelaySummary> group_delay;  ///< with RunOptions::nav_path
+  /// With RunOptions::rinex: what the modelling of the observations left out.
+  std::optional<gnss::ConversionStats> rinex_conversion;
   /// gnss-imu: summary.json `imu` (InertialScorer::json()), null otherwise.
   nlohmann::json inertial;
 };

@@ -16,8 +16,11 @@ class Truth {
   Truth() = default;
   /// Points in any order; they are sorted by time.
   explicit Truth(std::vector<PointRecord> points);
+  /// A static receiver's truth: `position` (time ignored) at every time.
+  static Truth stationary(const PointRecord& position);
 
-  /// The point nearest in time to t if it lies within `tolerance` seconds.
+  /// The point nearest in time to t if it lies within `tolerance` seconds
+  /// (stationary(): the one point, for every finite t).
   const PointRecord* nearest(double t, double tolerance = 1e-3) const;
 
   std::size_t size() const { return points_.size(); }
@@ -26,6 +29,7 @@ class Truth {
 
  private:
   std::vector<PointRecord> points_;
+  bool stationary_ = false;
 };
 
 /// A ground-truth file, read.

@@ -1,0 +1,41 @@
+#include "rinex_options.hpp"
+
+#include <sstream>
+
+#include "commands.hpp"
+
+namespace fixlag::cli {
+
+void addRinexModelOptions(CLI::App* cmd, gnss::RinexInput& input) {
+  cmd->add_option("--sp3", input.sp3, "SP3 precise orbits and clocks (used instead of the broadcast ones)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--dcb", input.dcb, "CODE P1-C1 code-bias file (.DCB), added to the GPS C/A ranges")
+      ->check(CLI::ExistingFile);
+  gnss::PseudorangeModelOptions& m = input.model;
+  cmd->add_option("--systems", m.systems, "RINEX: systems to use, letters of G R E C J")->capture_default_str();
+  cmd->add_option("--elevation-mask", m.elevation_mask_deg, "RINEX: leave out ranges below, degrees")
+      ->capture_default_str();
+  cmd->add_option("--variance", m.variance_m2, "RINEX: variance of every range, m^2")->capture_default_str();
+  addTwoWordOption(cmd, "--ionosphere", m.ionosphere, "klobuchar", "none",
+                   "RINEX: remove the broadcast ionosphere (single-frequency)");
+  cmd->add_flag("--ionosphere-free", m.ionosphere_free,
+                "RINEX: the ionosphere-free combination of two frequencies (GPS L1/L2, GLONASS G1/G2, Galileo "
+                "E1/E5a)");
+  addTwoWordOption(cmd, "--troposphere", m.troposphere, "saastamoinen", "none",
+                   "RINEX: remove the a priori troposphere");
+}
+
+std::string conversionSummary(const gnss::RinexEpochSource& source) {
+  const gnss::ConversionStats& s = source.stats();
+  std::ostringstream out;
+  out << "converted " << s.ranges << " ranges in " << s.epochs << " epochs";
+  if (source.ionosphereMissing()) out << " (no ionosphere coefficients in the navigation files: none removed)";
+  out << "; left out: " << s.no_ephemeris << " without ephemeris, " << s.no_code << " without a code, "
+      << s.below_mask << " below the mask, " << s.other_system << " of other systems; " << s.no_fix
+      << " epochs without a position fix, " << s.event_epochs << " event epochs";
+  if (!source.input().dcb.empty())
+    out << "; P1-C1 applied to " << s.code_bias_applied << " ranges, missing for " << s.code_bias_missing;
+  return out.str();
+}
+
+}  // namespace fixlag::cli

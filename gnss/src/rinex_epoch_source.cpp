@@ -1,0 +1,88 @@
+#include "fixlag/gnss/rinex_epoch_source.hpp"
+
+#include <optional>
+
+#include "fixlag/gnss/satellite_ephemerides.hpp"
+#include "fixlag/io/code_bias.hpp"
+#include "fixlag/io/rinex_nav.hpp"
+#include "fixlag/io/sp3.hpp"
+
+namespace fixlag::gnss {
+
+Status RinexInput::validate() const {
+  if (obs.empty()) return Status::invalidArgument("a RINEX observation file is needed (--obs FILE)");
+  if (nav.empty() && sp3.empty())
+    return Status::invalidArgument("RINEX observations need --nav FILE (broadcast) or --sp3 FILE (precise orbits)");
+  return model.validate();
+}
+
+struct RinexEpochSource::Impl {
+  io::CodeBiasFile biases;
+  BroadcastEphemerides broadcast;
+  std::unique_ptr<PreciseEphemerides> precise;
+  std::unique_ptr<io::RinexObsReader> reader;
+  std::unique_ptr<RinexPseudoranges> converter;
+};
+
+RinexEpochSource::RinexEpochSource(std::unique_ptr<Impl> impl, RinexInput input)
+    : impl_(std::move(impl)), input_(std::move(input)) {}
+RinexEpochSource::~RinexEpochSource() = default;
+
+Result<std::unique_ptr<RinexEpochSource>> RinexEpochSource::open(const RinexInput& input) {
+  if (const Status s = input.validate(); !s.ok()) return s;
+  auto impl = std::make_unique<Impl>();
+  std::vector<std::string> warnings;
+  PseudorangeModelOptions model = input.model;
+  if (!input.dcb.empty()) {
+    Result<io::CodeBiasFile> loaded = io::loadCodeBiases(input.dcb);
+    if (!loaded.ok()) return loaded.status();
+    for (const auto& i : loaded->issues) warnings.push_back(i.toString());
+    impl->biases = std::move(*loaded);
+    model.p1_c1 = &impl->biases;
+    if (const Status s = model.validate(); !s.ok()) return Status::invalidArgument(input.dcb + ": " + s.message());
+  }
+  for (const auto& path : input.nav) {
+    Result<io::NavFile> nav = io::loadRinexNav(path);
+    if (!nav.ok()) return nav.status();
+    for (const auto& i : nav->issues) warnings.push_back(i.toString());
+    impl->broadcast.add(*nav);
+  }
+  if (!input.sp3.empty()) {
+    Result<io::Sp3File> sp3 = io::loadSp3(input.sp3);
+    if (!sp3.ok()) return sp3.status();
+    for (const auto& i : sp3->issues) warnings.push_back(i.toString());
+    impl->precise = std::make_unique<PreciseEphemerides>(*sp3);
+  }
+  impl->reader = std::make_unique<io::RinexObsReader>(input.obs, io::ReaderOptions{.strict = input.strict});
+  if (!impl->reader->ok()) return impl->reader->status();
+  const io::IonosphereCoefficients* ionosphere = impl->broadcast.ionosphere("GPS");
+  const SatelliteEphemerides& orbits =
+      impl->precise ? static_cast<const SatelliteEphemerides&>(*impl->precise) : impl->broadcast;
+  impl->converter = std::make_unique<RinexPseudoranges>(orbits, impl->reader->header(), model,
+                                                        model.ionosphere ? ionosphere : nullptr, &impl->broadcast);
+  auto source = std::unique_ptr<RinexEpochSource>(new RinexEpochSource(std::move(impl), input));
+  source->file_warnings_ = std::move(warnings);
+  source->ionosphere_missing_ = model.ionosphere && !model.ionosphere_free && !ionosphere;
+  return source;
+}
+
+io::ReadStatus RinexEpochSource::next(Epoch& out) noexcept {
+  try {
+    io::ObservationEpoch epoch;
+    io::ReadStatus st;
+    while ((st = impl_->reader->next(epoch)) == io::ReadStatus::kOk) {
+      out = impl_->converter->convert(epoch);
+      if (!out.pseudoranges.empty()) return io::ReadStatus::kOk;
+    }
+    return st;
+  } catch (...) {  // allocation failure: the reader's stream state is unknown, stop here
+    return io::ReadStatus::kError;
+  }
+}
+
+Status RinexEpochSource::status() const { return impl_->reader->status(); }
+const std::vector<io::Issue>& RinexEpochSource::issues() const { return impl_->reader->issues(); }
+long RinexEpochSource::issueCount() const { return impl_->reader->stats().issues; }
+const ConversionStats& RinexEpochSource::stats() const { return impl_->converter->stats(); }
+
+}  // namespace fixlag::gnss
