@@ -15,7 +15,15 @@ void addRinexModelOptions(CLI::App* cmd, gnss::RinexInput& input) {
   cmd->add_option("--systems", m.systems, "RINEX: systems to use, letters of G R E C J")->capture_default_str();
   cmd->add_option("--elevation-mask", m.elevation_mask_deg, "RINEX: leave out ranges below, degrees")
       ->capture_default_str();
-  cmd->add_option("--variance", m.variance_m2, "RINEX: variance of every range, m^2")->capture_default_str();
+  cmd->add_option("--cn0-mask", m.cn0_mask_dbhz, "RINEX: leave out ranges with a C/N0 below, dBHz")
+      ->capture_default_str();
+  cmd->add_option("--variance", m.variance_m2, "RINEX: variance of every range, m^2 (times the weighting factors)")
+      ->capture_default_str();
+  addTwoWordOption(cmd, "--elevation-weighting", m.elevation_weighting, "on", "off",
+                   "RINEX: divide the variance by sin^2(elevation)");
+  cmd->add_option("--cn0-weighting", m.cn0_weighting_reference_dbhz,
+                  "RINEX: below this C/N0 (dBHz) multiply the variance by 10^((this - C/N0)/10); 0: off")
+      ->capture_default_str();
   addTwoWordOption(cmd, "--ionosphere", m.ionosphere, "klobuchar", "none",
                    "RINEX: remove the broadcast ionosphere (single-frequency)");
   cmd->add_flag("--ionosphere-free", m.ionosphere_free,
@@ -31,7 +39,7 @@ std::string conversionSummary(const gnss::RinexEpochSource& source) {
   out << "converted " << s.ranges << " ranges in " << s.epochs << " epochs";
   if (source.ionosphereMissing()) out << " (no ionosphere coefficients in the navigation files: none removed)";
   out << "; left out: " << s.no_ephemeris << " without ephemeris, " << s.no_code << " without a code, "
-      << s.below_mask << " below the mask, " << s.other_system << " of other systems; " << s.no_fix
+      << s.below_mask << " below the mask, " << s.below_cn0_mask << " below the C/N0 mask, " << s.other_system << " of other systems; " << s.no_fix
       << " epochs without a position fix, " << s.event_epochs << " event epochs";
   if (!source.input().dcb.empty())
     out << "; P1-C1 applied to " << s.code_bias_applied << " ranges, missing for " << s.code_bias_missing;

@@ -76,11 +76,15 @@ nlohmann::json summaryJson(const RunResult& r) {
                             {"dcb", in.dcb.empty() ? nlohmann::json(nullptr) : nlohmann::json(in.dcb)},
                             {"systems", in.model.systems},
                             {"ionosphere_free", in.model.ionosphere_free},
-                            {"elevation_mask_deg", in.model.elevation_mask_deg}};
+                            {"elevation_mask_deg", in.model.elevation_mask_deg},
+                            {"cn0_mask_dbhz", in.model.cn0_mask_dbhz},
+                            {"elevation_weighting", in.model.elevation_weighting},
+                            {"cn0_weighting_reference_dbhz", in.model.cn0_weighting_reference_dbhz}};
     if (const auto& c = r.rinex_conversion)
       rinex["conversion"] = {{"epochs", c->epochs},           {"ranges", c->ranges},
                              {"no_code", c->no_code},         {"no_ephemeris", c->no_ephemeris},
-                             {"below_mask", c->below_mask},   {"other_system", c->other_system},
+                             {"below_mask", c->below_mask},   {"below_cn0_mask", c->below_cn0_mask},
+                             {"other_system", c->other_system},
                              {"no_fix", c->no_fix},           {"event_epochs", c->event_epochs}};
     j["rinex"] = rinex;
   }

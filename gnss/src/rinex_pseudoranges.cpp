@@ -19,6 +19,11 @@ Status PseudorangeModelOptions::validate() const {
     return Status::invalidArgument("elevation_mask_deg must be in [0, 90); got " + std::to_string(elevation_mask_deg));
   if (p1_c1 && p1_c1->kind != "P1-C1")
     return Status::invalidArgument("p1_c1: a P1-C1 bias file is needed; this one holds " + p1_c1->kind);
+  if (!(cn0_mask_dbhz >= 0 && cn0_mask_dbhz < 100))
+    return Status::invalidArgument("cn0_mask_dbhz must be in [0, 100); got " + std::to_string(cn0_mask_dbhz));
+  if (!(cn0_weighting_reference_dbhz >= 0 && cn0_weighting_reference_dbhz < 100))
+    return Status::invalidArgument("cn0_weighting_reference_dbhz must be in [0, 100) (0: off); got " +
+                                   std::to_string(cn0_weighting_reference_dbhz));
   if (!(variance_m2 > 0) || !std::isfinite(variance_m2))
     return Status::invalidArgument("variance_m2 must be > 0; got " + std::to_string(variance_m2));
   return Status::success();
@@ -176,6 +181,10 @@ Epoch RinexPseudoranges::convert(const io::ObservationEpoch& epoch) {
         ++stats_.below_mask;
         continue;
       }
+      if (options_.elevation_weighting) {
+        const double s = std::sin(std::max(look.elevation, 5.0 * M_PI / 180.0));
+        r.variance /= s * s;
+      }
       if (options_.troposphere) r.pseudorange -= saastamoinenDelay(geo, look.elevation);
       if (options_.ionosphere && ionosphere_ && !options_.ionosphere_free) {
         double iono = klobucharDelay(ionosphere_->alpha, ionosphere_->beta, geo, look, c.transmitted);
@@ -190,6 +199,14 @@ Epoch RinexPseudoranges::convert(const io::ObservationEpoch& epoch) {
         }
         r.pseudorange -= iono;
       }
+    }
+    if (r.cn0_dbhz > 0) {
+      if (r.cn0_dbhz < options_.cn0_mask_dbhz) {
+        ++stats_.below_cn0_mask;
+        continue;
+      }
+      if (options_.cn0_weighting_reference_dbhz > 0 && r.cn0_dbhz < options_.cn0_weighting_reference_dbhz)
+        r.variance *= std::pow(10.0, (options_.cn0_weighting_reference_dbhz - r.cn0_dbhz) / 10.0);
     }
     out.pseudoranges.push_back(r);
   }

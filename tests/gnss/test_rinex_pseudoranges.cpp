@@ -12,6 +12,7 @@
 
 #include "fixlag/common/constants.hpp"
 #include "fixlag/common/geodesy.hpp"
+#include "fixlag/gnss/rinex_epoch_source.hpp"
 #include "fixlag/gnss/rinex_pseudoranges.hpp"
 #include "fixlag/gnss/single_epoch_fix.hpp"
 
@@ -187,6 +188,62 @@ TEST(RinexPseudoranges, OptionsAreValidated) {
   EXPECT_EQ(textSystemCode('E'), 8);
   EXPECT_EQ(textSystemCode('C'), 32);
   EXPECT_EQ(textSystemCode('X'), 0);
+}
+
+}  // namespace
+}  // namespace fixlag::gnss
+
+namespace fixlag::gnss {
+namespace {
+
+// The shipped Berlin excerpt (u-blox, S1 C/N0 20-50 dBHz) through
+// RinexEpochSource with every weighting off and on: each range's variance
+// factor is 10^((ref - C/N0)/10) below the reference times 1/sin^2(el)
+// (el at least 5 deg), computed here from the record's own C/N0 and
+// elevation; the C/N0 mask leaves out exactly the ranges below it.
+TEST(RinexPseudoranges, ElevationAndCn0WeightsAndMask) {
+  const std::string dir = std::string(FIXLAG_TEST_DATA_DIR) + "/rinex/";
+  RinexInput in;
+  in.obs = dir + "berlin_excerpt.16o";
+  in.nav = {dir + "brdc1580_berlin_excerpt.16n", dir + "brdc1580_berlin_excerpt.16g"};
+  const auto read = [](const RinexInput& input) {
+    auto source = RinexEpochSource::open(input);
+    EXPECT_TRUE(source.ok()) << source.status().message();
+    std::vector<PseudorangeRecord> all;
+    Epoch e;
+    while (source.ok() && (*source)->next(e) == io::ReadStatus::kOk)
+      all.insert(all.end(), e.pseudoranges.begin(), e.pseudoranges.end());
+    return all;
+  };
+  const std::vector<PseudorangeRecord> plain = read(in);
+  ASSERT_GT(plain.size(), 300u);
+  RinexInput weighted = in;
+  weighted.model.elevation_weighting = true;
+  weighted.model.cn0_weighting_reference_dbhz = 40;
+  const std::vector<PseudorangeRecord> w = read(weighted);
+  ASSERT_EQ(w.size(), plain.size());
+  int below_reference = 0;
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    const PseudorangeRecord& p = plain[i];
+    ASSERT_EQ(w[i].satellite_id, p.satellite_id);
+    EXPECT_EQ(w[i].pseudorange, p.pseudorange);
+    EXPECT_DOUBLE_EQ(p.variance, in.model.variance_m2);
+    const double s = std::sin(std::max(p.elevation_deg, 5.0) * M_PI / 180.0);
+    const double cn0 = p.cn0_dbhz < 40 ? std::pow(10.0, (40 - p.cn0_dbhz) / 10) : 1.0;
+    below_reference += p.cn0_dbhz < 40;
+    EXPECT_NEAR(w[i].variance, p.variance * cn0 / (s * s), 1e-9 * w[i].variance) << i;
+  }
+  EXPECT_GT(below_reference, 50);
+  RinexInput masked = in;
+  masked.model.cn0_mask_dbhz = 30;
+  const std::vector<PseudorangeRecord> m = read(masked);
+  const auto kept = std::count_if(plain.begin(), plain.end(), [](const PseudorangeRecord& r) { return r.cn0_dbhz >= 30; });
+  EXPECT_EQ(static_cast<long>(m.size()), kept);
+  EXPECT_LT(m.size(), plain.size());
+  for (const auto& r : m) EXPECT_GE(r.cn0_dbhz, 30);
+  RinexInput bad = in;
+  bad.model.cn0_weighting_reference_dbhz = -1;
+  EXPECT_FALSE(RinexEpochSource::open(bad).ok());
 }
 
 }  // namespace

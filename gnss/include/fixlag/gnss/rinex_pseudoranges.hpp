@@ -43,7 +43,16 @@ struct PseudorangeModelOptions {
   bool troposphere = true;  ///< Saastamoinen, standard atmosphere
   bool group_delay = true;  ///< TGD / BGD of the broadcast record
   double elevation_mask_deg = 0;  ///< ranges below are left out
-  double variance_m2 = 25;        ///< per range (the value of the smartLoc files)
+  double cn0_mask_dbhz = 0;       ///< ranges with a C/N0 below are left out (those without one are kept)
+  double variance_m2 = 25;        ///< per range (the value of the smartLoc files), times the factors below
+  /// Elevation weighting: the variance divided by sin²(el) (el at least
+  /// 5°), as a zenith variance mapped to the slant.
+  bool elevation_weighting = false;
+  /// C/N0 weighting: below this C/N0 (dBHz) the variance is multiplied by
+  /// 10^((reference − C/N0)/10), the carrier-to-noise ratio's share of the
+  /// code tracking error (and of multipath and NLOS, which weaken signals);
+  /// 0: off. Ranges without a C/N0 keep their variance.
+  double cn0_weighting_reference_dbhz = 0;
   /// P1-C1 satellite code biases (a CODE .DCB file of that kind): added to
   /// the C/A ranges of GPS (C1, C1C), so that they match the P-code ranges
   /// the broadcast and precise clocks refer to (IS-GPS-200 TGD, IGS clocks).
@@ -62,6 +71,7 @@ struct ConversionStats {
   long no_code = 0;        ///< satellites without any of the codes
   long no_ephemeris = 0;   ///< no valid record / SP3 state at the time
   long below_mask = 0;
+  long below_cn0_mask = 0;
   long other_system = 0;   ///< systems not asked for (SBAS, ...)
   /// Epochs whose own fix failed: the previous epoch's position is used
   /// (before any, atmosphere and elevation are left at 0).
