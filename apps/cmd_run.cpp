@@ -236,6 +236,9 @@ void addRunCommand(CLI::App& app) {
                   "residual (at least 1); larger is faster and further from the converged robust solution")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  addTwoWordOption(cmd, "--wet-delay", a->options.wet_delay, "on", "off",
+                   "on: estimate the residual zenith wet delay (after the a priori troposphere) as a random-walk "
+                   "state, in every pseudorange with Chao's wet mapping of its elevation");
   addTwoWordOption(cmd, "--skew-adaptation", a->options.skew_adaptation, "on", "off",
                    "on: while no pseudorange comes in early by more than 3 sigma (NLOS delays only), the skew "
                    "kernel widens its early side 3x and narrows its late side to 1.2x the spread of the early "

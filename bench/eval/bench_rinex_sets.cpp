@@ -8,7 +8,8 @@
 // Markdown table (docs/gnss_frontend.md).
 //   bench_rinex_sets [--sets berlin,geonet,arl1,zimm] [--kernels l2,huber,cauchy,skew,dcs] [--lag S]
 //                    [--lag-epochs N] [--problem gnss-cv] [--mask DEG] [--cn0-mask DBHZ]
-//                    [--cn0-weighting DBHZ] [--elevation-weighting on|off] [--verbose]
+//                    [--cn0-weighting DBHZ] [--elevation-weighting on|off] [--wet-delay on|off|both]
+//                    [--verbose]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -172,11 +173,13 @@ struct Settings {
   double cn0_mask = 0;
   bool elevation_weighting = false;
   double cn0_reference = 40;
+  /// Smoother rows without the wet-delay state, with it, or both (static sets only for "both").
+  std::string wet_delay = "both";
   bool verbose = false;
 };
 
 Figures runOne(const SetCase& c, const std::string& problem, const std::string& kernel, const Settings& st,
-               const KernelRegistry& registry) {
+               bool wet_delay, const KernelRegistry& registry) {
   eval::RunOptions o;
   gnss::RinexInput in;
   in.obs = c.obs;
@@ -192,6 +195,7 @@ Figures runOne(const SetCase& c, const std::string& problem, const std::string& 
   o.data_path = c.obs;
   o.problem = problem;
   o.kernel = kernel;
+  o.wet_delay = wet_delay;
   const io::RinexObsReader header(c.obs);
   o.lag = std::max(st.lag, st.lag_epochs * header.header().interval);
   if (c.ecef) o.truth_position = *c.ecef;
@@ -244,11 +248,13 @@ int main(int argc, char** argv) {
     else if (a == "--cn0-mask" && has) st.cn0_mask = std::atof(argv[++i]);
     else if (a == "--cn0-weighting" && has) st.cn0_reference = std::atof(argv[++i]);
     else if (a == "--elevation-weighting" && has) st.elevation_weighting = std::string(argv[++i]) == "on";
+    else if (a == "--wet-delay" && has) st.wet_delay = argv[++i];
     else if (a == "--verbose") st.verbose = true;
     else {
       std::fprintf(stderr,
                    "usage: %s [--sets a,b] [--kernels k1,k2] [--lag S] [--lag-epochs N] [--problem P] [--mask DEG] "
-                   "[--cn0-mask DBHZ] [--cn0-weighting DBHZ] [--elevation-weighting on|off] [--verbose]\n",
+                   "[--cn0-mask DBHZ] [--cn0-weighting DBHZ] [--elevation-weighting on|off] [--wet-delay on|off|both] "
+                   "[--verbose]\n",
                    argv[0]);
       return 2;
     }
@@ -265,21 +271,27 @@ int main(int argc, char** argv) {
               st.cn0_reference);
   std::printf("| set | solution | 2D med / RMSE / p95 / max | 3D med / RMSE / p95 / max | solved |\n|---|---|---|---|---|\n");
   for (const SetCase& c : allCases(sets)) {
-    const Figures fix = runOne(c, "spp", "cauchy", st, loaded.registry);
+    const Figures fix = runOne(c, "spp", "cauchy", st, false, loaded.registry);
     std::printf("| %s | single-epoch fix | %s |\n", c.label.c_str(), cell(fix).c_str());
-    std::string best_kernel;
-    Figures best;
-    for (const auto& k : kernels) {
-      const Figures f = runOne(c, st.problem, k, st, loaded.registry);
-      if (st.verbose) std::printf("|  | smoother, %s | %s |\n", k.c_str(), cell(f).c_str());
-      // The most epochs solved, then the smallest 3D median, then RMSE.
-      const auto key = [](const Figures& x) { return std::make_tuple(-x.solved, x.s.median, x.s.rmse); };
-      if (f.ok && (!best.ok || key(f) < key(best))) {
-        best = f;
-        best_kernel = k;
+    std::vector<bool> wet;
+    if (st.wet_delay != "on") wet.push_back(false);
+    if (st.wet_delay == "on" || (st.wet_delay == "both" && c.is_static)) wet.push_back(true);
+    for (bool w : wet) {
+      std::string best_kernel;
+      Figures best;
+      for (const auto& k : kernels) {
+        const Figures f = runOne(c, st.problem, k, st, w, loaded.registry);
+        if (st.verbose) std::printf("|  | smoother%s, %s | %s |\n", w ? " + wet delay" : "", k.c_str(), cell(f).c_str());
+        // The most epochs solved, then the smallest 3D median, then RMSE.
+        const auto key = [](const Figures& x) { return std::make_tuple(-x.solved, x.s.median, x.s.rmse); };
+        if (f.ok && (!best.ok || key(f) < key(best))) {
+          best = f;
+          best_kernel = k;
+        }
       }
+      std::printf("| | smoother%s, best kernel (%s) | %s |\n", w ? " + wet delay" : "", best_kernel.c_str(),
+                  cell(best).c_str());
     }
-    std::printf("| | smoother, best kernel (%s) | %s |\n", best_kernel.c_str(), cell(best).c_str());
     if (const auto r = bestRtklib(c.rtklib_summary, c.rtklib_prefix, c.rtklib_signal))
       std::printf("| | RTKLIB best (%s) | %.2f / %.2f / - / - | %.2f / %.2f / - / - | %.1f %% |\n", r->name.c_str(),
                   r->h_median, r->h_rmse, r->s_median, r->s_rmse, 100.0 * r->avail);

@@ -358,7 +358,7 @@ class SmootherRun {
   struct PendingMeasurement {
     MeasurementOutcome out;
     std::size_t epoch = 0;  ///< sequence number of its epoch
-    std::shared_ptr<const PseudorangeFactor> factor;
+    FactorPtr factor;
     FactorId id = 0;
     Key switch_key = 0;
     FactorState state;        ///< final, once factor_done
@@ -717,6 +717,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   problem_options.nlos_aware_initial_fix = opt.nlos_aware_initial_fix;
   problem_options.start_window.duration_s = opt.start_window_s;
   problem_options.skew_adaptation.enabled = opt.skew_adaptation;
+  problem_options.wet_delay.enabled = opt.wet_delay;
   const bool inertial = result.problem == "gnss-imu";
   if (inertial) {
     Result<ImuNoise> noise = imuNoisePreset(opt.imu_grade);

@@ -102,6 +102,7 @@ nlohmann::json summaryJson(const RunResult& r) {
   j["guard_fix_distance_m"] =
       r.options.guard_fix_distance_m ? nlohmann::json(*r.options.guard_fix_distance_m) : nlohmann::json(nullptr);
   j["solver"] = r.problem == "spp" ? "single-epoch" : r.options.solver;
+  j["wet_delay"] = r.problem != "spp" && r.options.wet_delay;
   j["epochs"] = {{"read", r.epochs_read}, {"solved", r.epochs_solved}, {"failed", r.epochs_failed},
                  {"failure_reasons", r.failure_reasons}, {"clock_jumps", r.clock_jumps},
                  {"lock_in_recovery", r.lock_in_recovery_epochs},

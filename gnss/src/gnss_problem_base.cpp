@@ -175,6 +175,10 @@ Status GnssProblemBase::addPseudorange(EpochPlan& plan, const PseudorangeRecord&
   target.time = plan.time;
   target.attitude_key = attitude_key;
   target.lever_arm = lever_arm;
+  if (plan.wet_delay_key != 0) {
+    target.wet_delay_key = plan.wet_delay_key;
+    target.wet_mapping = wetMapping(m.elevation_deg * M_PI / 180.0, options_.wet_delay.min_elevation_deg * M_PI / 180.0);
+  }
   const Result<AddedPseudorange> added =
       decision.switched() ? gnss::addPseudorange(plan.request, target, s, rho, variance, options_.kernel,
                                                  symbol('s', switch_counter_))
@@ -198,8 +202,29 @@ Status GnssProblemBase::addPseudorange(EpochPlan& plan, const PseudorangeRecord&
   return Status::success();
 }
 
+void GnssProblemBase::planWetDelay(EpochPlan& plan) {
+  const ZenithWetDelayOptions& o = options_.wet_delay;
+  plan.wet_delay_key = symbol('w', wet_counter_++);
+  plan.request.addVector(plan.wet_delay_key, Eigen::VectorXd::Constant(1, wet_value_), plan.time);
+  plan.request.variables.back().relinearize_threshold = Eigen::VectorXd::Constant(1, relinearization::kLinear);
+  plan.request.variables.back().wildfire_threshold = Eigen::VectorXd::Constant(1, backsubstitution::kWetDelay);
+  if (wet_key_ == 0 || !(plan.time > wet_time_)) {
+    plan.request.addFactor(std::make_shared<PriorFactor>(plan.wet_delay_key, Eigen::VectorXd::Zero(1),
+                                                         NoiseModel::isotropic(1, o.initial_sigma_m)));
+  } else {
+    plan.request.addFactor(std::make_shared<RandomWalkFactor>(
+        wet_key_, plan.wet_delay_key, 1, 0, Eigen::VectorXd::Constant(1, o.random_walk_m2_per_s),
+        plan.time - wet_time_));
+  }
+}
+
 void GnssProblemBase::acceptPolicies(const EpochPlan& plan, const UpdateResult& result, const Smoother& smoother) {
   clock_correction_ = plan.clock_correction_m;
+  if (plan.wet_delay_key != 0) {
+    wet_key_ = plan.wet_delay_key;
+    wet_time_ = plan.time;
+    if (const auto z = smoother.estimate(wet_key_)) wet_value_ = (*z)[0];
+  }
   start_window_.accept(plan.time, !plan.measurements.empty());
   if (lock_in_.active()) {
     std::vector<WatchedPseudorange> watched;
@@ -310,6 +335,7 @@ Status GnssProblemBase::addEpochPseudoranges(const Epoch& epoch, EpochPlan& plan
                                              const GnssStateLayout& range_layout, Key attitude_key,
                                              const Eigen::Vector3d& lever_arm,
                                              const std::vector<double>* variance_scales) {
+  if (options_.wet_delay.enabled && !epoch.pseudoranges.empty()) planWetDelay(plan);
   for (std::size_t i = 0; i < epoch.pseudoranges.size(); ++i) {
     const PseudorangeRecord& m = epoch.pseudoranges[i];
     const double scale = variance_scales && i < variance_scales->size() ? (*variance_scales)[i] : 1.0;

@@ -122,6 +122,14 @@ class GnssProblemBase : public Problem {
   std::uint64_t switch_counter_ = 0;
 
  private:
+  /// With ProblemOptions::wet_delay: the epoch's wet-delay variable, with
+  /// its prior (the first) or its random walk from the last accepted one.
+  void planWetDelay(EpochPlan& plan);
+  Key wet_key_ = 0;  ///< the last accepted epoch's wet-delay variable, 0 before any
+  double wet_time_ = 0;
+  double wet_value_ = 0;
+  std::uint64_t wet_counter_ = 0;
+
   StartWindow start_window_;
   LockInGuard lock_in_;
   SkewAdaptation skew_;

@@ -12,6 +12,7 @@ Status ProblemOptions::validate() const {
   if (Status s = start_window.validate(); !s.ok()) return s.withContext("start_window");
   if (Status s = auto_adaptation.validate(); !s.ok()) return s.withContext("auto_adaptation");
   if (Status s = imu.validate(); !s.ok()) return s.withContext("imu");
+  if (Status s = wet_delay.validate(); !s.ok()) return s.withContext("wet_delay");
   return Status::success();
 }
 

@@ -6,6 +6,7 @@
 
 #include "fixlag/gnss/backsubstitution.hpp"
 #include "fixlag/gnss/relinearization.hpp"
+#include "fixlag/gnss/zenith_wet_delay.hpp"
 #include "fixlag/kernels/switchable_factor.hpp"
 #include "option_checks.hpp"
 
@@ -32,6 +33,12 @@ Status checkTarget(const PseudorangeTarget& t, const Eigen::Vector3d& satellite,
     return Status::invalidArgument("attitude_key " + keyToString(t.attitude_key) +
                                    " is the state's or the ISB's key; give the attitude variable its own key");
   if (!t.lever_arm.allFinite()) return Status::invalidArgument("lever arm must be finite (body frame m)");
+  if (t.wet_delay_key != 0 && (t.wet_delay_key == t.state || t.wet_delay_key == t.isb_key ||
+                               t.wet_delay_key == t.attitude_key))
+    return Status::invalidArgument("wet_delay_key " + keyToString(t.wet_delay_key) +
+                                   " is the state's, the ISB's or the attitude's key; give the wet delay its own key");
+  if (t.wet_delay_key != 0 && !(t.wet_mapping > 0 && std::isfinite(t.wet_mapping)))
+    return Status::invalidArgument("wet_mapping must be positive and finite; got " + number(t.wet_mapping));
   if (t.isb_key != 0) {
     if (t.isb_index < 0 || t.isb_index >= t.layout.n_isb)
       return Status::invalidArgument("isb_index " + std::to_string(t.isb_index) +
@@ -50,22 +57,25 @@ Status checkTarget(const PseudorangeTarget& t, const Eigen::Vector3d& satellite,
   return Status::success();
 }
 
-Result<std::shared_ptr<const PseudorangeFactor>> makeFactor(const PseudorangeTarget& t,
-                                                            const Eigen::Vector3d& satellite,
-                                                            double pseudorange, double variance,
-                                                            RobustKernelPtr kernel) {
+Result<FactorPtr> makeFactor(const PseudorangeTarget& t, const Eigen::Vector3d& satellite, double pseudorange,
+                             double variance, RobustKernelPtr kernel) {
   try {
+    const bool wet = t.wet_delay_key != 0;
+    RobustKernelPtr range_kernel = wet ? nullptr : kernel;
     std::shared_ptr<const PseudorangeFactor> f =
         t.attitude_key != 0
             ? std::make_shared<PseudorangeFactor>(t.state, t.isb_key, t.attitude_key, t.lever_arm, t.layout, satellite,
-                                                  pseudorange, variance, t.isb_index, std::move(kernel))
+                                                  pseudorange, variance, t.isb_index, range_kernel)
         : t.isb_key != 0 ? std::make_shared<PseudorangeFactor>(t.state, t.isb_key, t.layout, satellite, pseudorange,
-                                                             variance, t.isb_index, std::move(kernel))
+                                                             variance, t.isb_index, range_kernel)
                        : std::make_shared<PseudorangeFactor>(t.state, t.layout, satellite, pseudorange, variance,
-                                                             t.isb_index, std::move(kernel));
+                                                             t.isb_index, range_kernel);
     // The factor's own checks: the one place that knows everything it refuses.
     if (!f->status().ok()) return f->status();
-    return f;
+    if (!wet) return FactorPtr(f);
+    FactorPtr w = std::make_shared<WetDelayPseudorangeFactor>(f, t.wet_delay_key, t.wet_mapping, std::move(kernel));
+    if (!w->status().ok()) return w->status();
+    return w;
   } catch (const std::exception& e) {
     // Only reachable if the factor refuses what checkTarget let through.
     return Status::internal(std::string("pseudorange factor refused checked input: ") + e.what());
@@ -100,7 +110,8 @@ Result<AddedPseudorange> addPseudorange(UpdateRequest& request, const Pseudorang
     return Status::invalidArgument("kernel '" + kname +
                                    "' needs a switch variable: pass a non-zero switch_key");
   if (switch_key == target.state || (target.isb_key != 0 && switch_key == target.isb_key) ||
-      (target.attitude_key != 0 && switch_key == target.attitude_key))
+      (target.attitude_key != 0 && switch_key == target.attitude_key) ||
+      (target.wet_delay_key != 0 && switch_key == target.wet_delay_key))
     return Status::invalidArgument("switch_key " + keyToString(switch_key) +
                                    " is one of the pseudorange's own keys; give the switch its own key");
   if (!std::isfinite(sp.gamma))

@@ -66,7 +66,7 @@ TEST(RobustPseudorange, KernelObjectGoesOnTheFactorAsBuiltByHand) {
     const PseudorangeFactor hand(t.state, t.layout, kSat, kRho, kVar, isb, cauchy);
     EXPECT_EQ(added->factor->keys(), hand.keys());
     EXPECT_EQ(added->factor->kernel(), cauchy.get());
-    EXPECT_EQ(added->factor->isbIndex(), isb);
+    EXPECT_EQ(std::dynamic_pointer_cast<const PseudorangeFactor>(added->factor)->isbIndex(), isb);
     const Eigen::VectorXd e = evalFactor(*added->factor, {state()});
     EXPECT_EQ(e[0], evalFactor(hand, {state()})[0]);
     // Whitened by σ = 3: (range + clock + isb − ρ) / 3, the ISB only for isb_index 0.

@@ -82,6 +82,9 @@ struct RunOptions {
   bool nlos_aware_initial_fix = true;      ///< see gnss::ProblemOptions (problem.hpp)
   double start_window_s = 10.0;            ///< gnss::StartWindowOptions::duration_s (start_window.hpp), s
   bool skew_adaptation = true;             ///< see gnss::SkewAdaptationOptions (skew_adaptation.hpp)
+  /// Estimate the residual zenith wet delay as a random-walk state
+  /// (gnss::ZenithWetDelayOptions, zenith_wet_delay.hpp; its defaults).
+  bool wet_delay = false;
   /// After this many failed epochs in a row, or one estimate that is not a
   /// position near the earth, the smoother and problem start afresh from the
   /// next epoch's own fix (a warning and `epochs.restarts` say so); 0: never.

@@ -16,6 +16,7 @@ inline constexpr double kClock = 0.5;     ///< m (clock, ISB)
 inline constexpr double kDrift = 0.1;     ///< m/s
 inline constexpr double kHeading = 1e-3;   ///< rad
 inline constexpr double kSwitch = 0.05;
+inline constexpr double kWetDelay = 0.01;  ///< m, the residual zenith wet delay
 // gnss-imu
 inline constexpr double kImuVelocity = 0.05;  ///< m/s
 inline constexpr double kAccelBias = 1e-3;    ///< m/s²

@@ -22,6 +22,7 @@
 #include "fixlag/gnss/lock_in_guard.hpp"
 #include "fixlag/gnss/skew_adaptation.hpp"
 #include "fixlag/gnss/start_window.hpp"
+#include "fixlag/gnss/zenith_wet_delay.hpp"
 
 namespace fixlag::gnss {
 
@@ -31,7 +32,7 @@ struct PlannedMeasurement {
   int system = 0;
   /// The Gaussian pseudorange factor (no kernel): evaluated at the final
   /// values to get the signed whitened residual.
-  std::shared_ptr<const PseudorangeFactor> factor;
+  FactorPtr factor;
   /// Index in request.factors of the factor that carries the robustness (the
   /// pseudorange factor with its kernel, or its SwitchableFactor wrapper).
   std::size_t request_index = 0;
@@ -58,6 +59,7 @@ struct EpochPlan {
   bool start_window = false;         ///< pseudoranges added with the start window's skew kernel
   std::optional<Eigen::Vector3d> guard_fix;  ///< the epoch's own fix, when the guard sampled one
   bool clock_reset = false;          ///< a non-ms discontinuity: clock step weakened
+  Key wet_delay_key = 0;             ///< the epoch's residual zenith wet delay variable (ProblemOptions::wet_delay), 0 without
 
   // gnss-imu only.
   Key attitude_key = 0;         ///< the epoch's attitude variable (SO3), 0 without one
@@ -99,6 +101,8 @@ struct ProblemOptions {
   /// start: the first seconds get `skew` instead (start_window.hpp).
   StartWindowOptions start_window;
   ImuProblemOptions imu;  ///< gnss-imu only
+  /// The residual zenith wet delay as a random-walk state (off by default).
+  ZenithWetDelayOptions wet_delay;
 
   /// Ok, or what to change: each policy's options (their validate()).
   Status validate() const;

@@ -28,11 +28,18 @@ struct PseudorangeTarget {
   /// variable (SO3, body to ECEF; gnss-imu), lever_arm in the body frame (m).
   Key attitude_key = 0;
   Eigen::Vector3d lever_arm = Eigen::Vector3d::Zero();
+  /// Non-zero: the residual zenith wet delay variable (1-D) enters as
+  /// wet_mapping · T (zenith_wet_delay.hpp: a WetDelayPseudorangeFactor
+  /// wraps the pseudorange factor and carries the kernel).
+  Key wet_delay_key = 0;
+  double wet_mapping = 0;
 };
 
 /// What addPseudorange added to the request.
 struct AddedPseudorange {
-  std::shared_ptr<const PseudorangeFactor> factor;  ///< the pseudorange factor (with the kernel, or the one a switch wraps)
+  /// The pseudorange factor (with the kernel, or the one a switch wraps): a
+  /// PseudorangeFactor, or with target.wet_delay_key its WetDelayPseudorangeFactor.
+  FactorPtr factor;
   std::size_t request_index = 0;  ///< index in request.factors of the factor that carries the robustness
   Key switch_key = 0;             ///< the switch variable, 0 without one
 };
