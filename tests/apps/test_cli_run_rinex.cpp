@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -138,6 +139,60 @@ TEST(CliRunRinex, StaticTruthScoresEveryEpochAgainstThePoint) {
                              "brdc1580_berlin_excerpt.16n' --truth-ecef 1,2,3 --truth y.txt");
   EXPECT_EQ(both.status, 1);
   EXPECT_NE(both.err.find("not both"), std::string::npos) << both.err;
+}
+
+// A receiver that steers its clock in whole milliseconds: the excerpt with
+// c·1 ms added to every C1 from its 13th epoch on (the time tags kept, as
+// such receivers write them). The problem's clock-jump detector absorbs it
+// on RINEX input as on the text path: one jump, the clock 299792.458 m on,
+// the positions where they were (within what the 1 ms earlier transmission
+// time moves the satellites, range rate x 1 ms < 1 m).
+TEST(CliRunRinex, MillisecondClockStepIsAbsorbed) {
+  const std::string tag = std::to_string(getpid());
+  const std::string stepped = testing::TempDir() + "fixlag_rinex_clock_step_" + tag + ".16o";
+  {
+    std::ifstream in(kExcerpts + "berlin_excerpt.16o");
+    std::ofstream out(stepped);
+    std::string line;
+    bool header = true;
+    int epoch = 0;
+    while (std::getline(in, line)) {
+      if (header) {
+        header = line.find("END OF HEADER") == std::string::npos;
+      } else if (line.rfind(" 16  6  6", 0) == 0) {
+        ++epoch;
+      } else if (line.rfind("                                ", 0) != 0 && epoch >= 13 && line.size() >= 14 &&
+                 line.substr(0, 14).find_first_not_of(' ') != std::string::npos) {
+        char field[32];
+        std::snprintf(field, sizeof field, "%14.3f", std::stod(line.substr(0, 14)) + 299792.458);
+        line.replace(0, 14, field);
+      }
+      out << line << '\n';
+    }
+  }
+  const std::string nav = " --nav '" + kExcerpts + "brdc1580_berlin_excerpt.16n' --nav '" + kExcerpts +
+                          "brdc1580_berlin_excerpt.16g' --kernel cauchy --json";
+  const std::string dir = testing::TempDir() + "fixlag_rinex_clock_" + tag;
+  const CliRun plain = fixlag("run --obs '" + kExcerpts + "berlin_excerpt.16o'" + nav + " --out '" + dir + "_plain'");
+  const CliRun step = fixlag("run --obs '" + stepped + "'" + nav + " --out '" + dir + "_step'");
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  ASSERT_EQ(step.status, 0) << step.err;
+  EXPECT_EQ(nlohmann::json::parse(plain.out)["epochs"]["clock_jumps"], 0);
+  EXPECT_EQ(nlohmann::json::parse(step.out)["epochs"]["clock_jumps"], 1);
+  const Table a = trajectory(dir + "_plain"), b = trajectory(dir + "_step");
+  ASSERT_EQ(a.size(), 26u);
+  ASSERT_EQ(b.size(), a.size());
+  std::size_t sx = 0, clock = 0;
+  for (std::size_t i = 0; i < a[0].size(); ++i) {
+    if (a[0][i] == "sx") sx = i;
+    if (a[0][i] == "s_clock_m") clock = i;
+  }
+  for (std::size_t i = 1; i < a.size(); ++i) {
+    const double d = std::hypot(std::stod(a[i][sx]) - std::stod(b[i][sx]), std::stod(a[i][sx + 1]) - std::stod(b[i][sx + 1]),
+                                std::stod(a[i][sx + 2]) - std::stod(b[i][sx + 2]));
+    EXPECT_LT(d, 1.5) << "epoch " << i;
+    EXPECT_NEAR(std::stod(b[i][clock]) - std::stod(a[i][clock]), i >= 13 ? 299792.458 : 0.0, 1.5) << "epoch " << i;
+  }
 }
 
 TEST(CliRunRinex, OptionErrors) {
