@@ -102,6 +102,7 @@
 #include "fixlag/gnss/lock_in_guard.hpp"
 #include "fixlag/gnss/problem.hpp"
 #include "fixlag/gnss/relinearization.hpp"
+#include "fixlag/gnss/rinex_epoch_source.hpp"
 #include "fixlag/gnss/rinex_pseudoranges.hpp"
 #include "fixlag/gnss/robust_pseudorange.hpp"
 #include "fixlag/gnss/satellite_ephemerides.hpp"
@@ -109,3 +110,4 @@
 #include "fixlag/gnss/single_epoch_fix.hpp"
 #include "fixlag/gnss/skew_adaptation.hpp"
 #include "fixlag/gnss/start_window.hpp"
+#include "fixlag/gnss/zenith_wet_delay.hpp"
