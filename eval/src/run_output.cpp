@@ -68,6 +68,26 @@ nlohmann::json summaryJson(const RunResult& r) {
   nlohmann::json j;
   j["data"] = r.options.data_path;
   j["truth"] = r.truth_used.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.truth_used);
+  if (r.options.rinex) {
+    const gnss::RinexInput& in = *r.options.rinex;
+    nlohmann::json rinex = {{"obs", in.obs},
+                            {"nav", in.nav},
+                            {"sp3", in.sp3.empty() ? nlohmann::json(nullptr) : nlohmann::json(in.sp3)},
+                            {"dcb", in.dcb.empty() ? nlohmann::json(nullptr) : nlohmann::json(in.dcb)},
+                            {"systems", in.model.systems},
+                            {"ionosphere_free", in.model.ionosphere_free},
+                            {"elevation_mask_deg", in.model.elevation_mask_deg},
+                            {"cn0_mask_dbhz", in.model.cn0_mask_dbhz},
+                            {"elevation_weighting", in.model.elevation_weighting},
+                            {"cn0_weighting_reference_dbhz", in.model.cn0_weighting_reference_dbhz}};
+    if (const auto& c = r.rinex_conversion)
+      rinex["conversion"] = {{"epochs", c->epochs},           {"ranges", c->ranges},
+                             {"no_code", c->no_code},         {"no_ephemeris", c->no_ephemeris},
+                             {"below_mask", c->below_mask},   {"below_cn0_mask", c->below_cn0_mask},
+                             {"other_system", c->other_system},
+                             {"no_fix", c->no_fix},           {"event_epochs", c->event_epochs}};
+    j["rinex"] = rinex;
+  }
   j["problem"] = r.problem;
   j["kernel"] = r.kernel;
   j["kernel_spec"] = r.options.kernel;
@@ -82,6 +102,7 @@ nlohmann::json summaryJson(const RunResult& r) {
   j["guard_fix_distance_m"] =
       r.options.guard_fix_distance_m ? nlohmann::json(*r.options.guard_fix_distance_m) : nlohmann::json(nullptr);
   j["solver"] = r.problem == "spp" ? "single-epoch" : r.options.solver;
+  j["wet_delay"] = r.problem != "spp" && r.options.wet_delay;
   j["epochs"] = {{"read", r.epochs_read}, {"solved", r.epochs_solved}, {"failed", r.epochs_failed},
                  {"failure_reasons", r.failure_reasons}, {"clock_jumps", r.clock_jumps},
                  {"lock_in_recovery", r.lock_in_recovery_epochs},
