@@ -44,6 +44,9 @@ FixPlausibilityCheck::Outcome FixPlausibilityCheck::check(double time, const std
   Outcome out;
   if (!options_.enabled || pseudoranges.size() < 5) return out;
   if (last_check_ && time - *last_check_ < options_.interval_s && time >= *last_check_) return out;
+  // Due or not, at most one attempt per interval: where the fix fails (too
+  // few clean lines in a canyon) it would otherwise be tried every epoch.
+  last_check_ = time;
   gnss::SingleEpochFixOptions o = gnss::robustSingleEpochFixOptions();
   o.initial_position = position;
   // Tens of metres are enough here, and IRLS converges linearly.
@@ -57,7 +60,6 @@ FixPlausibilityCheck::Outcome FixPlausibilityCheck::check(double time, const std
     fix = gnss::solveSingleEpochFix(pseudoranges, o);
     if (!fix.ok() || fix.covariance.rows() < 3) return out;
   }
-  last_check_ = time;
   // The fix's covariance from the nominal variances, scaled by its own
   // residuals' variance factor when they scatter more than they claim.
   double chi2 = 0;
