@@ -17,6 +17,8 @@ Status FixPlausibilityOptions::validate() const {
     return Status::invalidArgument("FixPlausibilityOptions::false_alarm_probability must lie in (0, 1)");
   if (!(min_distance_m >= 0) || !std::isfinite(min_distance_m))
     return Status::invalidArgument("FixPlausibilityOptions::min_distance_m must be >= 0 and finite");
+  if (!(screen_spread_m >= 0) || !std::isfinite(screen_spread_m))
+    return Status::invalidArgument("FixPlausibilityOptions::screen_spread_m must be >= 0 and finite (0: no screen)");
   if (failures_to_restart < 1)
     return Status::invalidArgument("FixPlausibilityOptions::failures_to_restart must be at least 1");
   return Status::success();
@@ -38,6 +40,23 @@ double chiSquare3Quantile(double p) {
 FixPlausibilityCheck::FixPlausibilityCheck(const FixPlausibilityOptions& options)
     : options_(options), threshold_(chiSquare3Quantile(1 - options.false_alarm_probability)) {}
 
+double FixPlausibilityCheck::spreadAbout(const std::vector<PseudorangeRecord>& pseudoranges,
+                                         const Eigen::Vector3d& position) {
+  screen_.clear();
+  for (const PseudorangeRecord& p : pseudoranges) {
+    const Eigen::Vector3d sat(p.satellite[0], p.satellite[1], p.satellite[2]);
+    screen_.push_back(p.pseudorange - (sat - position).norm());
+  }
+  auto median = [](std::vector<double>& v) {
+    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    return *mid;
+  };
+  const double m = median(screen_);
+  for (double& r : screen_) r = std::abs(r - m);
+  return 1.4826 * median(screen_);
+}
+
 FixPlausibilityCheck::Outcome FixPlausibilityCheck::check(double time, const std::vector<PseudorangeRecord>& pseudoranges,
                                                           const Eigen::Vector3d& position,
                                                           const std::optional<Eigen::Matrix3d>& covariance) {
@@ -47,6 +66,11 @@ FixPlausibilityCheck::Outcome FixPlausibilityCheck::check(double time, const std
   // Due or not, at most one attempt per interval: where the fix fails (too
   // few clean lines in a canyon) it would otherwise be tried every epoch.
   last_check_ = time;
+  if (options_.screen_spread_m > 0 && spreadAbout(pseudoranges, position) < options_.screen_spread_m) {
+    failures_in_a_row_ = 0;
+    out.verdict = Verdict::kPlausible;
+    return out;
+  }
   gnss::SingleEpochFixOptions o = gnss::robustSingleEpochFixOptions();
   o.initial_position = position;
   // Tens of metres are enough here, and IRLS converges linearly.

@@ -51,7 +51,8 @@ TEST(FixPlausibility, ChiSquareQuantileMatchesTheTable) {
 
 TEST(FixPlausibility, JudgesByTheCovarianceAndTheDistance) {
   FixPlausibilityOptions o;
-  o.interval_s = 0;  // every epoch
+  o.interval_s = 0;        // every epoch
+  o.screen_spread_m = 0;   // a fix at every check
   FixPlausibilityCheck check(o);
   const Eigen::Matrix3d tight = Eigen::Matrix3d::Identity();  // 1 m σ
   // At the receiver: plausible.
@@ -74,6 +75,34 @@ TEST(FixPlausibility, JudgesByTheCovarianceAndTheDistance) {
   std::vector<PseudorangeRecord> four = ranges(0.4, 5);
   four.resize(4);
   EXPECT_EQ(check.check(0.4, four, off, tight).verdict, FixPlausibilityCheck::Verdict::kNotChecked);
+}
+
+// The screen passes an estimate whose ranges agree with it without solving a
+// fix (distance and chi-square stay 0), and sends one they do not agree with
+// (spread by its error) to the fix.
+TEST(FixPlausibility, TheScreenSolvesAFixOnlyWhereTheRangesDisagree) {
+  FixPlausibilityOptions o;
+  o.interval_s = 0;
+  FixPlausibilityCheck check(o);
+  const Eigen::Matrix3d tight = Eigen::Matrix3d::Identity();
+  auto out = check.check(0.0, ranges(0.0, 1), kReceiver + Eigen::Vector3d(5, -3, 4), tight);
+  EXPECT_EQ(out.verdict, FixPlausibilityCheck::Verdict::kPlausible);
+  EXPECT_EQ(out.distance_m, 0.0);  // no fix was solved
+  // A clock far off shifts every line alike: still no fix.
+  auto shifted = ranges(0.1, 2);
+  for (auto& r : shifted) r.pseudorange += 3e5;
+  out = check.check(0.1, shifted, kReceiver, tight);
+  EXPECT_EQ(out.verdict, FixPlausibilityCheck::Verdict::kPlausible);
+  EXPECT_EQ(out.distance_m, 0.0);
+  // 45 km off: the lines spread by kilometres, the fix is solved and judges.
+  const Eigen::Vector3d off = kReceiver + Eigen::Vector3d(30e3, -20e3, 27e3);
+  out = check.check(0.2, ranges(0.2, 3), off, tight);
+  EXPECT_EQ(out.verdict, FixPlausibilityCheck::Verdict::kImplausible);
+  EXPECT_NEAR(out.distance_m, (off - kReceiver).norm(), 30.0);
+  // 1 km off (beyond min_distance_m): spread by hundreds of metres, so solved too.
+  out = check.check(0.3, ranges(0.3, 4), kReceiver + Eigen::Vector3d(600, -500, 600), tight);
+  EXPECT_EQ(out.verdict, FixPlausibilityCheck::Verdict::kImplausible);
+  EXPECT_GT(out.distance_m, 900.0);
 }
 
 TEST(FixPlausibility, RestartIsDueAfterFailuresInARowAndChecksKeepTheirInterval) {
@@ -113,6 +142,9 @@ TEST(FixPlausibility, OptionsAreValidated) {
   EXPECT_FALSE(o.validate().ok());
   o = {};
   o.min_distance_m = std::nan("");
+  EXPECT_FALSE(o.validate().ok());
+  o = {};
+  o.screen_spread_m = -1;
   EXPECT_FALSE(o.validate().ok());
 }
 

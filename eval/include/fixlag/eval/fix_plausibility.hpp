@@ -28,6 +28,13 @@ struct FixPlausibilityOptions {
   double min_distance_m = 500.0;
   /// Checks in a row that fail before the run restarts.
   int failures_to_restart = 3;
+  /// A due check first screens the ranges' robust spread about the estimate
+  /// (1.4826 × the median absolute deviation of ρ − |s − x|; the clock and
+  /// inter-system biases shift all lines of a system alike): below this (m)
+  /// the estimate is judged plausible without solving a fix. A position
+  /// error d spreads the lines by about half of |d| (the lines of sight
+  /// differ), so this is well below min_distance_m; 0 solves a fix at every check.
+  double screen_spread_m = 50.0;
   Status validate() const;
 };
 
@@ -54,9 +61,11 @@ class FixPlausibilityCheck {
   bool restartDue() const { return failures_in_a_row_ >= options_.failures_to_restart; }
 
  private:
+  double spreadAbout(const std::vector<PseudorangeRecord>& pseudoranges, const Eigen::Vector3d& position);
   FixPlausibilityOptions options_;
   double threshold_;
   std::optional<double> last_check_;
+  std::vector<double> screen_;  // the screen's residuals, reused
   int failures_in_a_row_ = 0;
 };
 
