@@ -254,7 +254,9 @@ class SmootherRun {
       emitFinal();
       return;
     }
-    const UpdateResult update = smoother_.update(plan.request);
+    // One result reused from epoch to epoch: its vectors keep their storage.
+    smoother_.update(plan.request, update_);
+    const UpdateResult& update = update_;
     out.stats = update.stats;
     if (!update.ok()) {
       out.latency_us = microseconds(Clock::now() - start);
@@ -523,6 +525,7 @@ class SmootherRun {
   Smoother& smoother_;
   int restart_after_failures_ = 0;
   FixPlausibilityCheck plausibility_;
+  UpdateResult update_;
   int consecutive_failures_ = 0;
   std::string restart_reason_;  ///< empty until a restart is needed
   std::deque<PendingEpoch> epochs_;                ///< not yet handed on, file order
