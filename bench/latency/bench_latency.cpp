@@ -242,6 +242,7 @@ struct Figures {
   double epochs_read = 0, epochs_solved = 0, ranges_per_epoch = 0;
   double p50 = kNaN, p90 = kNaN, p99 = kNaN, p999 = kNaN, max = kNaN;  // µs, solved epochs
   double cliques_p50 = kNaN, cliques_p99 = kNaN;                      // cliques re-eliminated per update
+  double summed_p50 = kNaN;  // of those, cliques that summed their factors anew (no cached sum)
   double factors_p50 = kNaN, factors_p99 = kNaN;                      // factors relinearized per update
   double backsub_p50 = kNaN, backsub_p99 = kNaN;                      // cliques back-substituted per update
   double rss_peak_mb = kNaN, rss_base_mb = kNaN;  // VmHWM after the run / before it (registry loaded)
@@ -259,7 +260,7 @@ const Field kFields[] = {
     {"p50_us", &Figures::p50},                {"p90_us", &Figures::p90},
     {"p99_us", &Figures::p99},                {"p999_us", &Figures::p999},
     {"max_us", &Figures::max},                {"cliques_reeliminated_p50", &Figures::cliques_p50},
-    {"cliques_reeliminated_p99", &Figures::cliques_p99}, {"factors_relinearized_p50", &Figures::factors_p50},
+    {"cliques_reeliminated_p99", &Figures::cliques_p99}, {"cliques_summed_p50", &Figures::summed_p50}, {"factors_relinearized_p50", &Figures::factors_p50},
     {"factors_relinearized_p99", &Figures::factors_p99}, {"cliques_backsubstituted_p50", &Figures::backsub_p50},
     {"cliques_backsubstituted_p99", &Figures::backsub_p99}, {"peak_rss_mb", &Figures::rss_peak_mb},
     {"baseline_rss_mb", &Figures::rss_base_mb}, {"err2d_median_m", &Figures::err2d_median},
@@ -317,6 +318,7 @@ class FigureStream {
     ++records_;
     if (!e.solved) return;
     cliques_.add(e.cliques_reeliminated);
+    summed_.add(e.cliques_summed);
     factors_.add(e.factors_relinearized);
     backsub_.add(e.cliques_backsubstituted);
   }
@@ -333,6 +335,7 @@ class FigureStream {
     f.max = lat.max();
     f.cliques_p50 = cliques_.quantile(0.5);
     f.cliques_p99 = cliques_.quantile(0.99);
+    f.summed_p50 = summed_.quantile(0.5);
     f.factors_p50 = factors_.quantile(0.5);
     f.factors_p99 = factors_.quantile(0.99);
     f.backsub_p50 = backsub_.quantile(0.5);
@@ -344,7 +347,7 @@ class FigureStream {
 
  private:
   long records_ = 0;
-  eval::StreamingQuantiles cliques_, factors_, backsub_;
+  eval::StreamingQuantiles cliques_, summed_, factors_, backsub_;
 };
 
 // --per-minute: minute m holds the epochs with t in [t0 + 60 m, t0 + 60 (m + 1)),
@@ -703,9 +706,9 @@ Row runConfiguration(const Options& o, const std::string& self, const Row& key) 
 }
 
 void printHeader() {
-  std::printf("%-8s %-24s %4s %-13s %5s %6s %5s %8s %8s %8s %8s %8s %5s %5s %6s %6s %6s %7s %7s %7s\n", "problem",
+  std::printf("%-8s %-24s %4s %-13s %5s %6s %5s %8s %8s %8s %8s %8s %5s %5s %5s %6s %6s %6s %7s %7s %7s\n", "problem",
               "drive", "f", "kernel", "lag", "epochs", "rng/e", "p50_us", "p90_us", "p99_us", "p99.9", "max_us", "cl50",
-              "cl99", "fr50", "fr99", "bs99", "rss_MB", "2d_med", "3d_med");
+              "cl99", "sm50", "fr50", "fr99", "bs99", "rss_MB", "2d_med", "3d_med");
 }
 
 void printRow(const Row& r) {
@@ -715,11 +718,11 @@ void printRow(const Row& r) {
     return;
   }
   const Figures& f = r.figures;
-  std::printf("%-8s %-24s %4.2f %-13s %5g %6.0f %5.1f %8s %8s %8s %8s %8s %5s %5s %6s %6s %6s %7s %7s %7s\n",
+  std::printf("%-8s %-24s %4.2f %-13s %5g %6.0f %5.1f %8s %8s %8s %8s %8s %5s %5s %5s %6s %6s %6s %7s %7s %7s\n",
               r.problem.c_str(), r.drive.c_str(), r.fault, r.kernel.c_str(), r.lag, f.epochs_solved,
               f.ranges_per_epoch, fmt(f.p50).c_str(), fmt(f.p90).c_str(), fmt(f.p99).c_str(), fmt(f.p999).c_str(),
               fmt(f.max).c_str(), fmt(f.cliques_p50, "%.0f").c_str(), fmt(f.cliques_p99, "%.0f").c_str(),
-              fmt(f.factors_p50, "%.0f").c_str(), fmt(f.factors_p99, "%.0f").c_str(),
+              fmt(f.summed_p50, "%.0f").c_str(), fmt(f.factors_p50, "%.0f").c_str(), fmt(f.factors_p99, "%.0f").c_str(),
               fmt(f.backsub_p99, "%.0f").c_str(), fmt(f.rss_peak_mb).c_str(),
               fmt(f.err2d_median, "%.2f").c_str(), fmt(f.err3d_median, "%.2f").c_str());
 }
@@ -938,7 +941,7 @@ int parentMain(const Options& o, int argc, char** argv) {
               scheduling.c_str());
   std::printf("relinearize horizon %g s, %d repeat(s) per configuration (figures: medians), faults sigma %g m seed "
               "%llu; latency = fixlag run's latency_us, solved epochs; cl/fr = cliques re-eliminated / factors "
-              "relinearized per update (p50, p99), bs99 = cliques back-substituted (p99); rss = peak resident "
+              "relinearized per update (p50, p99), sm50 = cliques that summed their factors anew (p50; the rest reused their cached sum), bs99 = cliques back-substituted (p99); rss = peak resident "
               "set of the configuration's process\n",
               o.relinearize_horizon, o.repeats, o.fault_sigma, static_cast<unsigned long long>(o.fault_seed));
   printHeader();

@@ -127,8 +127,8 @@ class BayesTreeSmoother final : public Smoother {
   const std::vector<int>& markedVariables();
   std::optional<Failure> eliminate(Staged& st, UpdateStats& stats);
   std::optional<Failure> eliminateClique(int c, UpdateStats& stats);
-  template <int N>
-  bool choleskyUpper(detail::ReusableMatrix::View R) const;
+  bool takeFactorSum(int c, detail::ReusableMatrix::View H, detail::ReusableVector::View g);
+  void touchLinearization(FactorSlot& s) { s.linearized_serial = ++linearization_serial_; }
   bool factorPD(detail::ReusableMatrix::View R) const;
   Failure rankDeficient(const Clique& q);
   void commit(Staged& st) noexcept;
@@ -191,6 +191,7 @@ class BayesTreeSmoother final : public Smoother {
   std::uint64_t update_serial_ = 1;  // one per update(): the journal's first-change stamp
   std::uint64_t scratch_stamp_ = 1;
   std::uint64_t order_counter_ = 0;
+  std::uint64_t linearization_serial_ = 0;  // see FactorSlot::linearized_serial
   double newest_time_ = -std::numeric_limits<double>::infinity();
   // Cliques whose frontals are all older than this (the relinearization
   // horizon behind the newest, as of the last back-substitution) are frozen:

@@ -102,6 +102,9 @@ struct FactorSlot {
   Eigen::VectorXd residual;
   mutable Eigen::VectorXd residual_at_estimate;
   double weight = 1;
+  // Stamped from BayesTreeSmoother::linearization_serial_ whenever A or b
+  // change, so that a clique can tell that its cached sum is still theirs.
+  std::uint64_t linearized_serial = 0;
   bool dirty = true;  // linearization out of date
   bool reweight_queued = false;
   int clique = -1;  // clique it is assigned to
@@ -136,6 +139,15 @@ struct Clique {
   detail::ReusableVector d;
   detail::ReusableMatrix cache_H;  // information passed up, on the separator
   detail::ReusableVector cache_g;
+  // The sum of its factors' information over [frontals, separator]
+  // (SmootherOptions::cache_clique_information): valid while has_factor_sum,
+  // the factor list still has factor_sum_count entries and none of them was
+  // linearized after factor_sum_serial.
+  detail::ReusableMatrix factor_H;
+  detail::ReusableVector factor_g;
+  bool has_factor_sum = false;
+  std::size_t factor_sum_count = 0;
+  std::uint64_t factor_sum_serial = 0;
   std::uint64_t stamp = 0;  // detached or created in the current pass
 
   void reset() {
@@ -144,6 +156,7 @@ struct Clique {
     factors.clear();
     children.clear();
     parent = -1;
+    has_factor_sum = false;
   }
 };
 

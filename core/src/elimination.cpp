@@ -15,6 +15,7 @@
 #include <Eigen/Dense>
 
 #include "bayes_tree_smoother.hpp"
+#include "small_dense.hpp"
 
 
 namespace fixlag::bayes_tree {
@@ -178,8 +179,15 @@ std::optional<Failure> BayesTreeSmoother::eliminate(Staged& st, UpdateStats& sta
   }
 
   // Cliques, from the root down: a variable joins its parent's clique when
-  // it has the same time and its separator is the parent plus the parent's
-  // separator (a supernode), so that every clique holds one epoch's state.
+  // it has the same time, its parent is the clique's first frontal (a chain
+  // of eliminations) and everything its elimination touches is already in
+  // that clique (frontals or separator): a relaxed supernode, so that a
+  // state and its inter-system biases are one clique, not a chain of two
+  // (the dense elimination within a clique is exact whatever zeros it
+  // holds). Siblings (the switch variables of one state) stay cliques of
+  // their own: merged, every re-weighted switch would re-sum the state's
+  // whole clique, which measured twice as slow.
+
   std::vector<int>& clique_of = clique_of_;
   clique_of.assign(m, -1);
   for (int k = m - 1; k >= 0; --k) {
@@ -191,8 +199,10 @@ std::optional<Failure> BayesTreeSmoother::eliminate(Staged& st, UpdateStats& sta
       const Variable& pv = vars_[st.vars[order[p]]];
       const bool same_time = pv.is_static == vars_[v].is_static && pv.time == vars_[v].time;
       if (same_time && cliques_[pc].frontals.front() == st.vars[order[p]] &&
-          sep[k].size() == sep[p].size() + 1 &&
-          std::equal(sep[p].begin(), sep[p].end(), sep[k].begin() + 1))
+          std::all_of(sep[k].begin(), sep[k].end(), [&](int s) {
+            const auto& clique_sep = cliques_[pc].separator;
+            return clique_of[s] == pc || std::find(clique_sep.begin(), clique_sep.end(), st.vars[order[s]]) != clique_sep.end();
+          }))
         c = pc;
     }
     if (c < 0) {
@@ -202,6 +212,7 @@ std::optional<Failure> BayesTreeSmoother::eliminate(Staged& st, UpdateStats& sta
       Clique& q = cliques_[c];
       for (auto* list : {&q.frontals, &q.separator, &q.factors, &q.children}) reserveList(*list);
       q.stamp = pass_;
+      q.has_factor_sum = false;
       st.created.push_back(c);
       q.separator.clear();
       for (int s : sep[k]) q.separator.push_back(st.vars[order[s]]);
@@ -273,18 +284,28 @@ std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& st
   q.sep_dim = n - q.frontal_dim;
   auto H = H_.reshape(n, n);
   auto g = g_.reshape(n);
-  H.setZero();
-  g.setZero();
-  for (int fi : q.factors) {
-    const FactorSlot& s = factors_[fi];
-    for (std::size_t i = 0; i < s.vars.size(); ++i) {
-      const int oi = vars_[s.vars[i]].local, di = vars_[s.vars[i]].type.dim;
-      g.segment(oi, di) += s.b.segment(s.offsets[i], di);
-      for (std::size_t j = 0; j < s.vars.size(); ++j) {
-        const int oj = vars_[s.vars[j]].local, dj = vars_[s.vars[j]].type.dim;
-        H.block(oi, oj, di, dj) += s.A.block(s.offsets[i], s.offsets[j], di, dj);
+  if (!takeFactorSum(c, H, g)) {
+    H.setZero();
+    g.setZero();
+    for (int fi : q.factors) {
+      const FactorSlot& s = factors_[fi];
+      for (std::size_t i = 0; i < s.vars.size(); ++i) {
+        const int oi = vars_[s.vars[i]].local, di = vars_[s.vars[i]].type.dim;
+        g.segment(oi, di) += s.b.segment(s.offsets[i], di);
+        for (std::size_t j = 0; j < s.vars.size(); ++j) {
+          const int oj = vars_[s.vars[j]].local, dj = vars_[s.vars[j]].type.dim;
+          H.block(oi, oj, di, dj) += s.A.block(s.offsets[i], s.offsets[j], di, dj);
+        }
       }
     }
+    if (options_.cache_clique_information) {
+      q.factor_H.reshape(n, n) = H;
+      q.factor_g.reshape(n) = g;
+      q.has_factor_sum = true;
+      q.factor_sum_count = q.factors.size();
+      q.factor_sum_serial = linearization_serial_;
+    }
+    ++stats.cliques_summed;
   }
   for (int child : q.children) {
     const Clique& k = cliques_[child];
@@ -320,10 +341,9 @@ std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& st
     if (!ok) return rankDeficient(q);
     stats.damped = true;
   }
-  const auto L = R.transpose().triangularView<Eigen::Lower>();
   auto d = q.d.reshape(nf);
   d = g.head(nf);
-  L.solveInPlace(d);
+  detail::solveUpperTransposedInPlace(R, d);
   if (ns == 0) {  // a root: nothing to pass up (and no empty-matrix algebra)
     q.S.reshape(nf, 0);
     q.cache_H.reshape(0, 0);
@@ -332,36 +352,40 @@ std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& st
   }
   auto S = q.S.reshape(nf, ns);
   S = H.topRightCorner(nf, ns);
-  L.solveInPlace(S);
+  detail::solveUpperTransposedInPlace(R, S);
   auto cache_H = q.cache_H.reshape(ns, ns);
   cache_H = H.bottomRightCorner(ns, ns);
-  cache_H.noalias() -= S.transpose() * S;
+  detail::subtractGram(S, cache_H);
   auto cache_g = q.cache_g.reshape(ns);
   cache_g = g.tail(ns);
-  cache_g.noalias() -= S.transpose() * d;
+  detail::subtractTransposedProduct(S, d, cache_g);
   return std::nullopt;
 }
 
-template <int N>
-bool BayesTreeSmoother::choleskyUpper(detail::ReusableMatrix::View R) const {
-  using M = Eigen::Matrix<double, N, N>;
-  const M A = Hff_.view();
-  const Eigen::LLT<M> llt(A);
-  if (llt.info() != Eigen::Success) return false;
-  R = llt.matrixU();
-  return true;
-}
-
-// Above the fixed sizes: factored in place in R's own storage (an
-// Eigen::LLT<MatrixXd> would allocate its matrix at every change of size).
-template <>
-bool BayesTreeSmoother::choleskyUpper<Eigen::Dynamic>(detail::ReusableMatrix::View R) const {
-  R = Hff_.view();
-  Eigen::Ref<Eigen::MatrixXd> in_place(R);
-  const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(in_place);  // L in the lower triangle
-  if (llt.info() != Eigen::Success) return false;
-  R.triangularView<Eigen::StrictlyUpper>() = R.transpose();
-  R.triangularView<Eigen::StrictlyLower>().setZero();
+// The factor sum of the clique that held the same frontals, separator and
+// factors before this re-elimination, when none of those factors changed
+// since it was summed: copied into H and g, and moved to the new clique c.
+// (The old clique stays allocated until the update ends; it loses only its
+// cache, so an undo that puts it back sums its factors again.)
+bool BayesTreeSmoother::takeFactorSum(int c, detail::ReusableMatrix::View H, detail::ReusableVector::View g) {
+  if (!options_.cache_clique_information) return false;
+  Clique& q = cliques_[c];
+  const int oc = vars_[q.frontals.front()].clique;
+  if (oc < 0 || oc == c) return false;
+  Clique& o = cliques_[oc];
+  if (!o.has_factor_sum || o.factor_sum_count != o.factors.size() || o.factors.size() != q.factors.size() ||
+      o.frontals != q.frontals || o.separator != q.separator || o.factor_H.rows() != H.rows())
+    return false;
+  for (int fi : q.factors)
+    if (factors_[fi].clique != oc || factors_[fi].linearized_serial > o.factor_sum_serial) return false;
+  H = o.factor_H.view();
+  g = o.factor_g.view();
+  q.factor_H.swap(o.factor_H);
+  q.factor_g.swap(o.factor_g);
+  q.has_factor_sum = true;
+  q.factor_sum_count = q.factors.size();
+  q.factor_sum_serial = o.factor_sum_serial;
+  o.has_factor_sum = false;
   return true;
 }
 
@@ -375,21 +399,8 @@ bool BayesTreeSmoother::choleskyUpper<Eigen::Dynamic>(detail::ReusableMatrix::Vi
 // block cancels (only a difference observed) still is. A relative test
 // against the largest diagonal called the first singular.
 bool BayesTreeSmoother::factorPD(detail::ReusableMatrix::View R) const {
-  bool ok = false;
   const auto Hff = Hff_.view();
-  switch (Hff.rows()) {
-    case 1: ok = choleskyUpper<1>(R); break;
-    case 2: ok = choleskyUpper<2>(R); break;
-    case 3: ok = choleskyUpper<3>(R); break;
-    case 4: ok = choleskyUpper<4>(R); break;
-    case 5: ok = choleskyUpper<5>(R); break;
-    case 6: ok = choleskyUpper<6>(R); break;
-    case 7: ok = choleskyUpper<7>(R); break;
-    case 8: ok = choleskyUpper<8>(R); break;
-    case 9: ok = choleskyUpper<9>(R); break;
-    default: ok = choleskyUpper<Eigen::Dynamic>(R); break;
-  }
-  if (!ok) return false;
+  if (!detail::choleskyUpper(Hff, R)) return false;
   for (int i = 0; i < R.rows(); ++i) {
     const double p = R(i, i);
     if (!std::isfinite(p) || p * p <= options_.rank_tolerance * Hff(i, i)) return false;

@@ -53,6 +53,7 @@ std::optional<Failure> BayesTreeSmoother::linearize(int fi) {
     s.A = lf.information();
     s.b = lf.informationVector();
     s.b.noalias() -= lf.information() * d;
+    touchLinearization(s);
     s.weight = 1;
     s.dirty = false;
     return std::nullopt;
@@ -92,6 +93,7 @@ std::optional<Failure> BayesTreeSmoother::linearize(int fi) {
     s.A.noalias() = w * (s.jacobian.transpose() * s.jacobian);
     s.b.noalias() = -w * (s.jacobian.transpose() * s.residual);
   }
+  touchLinearization(s);
   s.weight = w;
   s.dirty = false;
   return std::nullopt;

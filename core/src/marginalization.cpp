@@ -79,6 +79,7 @@ std::optional<Failure> BayesTreeSmoother::marginalize(UpdateResult& result) {
     }
     s.A = q.cache_H.view();
     s.b = q.cache_g.view();
+    touchLinearization(s);
     // Sized like addFactor's, so that factorState() on the prior evaluates
     // into a buffer of its own dimension (a recycled slot keeps another's).
     s.residual.resize(prior->residualDim());

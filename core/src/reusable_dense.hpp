@@ -6,6 +6,7 @@
 // nothing, which is what keeps a warm update free of heap allocation.
 #pragma once
 
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -33,6 +34,11 @@ class ReusableDense {
   View view() { return View(storage_.data(), rows_, cols_); }
   ConstView view() const { return ConstView(storage_.data(), rows_, cols_); }
   Eigen::Index rows() const { return rows_; }
+  void swap(ReusableDense& other) noexcept {
+    storage_.swap(other.storage_);
+    std::swap(rows_, other.rows_);
+    std::swap(cols_, other.cols_);
+  }
   Eigen::Index cols() const { return cols_; }
 
  private:

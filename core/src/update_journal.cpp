@@ -85,8 +85,10 @@ void BayesTreeSmoother::journalCommit(const Staged& st) {
 
 void BayesTreeSmoother::rollbackIteration() noexcept {
   const ValueBuffer& buf = journal_.iteration_values;
-  for (auto it = journal_.factors.rbegin(); it != journal_.factors.rend(); ++it)
+  for (auto it = journal_.factors.rbegin(); it != journal_.factors.rend(); ++it) {
     restoreLinearization(factors_[it->factor], *it, buf.at(it->at));
+    touchLinearization(factors_[it->factor]);
+  }
   for (auto it = journal_.thetas.rbegin(); it != journal_.thetas.rend(); ++it) {
     Variable& x = vars_[it->var];
     const double* p = buf.at(it->at);
@@ -135,6 +137,7 @@ void BayesTreeSmoother::rollbackAll() noexcept {
   for (auto it = journal_.factors_before.rbegin(); it != journal_.factors_before.rend(); ++it) {
     FactorSlot& s = factors_[it->factor];
     restoreLinearization(s, *it, journal_.values.at(it->at));
+    touchLinearization(s);
     s.journal_stamp = 0;
   }
   for (auto it = journal_.added_factors.rbegin(); it != journal_.added_factors.rend(); ++it)

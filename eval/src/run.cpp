@@ -139,6 +139,7 @@ class RunSink {
     r.failure = e.solved ? -1 : failureIndex(e.failure);
     r.n_pseudoranges = e.n_pseudoranges;
     r.cliques_reeliminated = e.stats.cliques_reeliminated;
+    r.cliques_summed = e.stats.cliques_summed;
     r.cliques_backsubstituted = e.stats.cliques_backsubstituted;
     r.factors_relinearized = e.stats.factors_relinearized;
     r.filtered_2d_m = r.filtered_3d_m = r.smoothed_2d_m = r.smoothed_3d_m = std::nan("");

@@ -79,6 +79,12 @@ struct SmootherOptions {
   /// tiny variance (information 1e19) is not called singular, and one the
   /// block's factors leave free still is.
   double rank_tolerance = 1e-12;
+  /// Keep each clique's sum of its own factors' information, so that
+  /// re-eliminating a clique whose factors are unchanged (on the path from
+  /// a relinearized or re-weighted factor to the root) adds that sum and its
+  /// children's messages instead of every factor's blocks. The result is
+  /// the same to the bit; off saves one clique-sized matrix per clique.
+  bool cache_clique_information = true;
 
   /// Ok, or the first option out of range with what to give instead
   /// ("SmootherOptions::lag must be > 0 and finite (seconds); got -1"): lag
@@ -149,6 +155,9 @@ struct UpdateStats {
   double marginalize_us = 0;
   int iterations = 0;
   int cliques_reeliminated = 0;
+  /// Of those, the cliques whose factors were summed anew (the others took
+  /// the sum cached with their old clique; SmootherOptions::cache_clique_information).
+  int cliques_summed = 0;
   int factors_relinearized = 0;
   int variables_relinearized = 0;
   int factors_reweighted = 0;

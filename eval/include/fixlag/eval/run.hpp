@@ -148,6 +148,7 @@ struct EpochRecord {
   std::int32_t n_pseudoranges = 0;  ///< in the file
   /// The update's work (UpdateStats), 0 without an update.
   std::int32_t cliques_reeliminated = 0, cliques_backsubstituted = 0, factors_relinearized = 0;
+  std::int32_t cliques_summed = 0;  ///< of cliques_reeliminated, those that summed their factors anew
   bool solved = false;
   bool has_truth = false;  ///< a truth point within 1 ms
   bool auto_fit = false;   ///< EpochOutcome::auto_fit
