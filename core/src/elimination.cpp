@@ -179,15 +179,11 @@ std::optional<Failure> BayesTreeSmoother::eliminate(Staged& st, UpdateStats& sta
   }
 
   // Cliques, from the root down: a variable joins its parent's clique when
-  // it has the same time, its parent is the clique's first frontal (a chain
-  // of eliminations) and everything its elimination touches is already in
-  // that clique (frontals or separator): a relaxed supernode, so that a
-  // state and its inter-system biases are one clique, not a chain of two
-  // (the dense elimination within a clique is exact whatever zeros it
-  // holds). Siblings (the switch variables of one state) stay cliques of
-  // their own: merged, every re-weighted switch would re-sum the state's
-  // whole clique, which measured twice as slow.
-
+  // it has the same time and its separator is the parent plus the parent's
+  // separator (a supernode), so that every clique holds one epoch's state.
+  // (Relaxed supernodes, an epoch's state and its inter-system biases in one
+  // clique, measured 10 % faster for cauchy and up to 23 % slower at p99 for
+  // switch on Berlin; docs/benchmarks.md.)
   std::vector<int>& clique_of = clique_of_;
   clique_of.assign(m, -1);
   for (int k = m - 1; k >= 0; --k) {
@@ -199,10 +195,8 @@ std::optional<Failure> BayesTreeSmoother::eliminate(Staged& st, UpdateStats& sta
       const Variable& pv = vars_[st.vars[order[p]]];
       const bool same_time = pv.is_static == vars_[v].is_static && pv.time == vars_[v].time;
       if (same_time && cliques_[pc].frontals.front() == st.vars[order[p]] &&
-          std::all_of(sep[k].begin(), sep[k].end(), [&](int s) {
-            const auto& clique_sep = cliques_[pc].separator;
-            return clique_of[s] == pc || std::find(clique_sep.begin(), clique_sep.end(), st.vars[order[s]]) != clique_sep.end();
-          }))
+          sep[k].size() == sep[p].size() + 1 &&
+          std::equal(sep[p].begin(), sep[p].end(), sep[k].begin() + 1))
         c = pc;
     }
     if (c < 0) {

@@ -12,6 +12,22 @@
 
 namespace fixlag::detail {
 
+// Σ a[k]·b[k], k < n, in four independent sums: a single running sum is a
+// chain of dependent additions (four cycles each), which at these lengths
+// costs more than the multiplications.
+inline double dot(const double* a, const double* b, Eigen::Index n) {
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  Eigen::Index k = 0;
+  for (; k + 4 <= n; k += 4) {
+    s0 += a[k] * b[k];
+    s1 += a[k + 1] * b[k + 1];
+    s2 += a[k + 2] * b[k + 2];
+    s3 += a[k + 3] * b[k + 3];
+  }
+  for (; k < n; ++k) s0 += a[k] * b[k];
+  return (s0 + s1) + (s2 + s3);
+}
+
 // R ← the upper Cholesky factor of the symmetric A (n × n; RᵀR = A), read
 // from A's upper triangle; R's strictly lower triangle is zeroed. False when
 // a pivot is not positive (or not finite): R is then unspecified.
@@ -22,8 +38,7 @@ bool choleskyUpper(const Square& A, Upper&& R) {
     double* rj = &R.coeffRef(0, j);
     for (Eigen::Index i = 0; i <= j; ++i) {  // row i of column j: R(i, j)
       const double* ri = &R.coeff(0, i);
-      double s = A.coeff(i, j);
-      for (Eigen::Index k = 0; k < i; ++k) s -= ri[k] * rj[k];
+      const double s = A.coeff(i, j) - dot(ri, rj, i);
       if (i < j) {
         rj[i] = s / ri[i];
       } else {
@@ -37,17 +52,22 @@ bool choleskyUpper(const Square& A, Upper&& R) {
 }
 
 // X ← R⁻ᵀ X in place: forward substitution with Rᵀ, R upper triangular
-// n × n with a non-zero diagonal; X is n × m.
+// n × n with a non-zero diagonal; X is n × m. Column i of R above the
+// diagonal is row i of Rᵀ, so every step is a dot product of contiguous
+// numbers; the diagonal is inverted once.
 template <class Upper, class Block>
 void solveUpperTransposedInPlace(const Upper& R, Block&& X) {
   const Eigen::Index n = R.rows();
+  constexpr Eigen::Index kMaxInline = 64;
+  double inverse_diagonal[kMaxInline];
+  const bool small = n <= kMaxInline;
+  if (small)
+    for (Eigen::Index i = 0; i < n; ++i) inverse_diagonal[i] = 1.0 / R.coeff(i, i);
   for (Eigen::Index j = 0; j < X.cols(); ++j) {
     double* x = &X.coeffRef(0, j);
     for (Eigen::Index i = 0; i < n; ++i) {
-      const double* r = &R.coeff(0, i);  // column i of R: R(k, i), k < i, is row i of Rᵀ
-      double s = x[i];
-      for (Eigen::Index k = 0; k < i; ++k) s -= r[k] * x[k];
-      x[i] = s / r[i];
+      const double s = x[i] - dot(&R.coeff(0, i), x, i);
+      x[i] = small ? s * inverse_diagonal[i] : s / R.coeff(i, i);
     }
   }
 }
@@ -60,10 +80,7 @@ void subtractGram(const Matrix& S, Square&& C) {
   for (Eigen::Index b = 0; b < m; ++b) {
     const double* sb = &S.coeff(0, b);
     for (Eigen::Index a = b; a < m; ++a) {
-      const double* sa = &S.coeff(0, a);
-      double dot = 0;
-      for (Eigen::Index k = 0; k < n; ++k) dot += sa[k] * sb[k];
-      C.coeffRef(a, b) -= dot;
+      C.coeffRef(a, b) -= dot(&S.coeff(0, a), sb, n);
       if (a != b) C.coeffRef(b, a) = C.coeff(a, b);
     }
   }
@@ -72,13 +89,7 @@ void subtractGram(const Matrix& S, Square&& C) {
 // c ← c − Sᵀd for S (n × m), d (n), c (m).
 template <class Matrix, class VectorIn, class VectorOut>
 void subtractTransposedProduct(const Matrix& S, const VectorIn& d, VectorOut&& c) {
-  const Eigen::Index n = S.rows();
-  for (Eigen::Index a = 0; a < S.cols(); ++a) {
-    const double* sa = &S.coeff(0, a);
-    double dot = 0;
-    for (Eigen::Index k = 0; k < n; ++k) dot += sa[k] * d.coeff(k);
-    c.coeffRef(a) -= dot;
-  }
+  for (Eigen::Index a = 0; a < S.cols(); ++a) c.coeffRef(a) -= dot(&S.coeff(0, a), d.data(), S.rows());
 }
 
 }  // namespace fixlag::detail

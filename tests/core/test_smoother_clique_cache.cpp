@@ -3,9 +3,8 @@
 // factors did not change adds that sum instead of every factor again. What
 // must hold: the estimates are the same to the bit as with every factor
 // summed anew, through re-weighting, relinearization and marginalization,
-// while most re-eliminated cliques take the cached sum. And an epoch's
-// state and its bias share one clique (a relaxed supernode), which solves
-// the window as the batch smoother does.
+// while re-eliminated cliques take the cached sum; and a window of states
+// with a bias each is solved as the batch smoother solves it.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -124,6 +123,7 @@ TEST(SmootherCliqueCache, SameToTheBitAsSummingEveryFactor) {
   const auto kernel = std::make_shared<CauchyLike>();
   SmootherOptions on;
   on.lag = 8.0;  // 40 epochs
+  on.reweight_threshold = 0.03;  // re-weight often: old ranges' cliques re-sum, the path above takes the cache
   SmootherOptions off = on;
   off.cache_clique_information = false;
   auto a = makeIncrementalSmoother(on).value();
@@ -148,15 +148,15 @@ TEST(SmootherCliqueCache, SameToTheBitAsSummingEveryFactor) {
         ASSERT_EQ(*ea, *eb) << "update " << k << ", " << keyToString(key);
       }
   }
-  EXPECT_GT(reweighted, 50) << "the kernel must re-weight old ranges for the cache to be tested";
+  EXPECT_GT(reweighted, 300) << "the kernel must re-weight old ranges for the cache to be tested";
   EXPECT_GT(relinearized, 100);
   EXPECT_EQ(summed_off, reeliminated);
-  // Measured 745 of 894: here every update relinearizes about three states,
+  // Measured 1,307 of 2,492: every update relinearizes about three states,
   // whose cliques and their neighbours' sum their factors anew.
-  EXPECT_LT(summed_on, reeliminated * 9 / 10) << "re-eliminated cliques take their cached sum";
+  EXPECT_LT(summed_on, reeliminated * 7 / 10) << "re-eliminated cliques take their cached sum";
 }
 
-TEST(SmootherCliqueCache, AStateAndItsBiasShareOneCliqueAndSolveAsTheBatch) {
+TEST(SmootherCliqueCache, AStateAndItsBiasSolveAsTheBatch) {
   SmootherOptions o;
   o.lag = 4.0;
   o.wildfire_threshold = 0;  // back-substitute the whole window
@@ -167,9 +167,6 @@ TEST(SmootherCliqueCache, AStateAndItsBiasShareOneCliqueAndSolveAsTheBatch) {
     const UpdateResult ri = inc->update(req), rb = batch->update(req);
     ASSERT_TRUE(ri.ok()) << ri.message;
     ASSERT_TRUE(rb.ok()) << rb.message;
-    if (k > 30) {
-      EXPECT_EQ(ri.stats.cliques_in_tree, ri.stats.variables_in_window / 2) << "one clique an epoch";
-    }
     const Eigen::VectorXd xi = *inc->estimate(stateKey(k)), xb = *batch->estimate(stateKey(k));
     EXPECT_LT((xi - xb).cwiseAbs().maxCoeff(), 1e-9) << k;
     EXPECT_NEAR((*inc->estimate(biasKey(k)))[0], (*batch->estimate(biasKey(k)))[0], 1e-9) << k;
