@@ -193,6 +193,9 @@ void addRunCommand(CLI::App& app) {
   addTwoWordOption(cmd, "--correlated-errors", a->options.correlated_error_inflation, "on", "off",
                    "gnss-imu: inflate a pseudorange's variance where its satellite's innovations persist longer "
                    "than white noise does (multipath; docs/imu.md)");
+  addTwoWordOption(cmd, "--heading-init", a->options.heading_from_trajectory, "trajectory", "velocity",
+                   "gnss-imu: the initial heading from the GNSS velocity at 3 m/s (velocity, default) or, after a "
+                   "standstill, by matching the IMU's dead-reckoned track to the GNSS one (trajectory; docs/imu.md)");
   cmd->add_option("--lever-arm", a->lever_arm,
                   "gnss-imu: the antenna in the body frame (x forward, y left, z up), m, as X,Y,Z (default 0,0,0: "
                   "at the IMU); the trajectory is the IMU's")

@@ -17,6 +17,7 @@
 #include "fixlag/factors/random_walk_factor.hpp"
 #include "fixlag/gnss/backsubstitution.hpp"
 #include "fixlag/gnss/correlated_error_inflation.hpp"
+#include "fixlag/gnss/heading_alignment.hpp"
 #include "fixlag/gnss/relinearization.hpp"
 #include "gnss_problem_base.hpp"
 
@@ -46,6 +47,12 @@ Status ImuProblemOptions::validate() const {
       return Status::invalidArgument(std::string("ImuProblemOptions::") + name + " must be positive and finite");
   if (!lever_arm.allFinite() || lever_arm.norm() > 100)
     return Status::invalidArgument("ImuProblemOptions::lever_arm must be finite and within 100 m (body frame)");
+  if (Status s = heading_fit.validate(); !s.ok()) return s;
+  if (!(heading_baseline_m > 0) || !std::isfinite(heading_baseline_m))
+    return Status::invalidArgument("ImuProblemOptions::heading_baseline_m must be positive and finite");
+  if (!(heading_consistency_rad > 0) || !(heading_give_up_baselines >= 1))
+    return Status::invalidArgument(
+        "ImuProblemOptions: heading_consistency_rad must be positive and heading_give_up_baselines >= 1");
   if (!(zupt_speed_gate_mps >= 0) || !std::isfinite(zupt_speed_gate_mps))
     return Status::invalidArgument("ImuProblemOptions::zupt_speed_gate_mps must be >= 0 and finite");
   return Status::success();
@@ -166,7 +173,29 @@ class GnssImuProblem final : public GnssProblemBase {
     rest.force_sigma = accel_bias_sigma_;
     rest.rate_sigma = gyro_bias_sigma_;
     plan.zero_velocity = rep.ok() && speed < imu_.zupt_speed_gate_mps && imuSaysStationary(window, imu_, rest);
-    const bool heading_now = !heading_known_ && !plan.zero_velocity && horizontalSpeed(prev) >= imu_.heading_speed_mps;
+    // Trajectory matching after a standstill (track_ started there), else the
+    // velocity rule.
+    track_.pending.reset();
+    std::optional<HeadingFit> fit;
+    if (!heading_known_ && track_.active && !plan.zero_velocity) {
+      if (rep.ok()) {
+        track_.pending = predictWithImu(pim, track_.nav, ba, bg, track_.nav.position);
+        if (horizontalAt(track_.origin, track_.pending->position) >= imu_.heading_baseline_m) {
+          fit = fitConsistentHeading(track_.dead_reckoned, track_.gnss, imu_.heading_baseline_m,
+                                     imu_.heading_consistency_rad, imu_.heading_fit);
+          if (!fit->ok) fit.reset();
+          // Never consistent over several baselines: the velocity rule takes over.
+          if (!fit && horizontalAt(track_.origin, track_.pending->position) > imu_.heading_give_up_baselines * imu_.heading_baseline_m)
+            track_.active = false;
+        }
+      } else {
+        track_.active = false;  // no samples: the dead reckoning is broken, back to the velocity rule
+      }
+    }
+    // While a track runs (after a standstill) the heading waits for its fit;
+    // else (no standstill seen, or the track given up) the velocity rule.
+    const bool heading_now = !heading_known_ && !plan.zero_velocity &&
+                             (track_.active ? fit.has_value() : horizontalSpeed(prev) >= imu_.heading_speed_mps);
     plan.imu_link = rep.ok() && (heading_known_ || plan.zero_velocity) && !heading_now;
 
     Eigen::VectorXd x = prev;
@@ -188,7 +217,16 @@ class GnssImuProblem final : public GnssProblemBase {
       x[imu_state::kClock] += jump.remaining_m;
       clock_noise.q_bias = 1e10 / dt;
     }
-    if (heading_now) R = withHeading(R, p_prev, v_prev);
+    if (heading_now && fit) {
+      // The dead-reckoned attitude and velocity turned by the fit's angle
+      // about the vertical at the track's origin.
+      const Eigen::Vector3d up = ecefToEnuRotation(track_.origin).row(2).transpose();
+      const Eigen::Matrix3d turn = manifold::expSO3(fit->angle * up);
+      R = turn * track_.pending->attitude;
+      x.segment<3>(imu_state::kVelocity) = turn * track_.pending->velocity;
+    } else if (heading_now) {
+      R = withHeading(R, p_prev, v_prev);
+    }
     addState(plan, x, R);
 
     const Key a = last_key_, b = plan.state_key, ra = last_attitude_key_, rb = plan.attitude_key;
@@ -213,10 +251,12 @@ class GnssImuProblem final : public GnssProblemBase {
       plan.request.addFactor(std::make_shared<ZeroRotationFactor>(ra, rb, imu_.zupt_rotation_sigma));
     }
     if (heading_now) {
-      const double sigma_psi = std::max(imu_.heading_sigma_floor_rad, velocity_sigma_ / std::max(horizontalSpeed(prev), 1e-3));
+      const double sigma_psi =
+          std::max(imu_.heading_sigma_floor_rad,
+                   fit ? fit->sigma : velocity_sigma_ / std::max(horizontalSpeed(prev), 1e-3));
       const double tilt = had_standstill_ ? imu_.tilt_sigma_stationary_rad : imu_.tilt_sigma_moving_rad;
       plan.request.addFactor(std::make_shared<AttitudePriorFactor>(rb, R, Eigen::Vector3d(tilt, tilt, sigma_psi)));
-      event(plan, "heading_initialized");
+      event(plan, fit ? "heading_initialized_trajectory" : "heading_initialized");
       heading_pending_ = true;
     }
 
@@ -256,6 +296,7 @@ class GnssImuProblem final : public GnssProblemBase {
     }
     heading_pending_ = false;
     if (plan.zero_velocity && !heading_known_) had_standstill_ = true;
+    advanceTrack(plan);
     last_key_ = plan.state_key;
     last_attitude_key_ = plan.attitude_key;
     last_time_ = plan.time;
@@ -264,6 +305,7 @@ class GnssImuProblem final : public GnssProblemBase {
   }
 
   void reject(const EpochPlan&, const Epoch&) override {
+    track_.pending.reset();
     // The samples stay in the stream: the next epoch integrates from the
     // last accepted one through them.
     isbs_.pending.clear();
@@ -370,6 +412,40 @@ class GnssImuProblem final : public GnssProblemBase {
     return plan;
   }
 
+  /// Horizontal distance (m) from `origin` to `p`.
+  static double horizontalAt(const Eigen::Vector3d& origin, const Eigen::Vector3d& p) {
+    return horizontalOffset(origin, p).norm();
+  }
+  /// East and north (m) of `p` from `origin`, in the ENU frame at origin.
+  static Eigen::Vector2d horizontalOffset(const Eigen::Vector3d& origin, const Eigen::Vector3d& p) {
+    return (ecefToEnuRotation(origin) * (p - origin)).head<2>();
+  }
+
+  /// The heading alignment's track: every accepted standstill epoch (heading
+  /// unknown) restarts it at its own estimate with v = 0; every moving one
+  /// adds the pair (dead-reckoned, filtered) horizontal position.
+  void advanceTrack(const EpochPlan& plan) {
+    if (heading_known_ || imu_.heading_init != HeadingInit::kTrajectory || !last_state_ || last_state_->size() != kDim) {
+      track_.active = false;
+      return;
+    }
+    const Eigen::Vector3d p = position(*last_state_);
+    if (plan.zero_velocity) {
+      track_.active = true;
+      track_.origin = p;
+      track_.nav = {last_attitude_, p, Eigen::Vector3d::Zero()};
+      track_.dead_reckoned.clear();
+      track_.gnss.clear();
+      return;
+    }
+    if (!track_.active || !track_.pending) return;
+    track_.nav = *track_.pending;
+    track_.pending.reset();
+    if (plan.imu_only) return;  // no GNSS position of its own
+    track_.dead_reckoned.push_back(horizontalOffset(track_.origin, track_.nav.position));
+    track_.gnss.push_back(horizontalOffset(track_.origin, p));
+  }
+
   double horizontalSpeed(const Eigen::VectorXd& x) const {
     const Eigen::Vector3d v = ecefToEnuRotation(position(x)) * x.segment<3>(imu_state::kVelocity);
     return std::hypot(v.x(), v.y());
@@ -427,6 +503,13 @@ class GnssImuProblem final : public GnssProblemBase {
   /// the zero-velocity test's thresholds.
   double accel_bias_sigma_ = 0.0, gyro_bias_sigma_ = 0.0;
   bool heading_known_ = false, heading_pending_ = false, had_standstill_ = false;
+  struct AlignmentTrack {
+    bool active = false;
+    Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< ECEF, the standstill's last estimate
+    ImuNavState nav;                                   ///< dead reckoned to the last accepted epoch
+    std::optional<ImuNavState> pending;                ///< ... to the planned one
+    std::vector<Eigen::Vector2d> dead_reckoned, gnss;  ///< east, north from origin, per moving epoch
+  } track_;
   double heading_time_ = std::numeric_limits<double>::infinity();
   IsbChain isbs_;
   CorrelatedErrorInflation correlated_;

@@ -19,6 +19,7 @@
 #include "fixlag/eval/run_output.hpp"
 #include "fixlag/eval/scoring.hpp"
 #include "fixlag/factors/pseudorange_model.hpp"
+#include "fixlag/gnss/gnss_imu_problem.hpp"
 #include "run_test_util.hpp"
 
 namespace fixlag::eval {
@@ -261,6 +262,37 @@ TEST(RunImu, LeverArmMovesThePseudorangesToTheAntenna) {
     if (x.solved && x.truth && x.time > 5 && x.time < 15) standing.push_back(truthError(x.filtered, *x.truth).horizontal_m);
   EXPECT_LT(median(standing), 1.3);
   EXPECT_LE(with.inertial["attitude_errors_deg"]["yaw_once_moving"]["median"].get<double>(), 1.0);
+}
+
+// --heading-init trajectory: the heading after the first standstill comes
+// from matching the dead-reckoned track to the GNSS one; checked against
+// the simulator's attitude truth over the first seconds after it.
+TEST(RunImu, HeadingFromTheTrajectoryMatchesTheTruth) {
+  REQUIRE_SIM("open-sky_s1_consumer");
+  const std::string prefix = simPrefix("open-sky_s1_consumer");
+  const Result<std::vector<StateTruth>> truth = loadStateTruth(prefix + "_truth.txt");
+  ASSERT_TRUE(truth.ok()) << truth.status().message();
+  RunOptions o = imuOptions(prefix, "cauchy");
+  o.max_epochs = 400;
+  o.heading_from_trajectory = true;
+  const RunResult r = run(o, test::registry());
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_EQ(r.inertial["events"].value("heading_initialized_trajectory", 0), 1) << r.inertial["events"].dump();
+  EXPECT_EQ(r.inertial["events"].value("heading_initialized", 0), 0);
+  double first = NAN, worst = 0;
+  int known = 0;
+  for (const EpochOutcome& x : r.epochs) {
+    if (!x.inertial || !x.inertial->heading_known) continue;
+    const StateTruth* st = nearestState(*truth, x.time);
+    ASSERT_NE(st, nullptr);
+    const double yaw_true = gnss::rollPitchYaw(st->attitude, st->position).z();
+    const double err = std::abs(std::remainder(x.inertial->roll_pitch_yaw.z() - yaw_true, 2 * M_PI)) * 180 / M_PI;
+    if (known++ == 0) first = err;
+    if (known <= 50) worst = std::max(worst, err);
+  }
+  ASSERT_GT(known, 50);
+  EXPECT_LT(first, 3.0);
+  EXPECT_LT(worst, 3.0);  // the first 5 s with the heading known
 }
 
 // Faulty IMU data: a saturated sample, a duplicate and a time going back, a

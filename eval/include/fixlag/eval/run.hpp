@@ -103,6 +103,9 @@ struct RunOptions {
   bool imu_gap_epochs = true;
   /// Inflate the variance of pseudoranges whose innovations persist (gnss::CorrelatedErrorInflation).
   bool correlated_error_inflation = true;
+  /// Initial heading after a standstill from trajectory matching
+  /// (gnss::HeadingInit::kTrajectory); false: from the GNSS velocity.
+  bool heading_from_trajectory = false;
   /// The antenna in the body frame (x forward, y left, z up), m; zero: at the IMU.
   std::array<double, 3> lever_arm{0.0, 0.0, 0.0};
   /// The simulator's full-state truth (`_truth.txt`): attitude errors in summary.json.

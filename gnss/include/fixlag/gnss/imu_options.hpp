@@ -7,8 +7,12 @@
 #include "fixlag/common/status.hpp"
 #include "fixlag/factors/imu_stream.hpp"
 #include "fixlag/gnss/correlated_error_inflation.hpp"
+#include "fixlag/gnss/heading_alignment.hpp"
 
 namespace fixlag::gnss {
+
+/// Where gnss-imu takes the initial heading from (ImuProblemOptions::heading_init).
+enum class HeadingInit { kVelocity, kTrajectory };
 
 struct ImuProblemOptions {
   /// Noise figures (for samples without variances, the bias random walks
@@ -53,6 +57,20 @@ struct ImuProblemOptions {
   double tilt_sigma_moving_rad = 0.1;
   double heading_speed_mps = 3.0;
   double heading_sigma_floor_rad = 0.03;
+  // How the heading is initialized (docs/imu.md): kVelocity, the rule
+  // above; kTrajectory, after a standstill, trajectory matching
+  // (heading_alignment.hpp): the IMU dead-reckoned from the standstill's
+  // last epoch (v = 0, tilt levelled) against the filtered positions of the
+  // same epochs, the newest heading_baseline_m of it, once its two halves
+  // agree within heading_consistency_rad (σ the fit's, at least
+  // heading_sigma_floor_rad); the velocity rule where no standstill was
+  // seen or no fit was consistent within heading_give_up_baselines
+  // baselines.
+  HeadingInit heading_init = HeadingInit::kVelocity;
+  double heading_baseline_m = 30.0;
+  double heading_consistency_rad = 0.1;
+  double heading_give_up_baselines = 5.0;
+  HeadingFitOptions heading_fit;
 
   /// Pseudorange variances inflated where a satellite's innovations
   /// against the IMU prediction persist longer than white noise does
