@@ -97,6 +97,7 @@
 #include "fixlag/gnss/gnss_odo_problem.hpp"
 #include "fixlag/gnss/gnss_time.hpp"
 #include "fixlag/gnss/group_delay.hpp"
+#include "fixlag/gnss/heading_alignment.hpp"
 #include "fixlag/gnss/imu_options.hpp"
 #include "fixlag/gnss/kernel_choice.hpp"
 #include "fixlag/gnss/lock_in_guard.hpp"
