@@ -52,10 +52,17 @@ Result<ErrorMixture> autoKernelMixture(const KernelParams& p) {
   if (!no_delays && tau.size() != w.size())
     return Status::invalidArgument("tau needs one value per component (got " + std::to_string(tau.size()) + " for " +
                                    std::to_string(w.size()) + "), or 0 alone: no delayed component");
+  // nu likewise: left at its default or 0 alone, every component is Gaussian.
+  const std::vector<double>& nu = p.list("nu");
+  const bool no_students = nu.size() != w.size() && ((nu.size() == 1 && nu[0] == 0) || nu == kAutoDefaultDofs);
+  if (!no_students && nu.size() != w.size())
+    return Status::invalidArgument("nu needs one value per component (got " + std::to_string(nu.size()) + " for " +
+                                   std::to_string(w.size()) + "), or 0 alone: no Student-t component");
   ErrorMixture m;
   double total = 0;
   for (double v : w) total += v;
-  for (std::size_t j = 0; j < w.size(); ++j) m.components.push_back({w[j], mu[j], s[j], no_delays ? 0.0 : tau[j]});
+  for (std::size_t j = 0; j < w.size(); ++j)
+    m.components.push_back({w[j], mu[j], s[j], no_delays ? 0.0 : tau[j], no_students ? 0.0 : nu[j]});
   // Weights as written to 4 digits need not sum to 1 exactly: normalize small slips.
   if (total > 0 && std::isfinite(total) && std::abs(total - 1) < 1e-3)
     for (auto& c : m.components) c.weight /= total;
@@ -126,7 +133,7 @@ Status KernelRegistry::addBuiltins() {
   au.name = "auto";
   au.description =
       "error mixture fitted online by maximum likelihood: inlier N(0,s0), late NLOS N(mu1,s1) minus an exponential "
-      "delay of mean tau1, gross N(0,s2)";
+      "delay of mean tau1, gross N(0,s2) (a Student-t of nu2 degrees of freedom with nu)";
   au.parameters = {
       {"w", kAutoDefaultWeights, "component weights, inlier first (they must sum to 1)", true},
       {"s", kAutoDefaultSigmas, "component standard deviations (sigma units), one per weight", true},
@@ -134,6 +141,10 @@ Status KernelRegistry::addBuiltins() {
       {"tau", kAutoDefaultDelays,
        "per component: 0 Gaussian; > 0 a late component with an exponential delay of this mean (sigma units); "
        "0 alone, or left out with another number of components: none",
+       true},
+      {"nu", kAutoDefaultDofs,
+       "per component: 0 Gaussian (or delayed); > 0 an outlier Student-t of this many degrees of freedom, scale s "
+       "(its kernel weight falls like 1/e^2); 0 alone, or left out with another number of components: none",
        true},
       {"every", {kAutoDefaultEvery}, "accepted epochs between two fits to the window's residuals (0: never refit)", false},
       {"min", {kAutoDefaultMinResiduals}, "residuals a fit needs (fewer: keep the last parameters)", false},

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <sstream>
 
@@ -36,10 +37,21 @@ double millsRatio(double z) {
   return z / (1 - iz2 + 3 * iz2 * iz2 - 15 * iz2 * iz2 * iz2);
 }
 
+// log of the Student-t normalizer Γ((ν+1)/2) / (Γ(ν/2) √(νπ)); tgamma, not
+// lgamma (which writes the global signgam: runs share a process); ν ≤
+// MixtureComponent::kMaxDof keeps Γ finite.
+double studentLogNormalizer(double nu) {
+  return std::log(std::tgamma(0.5 * (nu + 1)) / std::tgamma(0.5 * nu)) - 0.5 * std::log(nu * std::numbers::pi);
+}
+
 }  // namespace
 
 double componentLogDensity(const MixtureComponent& c, double e) {
   const double x = e - c.mean;
+  if (c.dof > 0) {
+    const double z = x / c.sigma;
+    return studentLogNormalizer(c.dof) - std::log(c.sigma) - 0.5 * (c.dof + 1) * std::log1p(z * z / c.dof);
+  }
   if (c.delay <= 0) {
     const double z = x / c.sigma;
     return -std::log(c.sigma) - kHalfLog2Pi - 0.5 * z * z;
@@ -51,6 +63,10 @@ double componentLogDensity(const MixtureComponent& c, double e) {
 
 double componentLogDensityDerivative(const MixtureComponent& c, double e) {
   const double x = e - c.mean;
+  if (c.dof > 0) {
+    const double z = x / c.sigma;
+    return -(c.dof + 1) * z / (c.sigma * (c.dof + z * z));
+  }
   if (c.delay <= 0) return -x / (c.sigma * c.sigma);
   return 1 / c.delay - millsRatio(x / c.sigma + c.sigma / c.delay) / c.sigma;
 }
@@ -95,11 +111,15 @@ Status ErrorMixture::validate() const {
     if (!(c.sigma > 0) || !finite(c.sigma)) return Status::invalidArgument(which + "sigma must be positive and finite; got " + number(c.sigma));
     if (!finite(c.mean)) return Status::invalidArgument(which + "mean must be finite");
     if (!(c.delay >= 0) || !finite(c.delay)) return Status::invalidArgument(which + "delay must be >= 0 and finite; got " + number(c.delay));
+    if (!(c.dof >= 0 && c.dof <= MixtureComponent::kMaxDof))
+      return Status::invalidArgument(which + "dof must be in [0, " + number(MixtureComponent::kMaxDof) + "]; got " + number(c.dof));
+    if (c.dof > 0 && c.delay > 0) return Status::invalidArgument(which + "a Student-t component (dof > 0) cannot have a delay");
     if (c.mean > 0)
       return Status::invalidArgument(which + "mean must be <= 0 (an outlier component is symmetric or late, e < 0); got " +
                                      number(c.mean));
     total += c.weight;
   }
+  if (components[0].dof != 0) return Status::invalidArgument("component 0 (the inlier) must be Gaussian (dof 0)");
   if (components[0].delay != 0) return Status::invalidArgument("component 0 (the inlier) cannot have a delay");
   if (components[0].mean != 0) return Status::invalidArgument("component 0 (the inlier) must have mean 0; got " + number(components[0].mean));
   if (std::abs(total - 1) > 1e-6) return Status::invalidArgument("the weights must sum to 1; they sum to " + number(total));
@@ -149,21 +169,25 @@ double ErrorMixture::meanNegativeLogLikelihood(const std::vector<double>& residu
 }
 
 std::string ErrorMixture::toSpecParameters() const {
-  std::ostringstream w, s, mu, tau;
+  std::ostringstream w, s, mu, tau, nu;
+  nu.precision(4);
   w.precision(4);
   s.precision(4);
   mu.precision(4);
   tau.precision(4);
-  bool delays = false;
+  bool delays = false, students = false;
   for (std::size_t j = 0; j < components.size(); ++j) {
     const char* sep = j ? "," : "";
     w << sep << components[j].weight;
     s << sep << components[j].sigma;
     mu << sep << components[j].mean;
     tau << sep << components[j].delay;
+    nu << sep << components[j].dof;
     delays = delays || components[j].delay > 0;
+    students = students || components[j].dof > 0;
   }
-  return "w=" + w.str() + ":s=" + s.str() + ":mu=" + mu.str() + (delays ? ":tau=" + tau.str() : "");
+  return "w=" + w.str() + ":s=" + s.str() + ":mu=" + mu.str() + (delays ? ":tau=" + tau.str() : "") +
+         (students ? ":nu=" + nu.str() : "");
 }
 
 Status ErrorMixtureBounds::validate() const {
@@ -202,6 +226,8 @@ MixtureLikelihood::MixtureLikelihood(const ErrorMixture& structure, const ErrorM
     fixed_mean_[j] = structure.components[j].mean;
     if (fit_mean_[j]) mean_index_[j] = static_cast<int>(n++);
   }
+  dof_.assign(k_, 0.0);
+  for (std::size_t j = 0; j < k_; ++j) dof_[j] = structure.components[j].dof;
   delay_index_.assign(k_, -1);
   for (std::size_t j = 1; j < k_; ++j)
     if (structure.components[j].delay > 0) delay_index_[j] = static_cast<int>(n++);
@@ -231,6 +257,7 @@ ErrorMixture MixtureLikelihood::unpack(const std::vector<double>& x) const {
     c.sigma = std::exp(x[k_ - 1 + j]);
     c.mean = mean_index_[j] >= 0 ? x[mean_index_[j]] : fixed_mean_[j];
     c.delay = delay_index_[j] >= 0 ? std::exp(x[delay_index_[j]]) : 0.0;
+    c.dof = dof_[j];
   }
   return m;
 }
@@ -293,6 +320,13 @@ double MixtureLikelihood::value(const std::vector<double>& x, const std::vector<
         continue;
       }
       const double d = (e - c.mean) / c.sigma;
+      if (c.dof > 0) {
+        // d log p / d log s = −1 + (ν+1) z²/(ν + z²); d log p / d mean = (ν+1) z/(s (ν + z²)).
+        const double q = (c.dof + 1) / (c.dof + d * d);
+        g[k_ - 1 + j] -= gamma * (q * d * d - 1);
+        if (mean_index_[j] >= 0) g[mean_index_[j]] -= gamma * q * d / c.sigma;
+        continue;
+      }
       g[k_ - 1 + j] -= gamma * (d * d - 1);
       if (mean_index_[j] >= 0) g[mean_index_[j]] -= gamma * d / c.sigma;
     }

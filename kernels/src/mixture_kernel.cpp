@@ -10,14 +10,14 @@ namespace {
 // g(x) = −(log p)'(x) and its derivative, for the mode search.
 double score(const ErrorMixture& m, double x) { return -m.logDensityDerivative(x); }
 
-bool hasDelays(const ErrorMixture& m) {
+bool allGaussian(const ErrorMixture& m) {
   for (const auto& c : m.components)
-    if (c.delay > 0) return true;
-  return false;
+    if (c.delay > 0 || c.dof > 0) return false;
+  return true;
 }
 
 double curvature(const ErrorMixture& m, double x) {
-  if (hasDelays(m)) {  // by central differences of the score
+  if (!allGaussian(m)) {  // by central differences of the score
     const double h = 1e-5;
     return (score(m, x + h) - score(m, x - h)) / (2 * h);
   }
@@ -136,7 +136,8 @@ double MixtureKernel::weight(double e) const {
 ErrorMixture autoDefaultMixture() {
   ErrorMixture m;
   for (std::size_t j = 0; j < kAutoDefaultWeights.size(); ++j)
-    m.components.push_back({kAutoDefaultWeights[j], kAutoDefaultMeans[j], kAutoDefaultSigmas[j], kAutoDefaultDelays[j]});
+    m.components.push_back(
+        {kAutoDefaultWeights[j], kAutoDefaultMeans[j], kAutoDefaultSigmas[j], kAutoDefaultDelays[j], kAutoDefaultDofs[j]});
   return m;
 }
 

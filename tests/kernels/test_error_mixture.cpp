@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "fixlag/kernels/conformance.hpp"
@@ -27,7 +28,8 @@ std::vector<double> draw(const ErrorMixture& m, std::size_t n, unsigned seed) {
       acc += m.components[j].weight;
       if (r < acc) break;
     }
-    double v = m.components[j].mean + m.components[j].sigma * z(rng);
+    const double n = m.components[j].dof > 0 ? std::student_t_distribution<double>(m.components[j].dof)(rng) : z(rng);
+    double v = m.components[j].mean + m.components[j].sigma * n;
     if (m.components[j].delay > 0) v -= std::exponential_distribution<double>(1 / m.components[j].delay)(rng);
     out.push_back(v);
   }
@@ -262,6 +264,102 @@ TEST(AutoKernel, RegisteredWithItsMixtureAndRefusesBadOnes) {
   ASSERT_TRUE(again.ok()) << again.status().message();
   const MixtureKernel direct(m);
   for (double e : {-5.0, -1.0, 2.0}) EXPECT_NEAR(again->kernel->rho(e), direct.rho(e), 1e-3 * (1 + direct.rho(e)));
+}
+
+TEST(StudentComponent, IsADensityWithItsScaleAndItsDerivative) {
+  // By quadrature: ∫p = 1 and, for ν = 5, Var = s²·ν/(ν − 2); a
+  // component of ν = 1 is the Cauchy density 1/(π s (1 + z²)).
+  const MixtureComponent c{1.0, -2.0, 1.5, 0.0, 5.0};
+  double total = 0, second = 0;
+  const double h = 1e-2;
+  for (double e = -3000; e < 3000; e += h) {
+    const double p = std::exp(componentLogDensity(c, e + h / 2)) * h;
+    total += p;
+    second += (e + h / 2 + 2.0) * (e + h / 2 + 2.0) * p;
+  }
+  EXPECT_NEAR(total, 1.0, 1e-6);
+  EXPECT_NEAR(second, 1.5 * 1.5 * 5.0 / 3.0, 1e-3);
+  const MixtureComponent cauchy{1.0, 0.0, 2.0, 0.0, 1.0};
+  for (double e : {-30.0, -1.0, 0.0, 3.0})
+    EXPECT_NEAR(componentLogDensity(cauchy, e), -std::log(std::numbers::pi * 2.0 * (1 + e * e / 4.0)), 1e-12) << e;
+  for (double e : {-40.0, -6.0, -1.0, 0.0, 0.8, 4.0, 12.0}) {
+    const double d = 1e-6 * std::max(1.0, std::abs(e));
+    const double fd = (componentLogDensity(c, e + d) - componentLogDensity(c, e - d)) / (2 * d);
+    EXPECT_NEAR(componentLogDensityDerivative(c, e), fd, 1e-5 * (1 + std::abs(fd))) << "e " << e;
+  }
+}
+
+TEST(ErrorMixtureFit, RecoversAStudentGrossComponent) {
+  // Inlier, late delayed, gross Student-t (ν = 2) of scale 12: samples from it, fitted from the default start
+  // with ν = 2 on the gross component.
+  const ErrorMixture truth = mixture({{0.65, 0.0, 0.8}, {0.2, 0.0, 1.0, 3.0}, {0.15, 0.0, 12.0, 0.0, 2.0}});
+  const std::vector<double> e = draw(truth, 20000, 23);
+  ErrorMixture start = defaultStart();
+  start.components[2].dof = 2.0;
+  const MixtureFitResult r = fitErrorMixture(e, start);
+  ASSERT_EQ(r.outcome, MixtureFitOutcome::kFitted) << toString(r.outcome);
+  expectClose(r.mixture, truth, 0.03, 0.15, 0.0);
+  EXPECT_NEAR(r.mixture.components[1].delay, 3.0, 0.4);
+  EXPECT_EQ(r.mixture.components[2].dof, 2.0);  // ν is the structure's, not fitted
+  EXPECT_LE(r.nll, truth.meanNegativeLogLikelihood(e) + 1e-4);
+}
+
+TEST(ErrorMixtureFit, GradientWithAStudentComponentMatchesFiniteDifferences) {
+  // A late Student-t (fitted mean) and a gross one: logits, log sigmas, the late mean.
+  const ErrorMixture m = mixture({{0.6, 0.0, 0.8}, {0.25, -4.0, 1.5, 0.0, 3.0}, {0.15, 0.0, 20.0, 0.0, 1.0}});
+  const std::vector<double> e = draw(m, 300, 29);
+  const MixtureLikelihood L(m, ErrorMixtureBounds{});
+  ASSERT_EQ(L.dimension(), 2u + 3u + 1u);
+  std::vector<double> x = L.pack(mixture({{0.5, 0.0, 1.2}, {0.3, -2.0, 2.0, 0.0, 3.0}, {0.2, 0.0, 15.0, 0.0, 1.0}}));
+  std::vector<double> g;
+  L.value(x, e, &g);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double h = 1e-5;
+    std::vector<double> xp = x, xm = x;
+    xp[i] += h;
+    xm[i] -= h;
+    const double fd = (L.value(xp, e, nullptr) - L.value(xm, e, nullptr)) / (2 * h);
+    EXPECT_NEAR(g[i], fd, 1e-5 * (1 + std::abs(fd))) << "parameter " << i;
+  }
+}
+
+TEST(MixtureKernel, AStudentGrossComponentMakesFarResidualsLoseTheirWeight) {
+  // The same mixture with a Gaussian and with a Cauchy gross component: the
+  // Gaussian keeps a weight near (s0/s2)²·c far out, the Cauchy one's falls
+  // like 1/e² (weight(2e) ≈ weight(e)/4 far beyond its scale).
+  const MixtureKernel gauss(mixture({{0.7, 0.0, 1.0}, {0.2, 0.0, 2.0, 1.0}, {0.1, 0.0, 10.0}}));
+  const MixtureKernel student(mixture({{0.7, 0.0, 1.0}, {0.2, 0.0, 2.0, 1.0}, {0.1, 0.0, 10.0, 0.0, 1.0}}));
+  for (const MixtureKernel* k : {&gauss, &student}) {
+    const Status c = checkKernelConformance(*k, KernelFlags{false, false, false});
+    EXPECT_TRUE(c.ok()) << c.message();
+  }
+  EXPECT_NEAR(gauss.weight(400.0) / gauss.weight(200.0), 1.0, 0.01);
+  EXPECT_NEAR(student.weight(400.0) / student.weight(200.0), 0.25, 0.01);
+  EXPECT_NEAR(student.weight(-400.0) / student.weight(-200.0), 0.25, 0.01);
+  EXPECT_LT(student.weight(100.0), gauss.weight(100.0));
+}
+
+TEST(AutoKernel, TakesStudentComponentsByNuAndRefusesBadOnes) {
+  const KernelRegistry reg = KernelRegistry::withBuiltins();
+  auto k = reg.create("auto:nu=0,0,1");
+  ASSERT_TRUE(k.ok()) << k.status().message();
+  const auto* mk = dynamic_cast<const MixtureKernel*>(k->kernel.get());
+  ASSERT_NE(mk, nullptr);
+  EXPECT_EQ(mk->mixture().components[2].dof, 1.0);
+  EXPECT_EQ(mk->mixture().components[1].dof, 0.0);
+  EXPECT_FALSE(reg.create("auto:nu=1,0,0").ok());       // the inlier is Gaussian
+  EXPECT_FALSE(reg.create("auto:nu=0,2,0").ok());       // the delayed component cannot be a Student-t too
+  EXPECT_FALSE(reg.create("auto:nu=0,0").ok());         // nu's length differs
+  EXPECT_FALSE(reg.create("auto:nu=0,0,-1").ok());
+  EXPECT_FALSE(reg.create("auto:nu=0,0,1000").ok());
+  EXPECT_TRUE(reg.create("auto:w=0.9,0.1:s=1,20:mu=0,0:tau=0:nu=0,3").ok());
+  // The spec form round-trips the degrees of freedom.
+  const ErrorMixture m = mixture({{0.8, 0.0, 0.7}, {0.15, 0.0, 3.0, 2.5}, {0.05, 0.0, 30.0, 0.0, 4.0}});
+  auto again = reg.create("auto:" + m.toSpecParameters());
+  ASSERT_TRUE(again.ok()) << again.status().message();
+  const MixtureKernel direct(m);
+  for (double e : {-50.0, -1.0, 2.0, 60.0})
+    EXPECT_NEAR(again->kernel->rho(e), direct.rho(e), 1e-3 * (1 + direct.rho(e)));
 }
 
 }  // namespace

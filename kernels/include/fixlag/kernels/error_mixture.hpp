@@ -25,6 +25,14 @@ struct MixtureComponent {
   /// delay of this mean (σ units): an exponentially modified Gaussian, whose
   /// log-density falls linearly, not quadratically, with the delay.
   double delay = 0;
+  /// 0: the Gaussian (or delayed) form above. > 0 (outliers only, no
+  /// delay): a Student-t of this many degrees of freedom, location `mean`,
+  /// scale `sigma`. Its log-density falls only logarithmically, so the
+  /// kernel's weight of a residual far in it falls like 1/e² (a Gaussian
+  /// gross component keeps a weight ≥ inlier σ² / its σ² however far):
+  /// a residual that no component explains loses its pull.
+  double dof = 0;
+  static constexpr double kMaxDof = 100;  ///< beyond, a Gaussian is as good
 };
 
 struct ErrorMixture {
@@ -32,7 +40,8 @@ struct ErrorMixture {
 
   /// Ok, or what is wrong ("component 2: sigma must be positive and finite"):
   /// at least two components, weights positive and summing to 1 (±1e-6),
-  /// finite means, positive finite sigmas, inlier mean 0, no positive mean.
+  /// finite means, positive finite sigmas, inlier mean 0, no positive mean,
+  /// dof in [0, kMaxDof], not on the inlier nor with a delay.
   Status validate() const;
   /// log p(e).
   double logDensity(double e) const;
@@ -125,6 +134,7 @@ class MixtureLikelihood {
   std::vector<int> mean_index_;  ///< index in x of a component's free mean, -1 when fixed
   std::vector<int> delay_index_;  ///< index in x of a delayed component's log delay, -1 for a Gaussian
   std::vector<double> fixed_mean_;
+  std::vector<double> dof_;  ///< per component, fixed (not fitted)
   ErrorMixtureBounds bounds_;
   std::size_t dimension_ = 0;
 };

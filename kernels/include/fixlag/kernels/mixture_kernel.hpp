@@ -52,6 +52,7 @@ inline const std::vector<double> kAutoDefaultWeights{0.7, 0.2, 0.1};
 inline const std::vector<double> kAutoDefaultSigmas{1.0, 2.0, 30.0};
 inline const std::vector<double> kAutoDefaultMeans{0.0, 0.0, 0.0};
 inline const std::vector<double> kAutoDefaultDelays{0.0, 1.0, 0.0};
+inline const std::vector<double> kAutoDefaultDofs{0.0, 0.0, 0.0};
 inline constexpr double kAutoDefaultEvery = 10;
 inline constexpr double kAutoDefaultMinResiduals = 40;
 inline constexpr double kAutoDefaultMaxLeverage = 0;
