@@ -274,8 +274,12 @@ class SmootherRun {
     for (const NewVariable& v : plan.request.variables)
       if (v.is_static) static_keys_.insert(v.key);
 
-    Eigen::VectorXd x = update.newest == plan.state_key ? update.newest_estimate
-                                                         : smoother_.estimate(plan.state_key).value_or(Eigen::VectorXd());
+    // Into storage kept from epoch to epoch (same size: no allocation).
+    Eigen::VectorXd& x = newest_state_;
+    if (update.newest == plan.state_key)
+      x = update.newest_estimate;
+    else
+      x = smoother_.estimate(plan.state_key).value_or(plan.request.variables.front().initial);
     if (x.size() == 0) x = plan.request.variables.front().initial;
     if (!x.allFinite() || !plausiblePosition(problem_.position(x))) {
       fail(std::move(out), "implausible estimate (not a position on or near the earth)");
@@ -527,6 +531,7 @@ class SmootherRun {
   int restart_after_failures_ = 0;
   FixPlausibilityCheck plausibility_;
   UpdateResult update_;
+  Eigen::VectorXd newest_state_;  // the epoch's state estimate, reused
   int consecutive_failures_ = 0;
   std::string restart_reason_;  ///< empty until a restart is needed
   std::deque<PendingEpoch> epochs_;                ///< not yet handed on, file order
