@@ -31,6 +31,9 @@ void addRinexModelOptions(CLI::App* cmd, gnss::RinexInput& input) {
                 "E1/E5a)");
   addTwoWordOption(cmd, "--troposphere", m.troposphere, "saastamoinen", "none",
                    "RINEX: remove the a priori troposphere");
+  cmd->add_option("--carrier-smoothing", m.carrier_smoothing.window,
+                  "RINEX: smooth each code with its carrier (Hatch filter) over this many epochs; 0: off")
+      ->capture_default_str();
 }
 
 std::string conversionSummary(const gnss::RinexEpochSource& source) {
@@ -41,6 +44,8 @@ std::string conversionSummary(const gnss::RinexEpochSource& source) {
   out << "; left out: " << s.no_ephemeris << " without ephemeris, " << s.no_code << " without a code, "
       << s.below_mask << " below the mask, " << s.below_cn0_mask << " below the C/N0 mask, " << s.other_system << " of other systems; " << s.no_fix
       << " epochs without a position fix, " << s.event_epochs << " event epochs";
+  if (source.input().model.carrier_smoothing.enabled())
+    out << "; carrier-smoothed " << s.carrier_smoothed << " ranges, " << s.carrier_restarts << " arcs restarted";
   if (!source.input().dcb.empty())
     out << "; P1-C1 applied to " << s.code_bias_applied << " ranges, missing for " << s.code_bias_missing;
   return out.str();

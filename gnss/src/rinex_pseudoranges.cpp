@@ -5,6 +5,7 @@
 
 #include "fixlag/common/constants.hpp"
 #include "fixlag/gnss/atmosphere.hpp"
+#include "fixlag/gnss/signal_frequency.hpp"
 #include "fixlag/gnss/signal_transmission.hpp"
 #include "fixlag/gnss/single_epoch_fix.hpp"
 
@@ -26,7 +27,7 @@ Status PseudorangeModelOptions::validate() const {
                                    std::to_string(cn0_weighting_reference_dbhz));
   if (!(variance_m2 > 0) || !std::isfinite(variance_m2))
     return Status::invalidArgument("variance_m2 must be > 0; got " + std::to_string(variance_m2));
-  return Status::success();
+  return carrier_smoothing.validate();
 }
 
 namespace {
@@ -55,6 +56,22 @@ double frequencyRatioSquared(char system) {
   }
 }
 
+// The carrier of a code's band and tracking ("L1" for "C1" and "P1", "L1C"
+// for "C1C"), m; nullopt if not observed. `lost_lock` collects its LLI bit 0.
+std::optional<double> carrierOfCode(const io::ObservationHeader& header, const io::SatelliteObservations& sat,
+                                    const std::string& code, int glonass_channel, bool& lost_lock) {
+  if (code.size() < 2) return std::nullopt;
+  std::string phase = code;
+  phase[0] = 'L';
+  const int i = header.typeIndex(sat.system, phase);
+  if (i < 0 || !sat.values[static_cast<std::size_t>(i)].present) return std::nullopt;
+  const auto f = carrierFrequency(sat.system, code[1], glonass_channel);
+  if (!f) return std::nullopt;
+  const auto& v = sat.values[static_cast<std::size_t>(i)];
+  if (v.lli & 1) lost_lock = true;
+  return v.value * kSpeedOfLight / *f;
+}
+
 }  // namespace
 
 int textSystemCode(char system) {
@@ -77,9 +94,17 @@ RinexPseudoranges::RinexPseudoranges(const SatelliteEphemerides& ephemerides, co
       options_(std::move(options)),
       ionosphere_(ionosphere),
       glonass_channels_(glonass_channels),
-      origin_(options_.time_origin) {
+      origin_(options_.time_origin),
+      smoother_(options_.carrier_smoothing) {
   if (header_.has_approx_position)
     receiver_ = Eigen::Vector3d(header_.approx_position[0], header_.approx_position[1], header_.approx_position[2]);
+}
+
+int RinexPseudoranges::glonassChannel(int slot) const {
+  const auto k = glonass_channels_ ? glonass_channels_->glonassFrequency(slot) : std::nullopt;
+  if (k) return *k;
+  const auto hk = header_.glonass_frequency.find(slot);
+  return hk != header_.glonass_frequency.end() ? hk->second : 0;
 }
 
 Epoch RinexPseudoranges::convert(const io::ObservationEpoch& epoch) {
@@ -130,6 +155,21 @@ Epoch RinexPseudoranges::convert(const io::ObservationEpoch& epoch) {
         raw += options_.ionosphere_free ? shift * frequencyRatioSquared('G') / (frequencyRatioSquared('G') - 1.0) : shift;
         ++stats_.code_bias_applied;
       }
+    }
+    if (options_.carrier_smoothing.enabled()) {
+      const int channel = sat.system == 'R' ? glonassChannel(sat.prn) : 0;
+      bool lost_lock = false;
+      std::optional<double> carrier = carrierOfCode(header_, sat, code, channel, lost_lock);
+      if (carrier && options_.ionosphere_free) {
+        const auto second_carrier = carrierOfCode(header_, sat, second_code, channel, lost_lock);
+        const double gamma = frequencyRatioSquared(sat.system);
+        carrier = second_carrier ? std::optional<double>((gamma * *carrier - *second_carrier) / (gamma - 1.0))
+                                 : std::nullopt;
+      }
+      const long before = smoother_.smoothed();
+      raw = smoother_.smooth(sat.system, sat.prn, t_rx, raw, carrier, lost_lock);
+      stats_.carrier_smoothed += smoother_.smoothed() - before;
+      stats_.carrier_restarts = smoother_.restarts();
     }
     const auto tx = transmissionFromPseudorange(ephemerides_, sat.system, sat.prn, t_rx, raw);
     if (!tx) {
@@ -189,10 +229,7 @@ Epoch RinexPseudoranges::convert(const io::ObservationEpoch& epoch) {
       if (options_.ionosphere && ionosphere_ && !options_.ionosphere_free) {
         double iono = klobucharDelay(ionosphere_->alpha, ionosphere_->beta, geo, look, c.transmitted);
         if (c.system == 'R') {
-          const auto k = glonass_channels_ ? glonass_channels_->glonassFrequency(c.prn) : std::nullopt;
-          const auto hk = header_.glonass_frequency.find(c.prn);
-          const int channel = k ? *k : (hk != header_.glonass_frequency.end() ? hk->second : 0);
-          const double f = 1602.0e6 + 0.5625e6 * channel;
+          const double f = *carrierFrequency('R', '1', glonassChannel(c.prn));
           iono *= (1575.42e6 / f) * (1575.42e6 / f);
         } else if (c.system == 'C') {
           iono *= (1575.42e6 / 1561.098e6) * (1575.42e6 / 1561.098e6);  // B1I

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -68,6 +69,53 @@ TEST(RinexPseudoranges, ZimmFixesFromConvertedRangesLandOnTheStation) {
   EXPECT_GT(unmodelled.median_up, modelled.median_up + 3.0);
   std::printf("ZIMM first hour, L1 C/A, el 15: median 3D %.2f m (up %.2f); without atmosphere %.2f m (up %.2f)\n",
               modelled.median_3d, modelled.median_up, unmodelled.median_3d, unmodelled.median_up);
+}
+
+// Carrier smoothing on the station's ionosphere-free ranges (no code-carrier
+// divergence): per range the smoothed code stays within the raw code's noise
+// of it and is unbiased (mean difference a few cm against metres of spread),
+// and the fixes come closer to the station.
+TEST(RinexPseudoranges, CarrierSmoothingOfZimmsIonosphereFreeRangesIsUnbiasedAndNarrowsTheFixes) {
+  if (!std::filesystem::exists(kZimm + "zimm0010.21o")) GTEST_SKIP() << kZimm << " is absent";
+  PseudorangeModelOptions raw;
+  raw.ionosphere_free = true;
+  raw.elevation_mask_deg = 10;
+  PseudorangeModelOptions smoothed = raw;
+  smoothed.carrier_smoothing.window = 20;
+  ASSERT_TRUE(smoothed.validate().ok());
+
+  const auto nav = io::loadRinexNav(kZimm + "brdc0010.21n");
+  ASSERT_TRUE(nav.ok());
+  BroadcastEphemerides eph;
+  eph.add(*nav);
+  io::RinexObsReader reader(kZimm + "zimm0010.21o");
+  ASSERT_TRUE(reader.ok());
+  RinexPseudoranges plain(eph, reader.header(), raw), carrier(eph, reader.header(), smoothed);
+  double sum = 0, sq = 0;
+  long n = 0;
+  io::ObservationEpoch epoch;
+  for (int k = 0; k < 240 && reader.next(epoch) == io::ReadStatus::kOk; ++k) {
+    const Epoch a = plain.convert(epoch), b = carrier.convert(epoch);
+    if (k < 20) continue;  // the window filling
+    for (const auto& r : a.pseudoranges)
+      for (const auto& q : b.pseudoranges)
+        if (q.satellite_id == r.satellite_id) {
+          const double d = q.pseudorange - r.pseudorange;
+          sum += d;
+          sq += d * d;
+          ++n;
+        }
+  }
+  ASSERT_GT(n, 1500);
+  const double mean = sum / n, spread = std::sqrt(sq / n - mean * mean);
+  EXPECT_LT(std::abs(mean), 0.1);
+  EXPECT_GT(spread, 0.3);  // the IF code's noise and multipath it removes
+  EXPECT_LT(spread, 3.0);
+  EXPECT_GT(carrier.stats().carrier_smoothed, n);
+  const Errors before = fixErrors(raw, 240), after = fixErrors(smoothed, 240);
+  EXPECT_LT(after.median_3d, 0.95 * before.median_3d);
+  std::printf("ZIMM IF, 2 h: smoothed - raw %.3f +- %.2f m over %ld ranges; fixes 3D median %.2f -> %.2f m\n", mean,
+              spread, n, before.median_3d, after.median_3d);
 }
 
 // ARL1 hour b with the day's SP3 orbits and clocks and the L1/L2

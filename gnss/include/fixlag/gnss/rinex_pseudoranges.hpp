@@ -15,6 +15,7 @@
 
 #include "fixlag/common/records.hpp"
 #include "fixlag/common/status.hpp"
+#include "fixlag/gnss/carrier_smoothing.hpp"
 #include "fixlag/gnss/satellite_ephemerides.hpp"
 #include "fixlag/io/code_bias.hpp"
 #include "fixlag/io/rinex_obs.hpp"
@@ -58,6 +59,10 @@ struct PseudorangeModelOptions {
   /// the broadcast and precise clocks refer to (IS-GPS-200 TGD, IGS clocks).
   /// Not owned; nullptr: none.
   const io::CodeBiasFile* p1_c1 = nullptr;
+  /// Carrier smoothing of the code (window 0: off): each code, or the
+  /// ionosphere-free code, with the carrier of the same band(s) ("L1" for
+  /// "C1"/"P1", "L1C" for "C1C"); codes without a carrier stay raw.
+  CarrierSmoothingOptions carrier_smoothing;
   /// GPST that becomes t = 0; unset: the first epoch converted.
   std::optional<GpsSeconds> time_origin;
 
@@ -79,6 +84,8 @@ struct ConversionStats {
   long event_epochs = 0;   ///< flags 2-6: nothing to convert
   long code_bias_applied = 0;  ///< C/A ranges moved by their P1-C1 bias
   long code_bias_missing = 0;  ///< C/A ranges of satellites the bias file lacks
+  long carrier_smoothed = 0;   ///< ranges smoothed over more than one epoch
+  long carrier_restarts = 0;   ///< smoothing arcs restarted (loss of lock, slip, gap)
 };
 
 class RinexPseudoranges {
@@ -104,7 +111,10 @@ class RinexPseudoranges {
   const BroadcastEphemerides* glonass_channels_;
   std::optional<GpsSeconds> origin_;
   std::optional<Eigen::Vector3d> receiver_;
+  CarrierSmoother smoother_;
   ConversionStats stats_;
+
+  int glonassChannel(int slot) const;
 };
 
 /// "G", "R", ... as the text format's system code (1 GPS, 4 GLONASS, ...); 0 if none.

@@ -1,0 +1,47 @@
+#include "fixlag/gnss/carrier_smoothing.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace fixlag::gnss {
+
+Status CarrierSmoothingOptions::validate() const {
+  if (window < 0) return Status::invalidArgument("carrier smoothing window must be >= 0 epochs (0: off); got " +
+                                                 std::to_string(window));
+  if (!(max_gap_s > 0) || !std::isfinite(max_gap_s))
+    return Status::invalidArgument("carrier smoothing max_gap_s must be > 0; got " + std::to_string(max_gap_s));
+  if (!(slip_threshold_m > 0) || !std::isfinite(slip_threshold_m))
+    return Status::invalidArgument("carrier smoothing slip_threshold_m must be > 0; got " +
+                                   std::to_string(slip_threshold_m));
+  return Status::success();
+}
+
+double CarrierSmoother::smooth(char system, int prn, double t, double code_m, std::optional<double> carrier_m,
+                               bool lost_lock) {
+  const auto key = std::make_pair(system, prn);
+  if (!options_.enabled() || !carrier_m || !std::isfinite(*carrier_m) || !std::isfinite(code_m)) {
+    arcs_.erase(key);
+    return code_m;
+  }
+  auto it = arcs_.find(key);
+  if (it != arcs_.end()) {
+    Arc& arc = it->second;
+    // The arc's mean code minus carrier is S − Φ of the previous epoch.
+    const bool slip = lost_lock || !(t - arc.t <= options_.max_gap_s) || t < arc.t ||
+                      std::abs((code_m - *carrier_m) - (arc.smoothed - arc.carrier)) > options_.slip_threshold_m;
+    if (!slip) {
+      if (arc.n < options_.window) ++arc.n;
+      const double n = arc.n;
+      arc.smoothed = code_m / n + (n - 1.0) / n * (arc.smoothed + *carrier_m - arc.carrier);
+      arc.carrier = *carrier_m;
+      arc.t = t;
+      ++smoothed_;
+      return arc.smoothed;
+    }
+    ++restarts_;
+  }
+  arcs_[key] = Arc{t, code_m, *carrier_m, 1};
+  return code_m;
+}
+
+}  // namespace fixlag::gnss
