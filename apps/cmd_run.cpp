@@ -25,6 +25,7 @@ struct RunArgs {
   std::string truth, faults, out, truth_state;
   std::vector<std::string> nav;
   gnss::RinexInput rinex;
+  std::string odometry;  ///< --odometry
   std::vector<double> lever_arm, truth_ecef;
   long max_epochs = 0;
 };
@@ -118,6 +119,10 @@ void runCommand(RunArgs& a) {
   if (!a.faults.empty()) o.faults_path = a.faults;
   if (o.data_path.empty() == a.rinex.obs.empty())
     fail("run needs either --data FILE (the text format) or --obs FILE (RINEX observations with --nav/--sp3)");
+  if (!a.odometry.empty()) {
+    if (a.rinex.obs.empty()) fail("--odometry goes with --obs; a --data file carries its own odom3 lines");
+    o.odometry_path = a.odometry;
+  }
   if (!a.rinex.obs.empty()) {
     a.rinex.nav = a.nav;
     o.data_path = a.rinex.obs;
@@ -162,6 +167,10 @@ void addRunCommand(CLI::App& app) {
                   "`fixlag convert` does, with --nav (repeatable) or --sp3")
       ->check(CLI::ExistingFile);
   addRinexModelOptions(cmd, a->rinex);
+  cmd->add_option("--odometry", a->odometry,
+                  "With --obs: odometry (odom3 lines of a text-format file) merged into the RINEX epochs by time "
+                  "(t = 0 at the first observation epoch); for gnss-odo")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--truth", a->truth, "Ground truth (point3 lines); default X_GT.txt beside X_Input.txt");
   cmd->add_option("--truth-ecef", a->truth_ecef, "A static receiver's truth, ECEF metres X,Y,Z, for every epoch")
       ->delimiter(',')

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <unordered_map>
 #include <unordered_set>
+#include <variant>
 
 #include "fixlag/gnss/single_epoch_fix.hpp"
 #include "fixlag/io/data_reader.hpp"
@@ -603,24 +604,63 @@ class EpochInput {
       Result<std::unique_ptr<gnss::RinexEpochSource>> source = gnss::RinexEpochSource::open(rinex);
       if (!source.ok()) return source.status();
       in.rinex_ = std::move(*source);
+      if (opt.odometry_path) {
+        io::ReaderOptions odometry_options;
+        odometry_options.strict = opt.strict_reader;
+        in.odometry_ = std::make_unique<io::DataReader>(*opt.odometry_path, odometry_options);
+        if (!in.odometry_->ok()) return Status::parseError(in.odometry_->error()->toString());
+      }
       return in;
     }
+    if (opt.odometry_path)
+      return Status::invalidArgument("odometry from a separate file goes with RINEX input (--obs); a text file "
+                                     "carries its own odom3 lines");
     io::ReaderOptions reader_options;
     reader_options.strict = opt.strict_reader;
     in.text_ = std::make_unique<io::DataReader>(opt.data_path, reader_options);
     if (!in.text_->ok()) return Status::parseError(in.text_->error()->toString());
     return in;
   }
-  io::ReadStatus next(Epoch& e) { return text_ ? text_->nextEpoch(e) : rinex_->next(e); }
+  io::ReadStatus next(Epoch& e) {
+    if (text_) return text_->nextEpoch(e);
+    const io::ReadStatus status = rinex_->next(e);
+    if (status == io::ReadStatus::kOk && odometry_) mergeOdometry(e);
+    return status;
+  }
   bool ok() const { return text_ ? text_->ok() : rinex_->status().ok(); }
   std::string error() const { return text_ ? text_->error()->toString() : rinex_->status().message(); }
   const std::vector<io::Issue>& issues() const { return text_ ? text_->issues() : rinex_->issues(); }
   long issueCount() const { return text_ ? text_->stats().issues : rinex_->issueCount(); }
   const gnss::RinexEpochSource* rinex() const { return rinex_.get(); }
+  /// Odometry records merged into RINEX epochs.
+  long odometryMerged() const { return odometry_merged_; }
 
  private:
+  // Each odometry record into the first epoch at or after its time (records
+  // of epochs passed over, without a modelled range, go into the next one).
+  void mergeOdometry(Epoch& e) {
+    constexpr double kTolerance = 0.02;  // s: the text files' float time tags against RINEX's
+    while (true) {
+      if (!pending_) {
+        io::Record r;
+        io::ReadStatus s;
+        do s = odometry_->next(r);
+        while (s == io::ReadStatus::kOk && !std::holds_alternative<OdometryRecord>(r));
+        if (s != io::ReadStatus::kOk) return;
+        pending_ = std::get<OdometryRecord>(r);
+      }
+      if (pending_->time > e.time + kTolerance) return;
+      e.odometry.push_back(*pending_);
+      ++odometry_merged_;
+      pending_.reset();
+    }
+  }
+
   std::unique_ptr<io::DataReader> text_;
   std::unique_ptr<gnss::RinexEpochSource> rinex_;
+  std::unique_ptr<io::DataReader> odometry_;
+  std::optional<OdometryRecord> pending_;
+  long odometry_merged_ = 0;
 };
 
 void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCallback& progress,
@@ -859,6 +899,9 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
                                            group_delay->varying()};
 
   if (reader.rinex()) result.rinex_conversion = reader.rinex()->stats();
+  if (opt.odometry_path && reader.odometryMerged() == 0)
+    result.warnings.push_back(*opt.odometry_path + ": no odom3 record at or before an epoch's time (t = 0 at the "
+                              "first observation epoch): gnss-odo ran on its motion model alone");
   for (const auto& issue : reader.issues()) result.reader_issues.push_back(issue.toString());
   result.reader_issue_count = reader.issueCount();
   if (!reader.ok()) result.warnings.push_back("reading stopped: " + reader.error());
@@ -890,7 +933,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
 
 std::string resolveProblem(const RunOptions& options) {
   if (options.problem != "auto") return options.problem;
-  if (options.rinex) return "gnss-cv";
+  if (options.rinex) return options.odometry_path ? "gnss-odo" : "gnss-cv";
   return problemForFile(options.data_path);
 }
 

@@ -104,6 +104,61 @@ TEST(CliRunRinex, ExcerptRunsAsItsConversion) {
   expectSameRun(args + " --ionosphere none --elevation-mask 15 --systems G", "gnss-cv", "excerpt_gps", 25);
 }
 
+// --odometry merges odom3 lines into the RINEX epochs by time; the text
+// reader assembles the same epochs from a file holding both (the converted
+// ranges and the odometry lines), by its own rules: gnss-odo must give the
+// same trajectory either way, and one unlike gnss-odo without odometry.
+TEST(CliRunRinex, ExcerptWithOdometryRunsAsItsConversionWithTheOdometry) {
+  const std::string odometry = kExcerpts + "berlin_excerpt_odometry.txt";
+  const std::string args = "--obs '" + kExcerpts + "berlin_excerpt.16o' --nav '" + kExcerpts +
+                           "brdc1580_berlin_excerpt.16n' --nav '" + kExcerpts + "brdc1580_berlin_excerpt.16g'";
+  const std::string dir = testing::TempDir() + "fixlag_rinex_odometry_" + std::to_string(getpid());
+  const std::string converted = dir + "_converted.txt", merged = dir + "_merged.txt";
+  const CliRun c = fixlag("convert " + args + " -o '" + converted + "'");
+  ASSERT_EQ(c.status, 0) << c.err;
+  {
+    // As the smartLoc files hold them, odometry first; each line a
+    // millisecond early: the text reader takes an epoch's odometry from
+    // (previous epoch, this epoch] exactly, and the odometry file's times
+    // (14 digits) can lie a few 1e-15 s after the converted epochs' (17).
+    std::ofstream out(merged);
+    std::istringstream lines(slurp(odometry));
+    std::string line;
+    while (std::getline(lines, line)) {
+      std::istringstream fields(line);
+      std::string type, rest;
+      double t = 0;
+      fields >> type >> t;
+      std::getline(fields, rest);
+      char time[32];
+      std::snprintf(time, sizeof time, "%.6f", t - 1e-3);
+      out << type << ' ' << time << rest << '\n';
+    }
+    out << slurp(converted);
+  }
+  const std::string common = " --problem gnss-odo --kernel cauchy --lag 5";
+  const CliRun from_text = fixlag("run --data '" + merged + "'" + common + " --out '" + dir + "_text'");
+  ASSERT_EQ(from_text.status, 0) << from_text.err;
+  const CliRun from_rinex =
+      fixlag("run " + args + " --odometry '" + odometry + "'" + common + " --out '" + dir + "_rinex' --json");
+  ASSERT_EQ(from_rinex.status, 0) << from_rinex.err;
+  const CliRun without = fixlag("run " + args + common + " --out '" + dir + "_none'");
+  ASSERT_EQ(without.status, 0) << without.err;
+  const Table a = trajectory(dir + "_text"), b = trajectory(dir + "_rinex"), n = trajectory(dir + "_none");
+  ASSERT_EQ(a.size(), 26u);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i], b[i]) << "trajectory row " << i;
+  EXPECT_NE(a, n);
+  EXPECT_EQ(nlohmann::json::parse(from_rinex.out)["problem"], "gnss-odo");
+  // auto is gnss-odo with odometry; --odometry without --obs is refused.
+  const CliRun automatic = fixlag("run " + args + " --odometry '" + odometry + "' --json");
+  ASSERT_EQ(automatic.status, 0) << automatic.err;
+  EXPECT_EQ(nlohmann::json::parse(automatic.out)["problem"], "gnss-odo");
+  const CliRun refused = fixlag("run --data '" + merged + "' --odometry '" + odometry + "'");
+  EXPECT_NE(refused.status, 0);
+  EXPECT_NE(refused.err.find("--odometry goes with --obs"), std::string::npos) << refused.err;
+}
+
 TEST(CliRunRinex, Arl1IonosphereFreeWithSp3RunsAsItsConversion) {
   const std::string dir = std::string(FIXLAG_SHARED_DIR) + "/data/rinex/gpstk_arl1_20150719/";
   if (!std::filesystem::exists(dir + "arlm200b.15o")) GTEST_SKIP() << dir << " is absent";

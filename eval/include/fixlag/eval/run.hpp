@@ -40,8 +40,14 @@ struct RunOptions {
   /// Read a receiver's RINEX files instead of data_path (which then only
   /// names the run: the observation file), each epoch modelled as `fixlag
   /// convert` models it (gnss::RinexEpochSource), streamed. `auto` is
-  /// gnss-cv: RINEX holds no odometry or IMU.
+  /// gnss-cv (RINEX holds no odometry or IMU), gnss-odo with odometry_path.
   std::optional<gnss::RinexInput> rinex;
+  /// With `rinex`: odometry (the odom3 lines of a text-format file; its other
+  /// lines are ignored) merged into the RINEX epochs, each record into the
+  /// first epoch at or after its time (within 20 ms), on the epochs' time
+  /// axis (t = 0 at the first observation epoch, or the model's
+  /// time_origin). Makes gnss-odo, and `auto`, usable from RINEX.
+  std::optional<std::string> odometry_path;
   std::optional<std::string> truth_path;   ///< point3 ground truth
   /// A static receiver's truth (ECEF, m) at every epoch, instead of truth_path.
   std::optional<std::array<double, 3>> truth_position;
