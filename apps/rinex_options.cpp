@@ -9,7 +9,9 @@ namespace fixlag::cli {
 void addRinexModelOptions(CLI::App* cmd, gnss::RinexInput& input) {
   cmd->add_option("--sp3", input.sp3, "SP3 precise orbits and clocks (used instead of the broadcast ones)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--dcb", input.dcb, "CODE P1-C1 code-bias file (.DCB), added to the GPS C/A ranges")
+  cmd->add_option("--dcb", input.dcb,
+                  "CODE code-bias file (.DCB), repeatable: P1-C1 (added to the GPS C/A ranges), P1-P2 (the GPS "
+                  "single-frequency group delays instead of the broadcast TGD)")
       ->check(CLI::ExistingFile);
   gnss::PseudorangeModelOptions& m = input.model;
   cmd->add_option("--systems", m.systems, "RINEX: systems to use, letters of G R E C J")->capture_default_str();
@@ -47,7 +49,8 @@ std::string conversionSummary(const gnss::RinexEpochSource& source) {
   if (source.input().model.carrier_smoothing.enabled())
     out << "; carrier-smoothed " << s.carrier_smoothed << " ranges, " << s.carrier_restarts << " arcs restarted";
   if (!source.input().dcb.empty())
-    out << "; P1-C1 applied to " << s.code_bias_applied << " ranges, missing for " << s.code_bias_missing;
+    out << "; P1-C1 applied to " << s.code_bias_applied << " ranges, missing for " << s.code_bias_missing
+        << "; P1-P2 group delays for " << s.group_delay_from_dcb;
   return out.str();
 }
 

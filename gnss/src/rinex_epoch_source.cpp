@@ -17,7 +17,7 @@ Status RinexInput::validate() const {
 }
 
 struct RinexEpochSource::Impl {
-  io::CodeBiasFile biases;
+  io::CodeBiasFile p1_c1, p1_p2;
   BroadcastEphemerides broadcast;
   std::unique_ptr<PreciseEphemerides> precise;
   std::unique_ptr<io::RinexObsReader> reader;
@@ -33,13 +33,18 @@ Result<std::unique_ptr<RinexEpochSource>> RinexEpochSource::open(const RinexInpu
   auto impl = std::make_unique<Impl>();
   std::vector<std::string> warnings;
   PseudorangeModelOptions model = input.model;
-  if (!input.dcb.empty()) {
-    Result<io::CodeBiasFile> loaded = io::loadCodeBiases(input.dcb);
+  for (const auto& path : input.dcb) {
+    Result<io::CodeBiasFile> loaded = io::loadCodeBiases(path);
     if (!loaded.ok()) return loaded.status();
     for (const auto& i : loaded->issues) warnings.push_back(i.toString());
-    impl->biases = std::move(*loaded);
-    model.p1_c1 = &impl->biases;
-    if (const Status s = model.validate(); !s.ok()) return Status::invalidArgument(input.dcb + ": " + s.message());
+    io::CodeBiasFile* slot = loaded->kind == "P1-C1" ? &impl->p1_c1 : loaded->kind == "P1-P2" ? &impl->p1_p2 : nullptr;
+    if (!slot)
+      return Status::invalidArgument(path + ": a " + loaded->kind +
+                                     " bias file; fixlag applies P1-C1 (C/A ranges) and P1-P2 (group delays) files");
+    if (!slot->kind.empty()) return Status::invalidArgument(path + ": a second " + loaded->kind + " bias file");
+    *slot = std::move(*loaded);
+    (slot == &impl->p1_c1 ? model.p1_c1 : model.p1_p2) = slot;
+    if (const Status s = model.validate(); !s.ok()) return Status::invalidArgument(path + ": " + s.message());
   }
   for (const auto& path : input.nav) {
     Result<io::NavFile> nav = io::loadRinexNav(path);

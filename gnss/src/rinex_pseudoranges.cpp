@@ -20,6 +20,8 @@ Status PseudorangeModelOptions::validate() const {
     return Status::invalidArgument("elevation_mask_deg must be in [0, 90); got " + std::to_string(elevation_mask_deg));
   if (p1_c1 && p1_c1->kind != "P1-C1")
     return Status::invalidArgument("p1_c1: a P1-C1 bias file is needed; this one holds " + p1_c1->kind);
+  if (p1_p2 && p1_p2->kind != "P1-P2")
+    return Status::invalidArgument("p1_p2: a P1-P2 bias file is needed; this one holds " + p1_p2->kind);
   if (!(cn0_mask_dbhz >= 0 && cn0_mask_dbhz < 100))
     return Status::invalidArgument("cn0_mask_dbhz must be in [0, 100); got " + std::to_string(cn0_mask_dbhz));
   if (!(cn0_weighting_reference_dbhz >= 0 && cn0_weighting_reference_dbhz < 100))
@@ -183,7 +185,16 @@ Epoch RinexPseudoranges::convert(const io::ObservationEpoch& epoch) {
     c.transmitted = tx->time;
     PseudorangeRecord& r = c.record;
     r.time = out.time;
-    r.pseudorange = raw + kSpeedOfLight * (tx->state.clock - (apply_group_delay ? tx->state.group_delay : 0.0));
+    double group_delay = apply_group_delay ? tx->state.group_delay : 0.0;
+    if (apply_group_delay && options_.p1_p2 && sat.system == 'G') {
+      const auto dcb = std::find_if(options_.p1_p2->satellites.begin(), options_.p1_p2->satellites.end(),
+                                    [&](const io::CodeBias& b) { return b.system == 'G' && b.prn == sat.prn; });
+      if (dcb != options_.p1_p2->satellites.end()) {
+        group_delay = dcb->value_ns * 1e-9 / (1.0 - frequencyRatioSquared('G'));
+        ++stats_.group_delay_from_dcb;
+      }
+    }
+    r.pseudorange = raw + kSpeedOfLight * (tx->state.clock - group_delay);
     r.variance = options_.variance_m2;
     r.satellite = {tx->state.position.x(), tx->state.position.y(), tx->state.position.z()};
     r.satellite_id = sat.prn;

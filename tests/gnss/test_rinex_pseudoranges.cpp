@@ -222,6 +222,83 @@ TEST(RinexPseudoranges, P1C1BiasesMoveTheCaRangesOfTheirSatellites) {
   EXPECT_FALSE(wrong.validate().ok());
 }
 
+// P1-P2 satellite biases replace the broadcast TGD of single-frequency GPS
+// ranges by the IS-GPS-200 relation TGD = DCB / (1 − γ): against the ranges
+// without any group delay, a listed satellite moves by −c DCB / (1 − γ), an
+// unlisted one by −c TGD as before; the ionosphere-free combination is
+// untouched.
+TEST(RinexPseudoranges, P1P2BiasesGiveTheGroupDelaysOfTheirSatellites) {
+  if (!std::filesystem::exists(kZimm + "brdc0010.21n")) GTEST_SKIP() << kZimm << " is absent";
+  const auto nav = io::loadRinexNav(kZimm + "brdc0010.21n");
+  ASSERT_TRUE(nav.ok());
+  BroadcastEphemerides eph;
+  eph.add(*nav);
+  io::CodeBiasFile dcb;
+  dcb.kind = "P1-P2";
+  dcb.satellites.push_back({'G', 21, "", 6.0, 0.01, 1});
+  dcb.satellites.push_back({'G', 23, "", -3.5, 0.01, 2});
+  dcb.satellites.push_back({'G', 0, "ZIMM 14001M004", 9.0, 0.03, 3});  // a station's: not a satellite's
+  const auto convert = [&](bool group_delay, bool with_dcb, bool dual, long* from_dcb) {
+    io::RinexObsReader reader(std::string(FIXLAG_TEST_DATA_DIR) + "/rinex/zimm0010_excerpt.21o");
+    EXPECT_TRUE(reader.ok());
+    PseudorangeModelOptions o;
+    o.ionosphere = o.troposphere = false;
+    o.group_delay = group_delay;
+    o.ionosphere_free = dual;
+    if (with_dcb) o.p1_p2 = &dcb;
+    EXPECT_TRUE(o.validate().ok());
+    RinexPseudoranges converter(eph, reader.header(), o);
+    io::ObservationEpoch e;
+    EXPECT_EQ(reader.next(e), io::ReadStatus::kOk);
+    const Epoch out = converter.convert(e);
+    if (from_dcb) *from_dcb = converter.stats().group_delay_from_dcb;
+    return out.pseudoranges;
+  };
+  const double gamma = (1575.42 / 1227.60) * (1575.42 / 1227.60);
+  long applied = 0;
+  const auto none = convert(false, false, false, nullptr);
+  const auto tgd = convert(true, false, false, nullptr);
+  const auto from_dcb = convert(true, true, false, &applied);
+  ASSERT_EQ(none.size(), from_dcb.size());
+  ASSERT_EQ(tgd.size(), from_dcb.size());
+  ASSERT_GE(none.size(), 5u);
+  EXPECT_EQ(applied, 2);
+  for (std::size_t i = 0; i < none.size(); ++i) {
+    const int prn = none[i].satellite_id;
+    const double ns = prn == 21 ? 6.0 : prn == 23 ? -3.5 : 0.0;
+    const double expected = ns != 0.0 ? -kSpeedOfLight * ns * 1e-9 / (1.0 - gamma)
+                                      : tgd[i].pseudorange - none[i].pseudorange;
+    EXPECT_NEAR(from_dcb[i].pseudorange - none[i].pseudorange, expected, 1e-4) << "G" << prn;
+  }
+  const auto dual = convert(true, false, true, nullptr), dual_dcb = convert(true, true, true, &applied);
+  ASSERT_EQ(dual.size(), dual_dcb.size());
+  for (std::size_t i = 0; i < dual.size(); ++i) EXPECT_DOUBLE_EQ(dual[i].pseudorange, dual_dcb[i].pseudorange);
+  EXPECT_EQ(applied, 0);
+  PseudorangeModelOptions wrong;
+  io::CodeBiasFile p1c1;
+  p1c1.kind = "P1-C1";
+  wrong.p1_p2 = &p1c1;
+  EXPECT_FALSE(wrong.validate().ok());
+}
+
+// RINEX input takes bias files by their kind, one of each.
+TEST(RinexPseudoranges, BiasFilesAreTakenByTheirKind) {
+  const std::string data = std::string(FIXLAG_TEST_DATA_DIR);
+  RinexInput in;
+  in.obs = data + "/rinex/berlin_excerpt.16o";
+  in.nav = {data + "/rinex/brdc1580_berlin_excerpt.16n"};
+  in.dcb = {data + "/gnss/P1C1_sample.DCB", data + "/gnss/P1P2_sample.DCB"};
+  auto source = RinexEpochSource::open(in);
+  ASSERT_TRUE(source.ok()) << source.status().message();
+  Epoch e;
+  ASSERT_EQ((*source)->next(e), io::ReadStatus::kOk);
+  EXPECT_GT((*source)->stats().group_delay_from_dcb, 0);  // G02 and G12 are in the excerpt
+  in.dcb = {data + "/gnss/P1P2_sample.DCB", data + "/gnss/P1P2_sample.DCB"};
+  const auto twice = RinexEpochSource::open(in);
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.status().message().find("a second P1-P2"), std::string::npos) << twice.status().message();
+}
+
 TEST(RinexPseudoranges, OptionsAreValidated) {
   PseudorangeModelOptions o;
   EXPECT_TRUE(o.validate().ok());

@@ -1,7 +1,7 @@
 // A receiver's RINEX files as a stream of epochs: the observation file read
 // one epoch at a time (io::RinexObsReader), every range modelled by
 // RinexPseudoranges against broadcast navigation or SP3 orbits (and a CODE
-// P1-C1 bias file when given). The one path from RINEX to the text format's
+// P1-C1 and P1-P2 bias files when given). The one path from RINEX to the text format's
 // epochs, shared by `fixlag convert` (which writes them) and `fixlag run
 // --obs` (which solves them): both see the same records.
 #pragma once
@@ -23,7 +23,9 @@ struct RinexInput {
   std::string obs;               ///< RINEX observation file
   std::vector<std::string> nav;  ///< RINEX navigation files (broadcast orbits, ionosphere, GLONASS channels)
   std::string sp3;               ///< SP3 orbits and clocks, used instead of the broadcast ones; empty: none
-  std::string dcb;               ///< CODE P1-C1 bias file; empty: none (model.p1_c1 is set from it)
+  /// CODE bias files (.DCB), each used by its kind: P1-C1 (model.p1_c1),
+  /// P1-P2 (model.p1_p2); at most one of each kind.
+  std::vector<std::string> dcb;
   PseudorangeModelOptions model;
   bool strict = false;           ///< stop at the first bad line of the observation file
 

@@ -59,6 +59,15 @@ struct PseudorangeModelOptions {
   /// the broadcast and precise clocks refer to (IS-GPS-200 TGD, IGS clocks).
   /// Not owned; nullptr: none.
   const io::CodeBiasFile* p1_c1 = nullptr;
+  /// P1-P2 satellite code biases (a CODE .DCB file of that kind): a GPS
+  /// satellite's single-frequency group delay becomes DCB / (1 − γ) (the
+  /// relation IS-GPS-200 gives TGD to the P1-P2 delay difference, γ =
+  /// (f1/f2)²) in place of its broadcast TGD; satellites the file lacks
+  /// keep TGD. Receiver biases in the file are common to every satellite
+  /// of a system and go into the receiver clock (or the inter-system bias)
+  /// as they are. No effect on the ionosphere-free combination, whose
+  /// satellite clocks refer to P1/P2. Not owned; nullptr: none.
+  const io::CodeBiasFile* p1_p2 = nullptr;
   /// Carrier smoothing of the code (window 0: off): each code, or the
   /// ionosphere-free code, with the carrier of the same band(s) ("L1" for
   /// "C1"/"P1", "L1C" for "C1C"); codes without a carrier stay raw.
@@ -84,6 +93,7 @@ struct ConversionStats {
   long event_epochs = 0;   ///< flags 2-6: nothing to convert
   long code_bias_applied = 0;  ///< C/A ranges moved by their P1-C1 bias
   long code_bias_missing = 0;  ///< C/A ranges of satellites the bias file lacks
+  long group_delay_from_dcb = 0;  ///< single-frequency GPS ranges given the P1-P2 file's group delay
   long carrier_smoothed = 0;   ///< ranges smoothed over more than one epoch
   long carrier_restarts = 0;   ///< smoothing arcs restarted (loss of lock, slip, gap)
 };
