@@ -79,13 +79,20 @@ nlohmann::json summaryJson(const RunResult& r) {
                             {"elevation_mask_deg", in.model.elevation_mask_deg},
                             {"cn0_mask_dbhz", in.model.cn0_mask_dbhz},
                             {"elevation_weighting", in.model.elevation_weighting},
-                            {"cn0_weighting_reference_dbhz", in.model.cn0_weighting_reference_dbhz}};
+                            {"cn0_weighting_reference_dbhz", in.model.cn0_weighting_reference_dbhz},
+                            {"carrier_smoothing_window", in.model.carrier_smoothing.window},
+                            {"odometry", r.options.odometry_path ? nlohmann::json(*r.options.odometry_path)
+                                                                 : nlohmann::json(nullptr)}};
     if (const auto& c = r.rinex_conversion)
       rinex["conversion"] = {{"epochs", c->epochs},           {"ranges", c->ranges},
                              {"no_code", c->no_code},         {"no_ephemeris", c->no_ephemeris},
                              {"below_mask", c->below_mask},   {"below_cn0_mask", c->below_cn0_mask},
                              {"other_system", c->other_system},
-                             {"no_fix", c->no_fix},           {"event_epochs", c->event_epochs}};
+                             {"no_fix", c->no_fix},           {"event_epochs", c->event_epochs},
+                             {"code_bias_applied", c->code_bias_applied},
+                             {"group_delay_from_dcb", c->group_delay_from_dcb},
+                             {"carrier_smoothed", c->carrier_smoothed},
+                             {"carrier_restarts", c->carrier_restarts}};
     j["rinex"] = rinex;
   }
   j["problem"] = r.problem;

@@ -13,6 +13,7 @@
 
 #include "fixlag/common/constants.hpp"
 #include "fixlag/common/geodesy.hpp"
+#include "fixlag/factors/pseudorange_model.hpp"
 #include "fixlag/gnss/rinex_epoch_source.hpp"
 #include "fixlag/gnss/rinex_pseudoranges.hpp"
 #include "fixlag/gnss/single_epoch_fix.hpp"
@@ -297,6 +298,91 @@ TEST(RinexPseudoranges, BiasFilesAreTakenByTheirKind) {
   const auto twice = RinexEpochSource::open(in);
   ASSERT_FALSE(twice.ok());
   EXPECT_NE(twice.status().message().find("a second P1-P2"), std::string::npos) << twice.status().message();
+}
+
+// GEONET's ionosphere-free vertical bias is the satellites'
+// (docs/gnss_frontend.md): at the stations' known coordinates each
+// satellite's IF residual (the epoch's mean removed, averaged over the
+// hour) repeats at the two stations 3.3 km apart and matches the
+// independent computation of scripts/static_code_biases.py (its own
+// reader, orbits and troposphere); the fixes sit over 3 m up, and within
+// half a metre of the station once those means are taken off the ranges.
+TEST(RinexPseudoranges, GeonetIonosphereFreeBiasIsPerSatelliteAndRepeatsAtBothStations) {
+  const std::string dir = std::string(FIXLAG_SHARED_DIR) + "/data/rinex/geonet_0759_3040_20050402/";
+  if (!std::filesystem::exists(dir + "07590920.05o")) GTEST_SKIP() << dir << " is absent";
+  struct Station {
+    std::string name;
+    Eigen::Vector3d truth;
+    std::map<int, double> script;  ///< scripts/static_code_biases.py's per-satellite means, m
+  };
+  const std::vector<Station> stations = {
+      {"0759", {-3976219.1454, 3382371.6073, 3652511.1964}, {{7, 0.38}, {11, -0.83}, {19, 2.09}, {24, -0.31}, {28, -1.82}}},
+      {"3040", {-3978241.9155, 3382840.2354, 3649900.9067}, {{7, 0.41}, {11, -0.82}, {19, 1.97}, {24, -0.07}, {28, -1.70}}}};
+  std::vector<std::map<int, double>> means;
+  for (const Station& st : stations) {
+    const auto nav = io::loadRinexNav(dir + st.name + "0920.05n");
+    ASSERT_TRUE(nav.ok());
+    BroadcastEphemerides eph;
+    eph.add(*nav);
+    io::RinexObsReader reader(dir + st.name + "0920.05o");
+    ASSERT_TRUE(reader.ok());
+    PseudorangeModelOptions o;
+    o.ionosphere_free = true;
+    o.elevation_mask_deg = 10;
+    RinexPseudoranges converter(eph, reader.header(), o);
+    std::vector<Epoch> epochs;
+    std::map<int, std::pair<double, int>> sums;
+    io::ObservationEpoch e;
+    while (reader.next(e) == io::ReadStatus::kOk) {
+      Epoch c = converter.convert(e);
+      if (c.pseudoranges.size() < 5) continue;
+      double mean = 0;
+      for (const auto& r : c.pseudoranges)
+        mean += r.pseudorange - sagnacRange(Eigen::Vector3d(r.satellite[0], r.satellite[1], r.satellite[2]), st.truth);
+      mean /= static_cast<double>(c.pseudoranges.size());
+      for (const auto& r : c.pseudoranges) {
+        auto& [sum, n] = sums[r.satellite_id];
+        sum += r.pseudorange - sagnacRange(Eigen::Vector3d(r.satellite[0], r.satellite[1], r.satellite[2]), st.truth) -
+               mean;
+        ++n;
+      }
+      epochs.push_back(std::move(c));
+    }
+    ASSERT_GE(epochs.size(), 115u);
+    std::map<int, double> m;
+    for (const auto& [prn, sn] : sums)
+      if (sn.second >= 60) m[prn] = sn.first / sn.second;
+    for (const auto& [prn, value] : st.script) {
+      ASSERT_TRUE(m.count(prn)) << st.name << " G" << prn;
+      EXPECT_NEAR(m[prn], value, 0.25) << st.name << " G" << prn;
+    }
+    // The fixes' height, as converted and with the means taken off.
+    const Eigen::Matrix3d enu = ecefToEnuRotation(st.truth);
+    std::vector<double> up, up_corrected;
+    for (Epoch& c : epochs) {
+      const SingleEpochFix fix = solveSingleEpochFix(c.pseudoranges, robustSingleEpochFixOptions());
+      if (fix.ok()) up.push_back((enu * (fix.position - st.truth)).z());
+      for (auto& r : c.pseudoranges)
+        if (const auto it = m.find(r.satellite_id); it != m.end()) r.pseudorange -= it->second;
+      const SingleEpochFix corrected = solveSingleEpochFix(c.pseudoranges, robustSingleEpochFixOptions());
+      if (corrected.ok()) up_corrected.push_back((enu * (corrected.position - st.truth)).z());
+    }
+    ASSERT_GE(up.size(), 115u);
+    std::nth_element(up.begin(), up.begin() + up.size() / 2, up.end());
+    std::nth_element(up_corrected.begin(), up_corrected.begin() + up_corrected.size() / 2, up_corrected.end());
+    EXPECT_GT(up[up.size() / 2], 3.0) << st.name;
+    EXPECT_LT(std::abs(up_corrected[up_corrected.size() / 2]), 0.5) << st.name;
+    std::printf("GEONET %s IF: fixes' up median %.2f m, with the per-satellite means off %.2f m\n", st.name.c_str(),
+                up[up.size() / 2], up_corrected[up_corrected.size() / 2]);
+    means.push_back(std::move(m));
+  }
+  int common = 0;
+  for (const auto& [prn, value] : means[0])
+    if (const auto it = means[1].find(prn); it != means[1].end()) {
+      EXPECT_NEAR(value, it->second, 0.35) << "G" << prn;
+      ++common;
+    }
+  EXPECT_GE(common, 6);
 }
 
 TEST(RinexPseudoranges, OptionsAreValidated) {
