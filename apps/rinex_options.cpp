@@ -9,7 +9,9 @@ namespace fixlag::cli {
 void addRinexModelOptions(CLI::App* cmd, gnss::RinexInput& input) {
   cmd->add_option("--sp3", input.sp3, "SP3 precise orbits and clocks (used instead of the broadcast ones)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--dcb", input.dcb, "CODE P1-C1 code-bias file (.DCB), added to the GPS C/A ranges")
+  cmd->add_option("--dcb", input.dcb,
+                  "CODE code-bias file (.DCB), repeatable: P1-C1 (added to the GPS C/A ranges), P1-P2 (the GPS "
+                  "single-frequency group delays instead of the broadcast TGD)")
       ->check(CLI::ExistingFile);
   gnss::PseudorangeModelOptions& m = input.model;
   cmd->add_option("--systems", m.systems, "RINEX: systems to use, letters of G R E C J")->capture_default_str();
@@ -31,6 +33,9 @@ void addRinexModelOptions(CLI::App* cmd, gnss::RinexInput& input) {
                 "E1/E5a)");
   addTwoWordOption(cmd, "--troposphere", m.troposphere, "saastamoinen", "none",
                    "RINEX: remove the a priori troposphere");
+  cmd->add_option("--carrier-smoothing", m.carrier_smoothing.window,
+                  "RINEX: smooth each code with its carrier (Hatch filter) over this many epochs; 0: off")
+      ->capture_default_str();
 }
 
 std::string conversionSummary(const gnss::RinexEpochSource& source) {
@@ -41,8 +46,11 @@ std::string conversionSummary(const gnss::RinexEpochSource& source) {
   out << "; left out: " << s.no_ephemeris << " without ephemeris, " << s.no_code << " without a code, "
       << s.below_mask << " below the mask, " << s.below_cn0_mask << " below the C/N0 mask, " << s.other_system << " of other systems; " << s.no_fix
       << " epochs without a position fix, " << s.event_epochs << " event epochs";
+  if (source.input().model.carrier_smoothing.enabled())
+    out << "; carrier-smoothed " << s.carrier_smoothed << " ranges, " << s.carrier_restarts << " arcs restarted";
   if (!source.input().dcb.empty())
-    out << "; P1-C1 applied to " << s.code_bias_applied << " ranges, missing for " << s.code_bias_missing;
+    out << "; P1-C1 applied to " << s.code_bias_applied << " ranges, missing for " << s.code_bias_missing
+        << "; P1-P2 group delays for " << s.group_delay_from_dcb;
   return out.str();
 }
 

@@ -6,12 +6,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 
 #include "fixlag/common/constants.hpp"
 #include "fixlag/common/geodesy.hpp"
+#include "fixlag/factors/pseudorange_model.hpp"
 #include "fixlag/gnss/rinex_epoch_source.hpp"
 #include "fixlag/gnss/rinex_pseudoranges.hpp"
 #include "fixlag/gnss/single_epoch_fix.hpp"
@@ -68,6 +70,53 @@ TEST(RinexPseudoranges, ZimmFixesFromConvertedRangesLandOnTheStation) {
   EXPECT_GT(unmodelled.median_up, modelled.median_up + 3.0);
   std::printf("ZIMM first hour, L1 C/A, el 15: median 3D %.2f m (up %.2f); without atmosphere %.2f m (up %.2f)\n",
               modelled.median_3d, modelled.median_up, unmodelled.median_3d, unmodelled.median_up);
+}
+
+// Carrier smoothing on the station's ionosphere-free ranges (no code-carrier
+// divergence): per range the smoothed code stays within the raw code's noise
+// of it and is unbiased (mean difference a few cm against metres of spread),
+// and the fixes come closer to the station.
+TEST(RinexPseudoranges, CarrierSmoothingOfZimmsIonosphereFreeRangesIsUnbiasedAndNarrowsTheFixes) {
+  if (!std::filesystem::exists(kZimm + "zimm0010.21o")) GTEST_SKIP() << kZimm << " is absent";
+  PseudorangeModelOptions raw;
+  raw.ionosphere_free = true;
+  raw.elevation_mask_deg = 10;
+  PseudorangeModelOptions smoothed = raw;
+  smoothed.carrier_smoothing.window = 20;
+  ASSERT_TRUE(smoothed.validate().ok());
+
+  const auto nav = io::loadRinexNav(kZimm + "brdc0010.21n");
+  ASSERT_TRUE(nav.ok());
+  BroadcastEphemerides eph;
+  eph.add(*nav);
+  io::RinexObsReader reader(kZimm + "zimm0010.21o");
+  ASSERT_TRUE(reader.ok());
+  RinexPseudoranges plain(eph, reader.header(), raw), carrier(eph, reader.header(), smoothed);
+  double sum = 0, sq = 0;
+  long n = 0;
+  io::ObservationEpoch epoch;
+  for (int k = 0; k < 240 && reader.next(epoch) == io::ReadStatus::kOk; ++k) {
+    const Epoch a = plain.convert(epoch), b = carrier.convert(epoch);
+    if (k < 20) continue;  // the window filling
+    for (const auto& r : a.pseudoranges)
+      for (const auto& q : b.pseudoranges)
+        if (q.satellite_id == r.satellite_id) {
+          const double d = q.pseudorange - r.pseudorange;
+          sum += d;
+          sq += d * d;
+          ++n;
+        }
+  }
+  ASSERT_GT(n, 1500);
+  const double mean = sum / n, spread = std::sqrt(sq / n - mean * mean);
+  EXPECT_LT(std::abs(mean), 0.1);
+  EXPECT_GT(spread, 0.3);  // the IF code's noise and multipath it removes
+  EXPECT_LT(spread, 3.0);
+  EXPECT_GT(carrier.stats().carrier_smoothed, n);
+  const Errors before = fixErrors(raw, 240), after = fixErrors(smoothed, 240);
+  EXPECT_LT(after.median_3d, 0.95 * before.median_3d);
+  std::printf("ZIMM IF, 2 h: smoothed - raw %.3f +- %.2f m over %ld ranges; fixes 3D median %.2f -> %.2f m\n", mean,
+              spread, n, before.median_3d, after.median_3d);
 }
 
 // ARL1 hour b with the day's SP3 orbits and clocks and the L1/L2
@@ -172,6 +221,168 @@ TEST(RinexPseudoranges, P1C1BiasesMoveTheCaRangesOfTheirSatellites) {
   p1p2.kind = "P1-P2";
   wrong.p1_c1 = &p1p2;
   EXPECT_FALSE(wrong.validate().ok());
+}
+
+// P1-P2 satellite biases replace the broadcast TGD of single-frequency GPS
+// ranges by the IS-GPS-200 relation TGD = DCB / (1 − γ): against the ranges
+// without any group delay, a listed satellite moves by −c DCB / (1 − γ), an
+// unlisted one by −c TGD as before; the ionosphere-free combination is
+// untouched.
+TEST(RinexPseudoranges, P1P2BiasesGiveTheGroupDelaysOfTheirSatellites) {
+  if (!std::filesystem::exists(kZimm + "brdc0010.21n")) GTEST_SKIP() << kZimm << " is absent";
+  const auto nav = io::loadRinexNav(kZimm + "brdc0010.21n");
+  ASSERT_TRUE(nav.ok());
+  BroadcastEphemerides eph;
+  eph.add(*nav);
+  io::CodeBiasFile dcb;
+  dcb.kind = "P1-P2";
+  dcb.satellites.push_back({'G', 21, "", 6.0, 0.01, 1});
+  dcb.satellites.push_back({'G', 23, "", -3.5, 0.01, 2});
+  dcb.satellites.push_back({'G', 0, "ZIMM 14001M004", 9.0, 0.03, 3});  // a station's: not a satellite's
+  const auto convert = [&](bool group_delay, bool with_dcb, bool dual, long* from_dcb) {
+    io::RinexObsReader reader(std::string(FIXLAG_TEST_DATA_DIR) + "/rinex/zimm0010_excerpt.21o");
+    EXPECT_TRUE(reader.ok());
+    PseudorangeModelOptions o;
+    o.ionosphere = o.troposphere = false;
+    o.group_delay = group_delay;
+    o.ionosphere_free = dual;
+    if (with_dcb) o.p1_p2 = &dcb;
+    EXPECT_TRUE(o.validate().ok());
+    RinexPseudoranges converter(eph, reader.header(), o);
+    io::ObservationEpoch e;
+    EXPECT_EQ(reader.next(e), io::ReadStatus::kOk);
+    const Epoch out = converter.convert(e);
+    if (from_dcb) *from_dcb = converter.stats().group_delay_from_dcb;
+    return out.pseudoranges;
+  };
+  const double gamma = (1575.42 / 1227.60) * (1575.42 / 1227.60);
+  long applied = 0;
+  const auto none = convert(false, false, false, nullptr);
+  const auto tgd = convert(true, false, false, nullptr);
+  const auto from_dcb = convert(true, true, false, &applied);
+  ASSERT_EQ(none.size(), from_dcb.size());
+  ASSERT_EQ(tgd.size(), from_dcb.size());
+  ASSERT_GE(none.size(), 5u);
+  EXPECT_EQ(applied, 2);
+  for (std::size_t i = 0; i < none.size(); ++i) {
+    const int prn = none[i].satellite_id;
+    const double ns = prn == 21 ? 6.0 : prn == 23 ? -3.5 : 0.0;
+    const double expected = ns != 0.0 ? -kSpeedOfLight * ns * 1e-9 / (1.0 - gamma)
+                                      : tgd[i].pseudorange - none[i].pseudorange;
+    EXPECT_NEAR(from_dcb[i].pseudorange - none[i].pseudorange, expected, 1e-4) << "G" << prn;
+  }
+  const auto dual = convert(true, false, true, nullptr), dual_dcb = convert(true, true, true, &applied);
+  ASSERT_EQ(dual.size(), dual_dcb.size());
+  for (std::size_t i = 0; i < dual.size(); ++i) EXPECT_DOUBLE_EQ(dual[i].pseudorange, dual_dcb[i].pseudorange);
+  EXPECT_EQ(applied, 0);
+  PseudorangeModelOptions wrong;
+  io::CodeBiasFile p1c1;
+  p1c1.kind = "P1-C1";
+  wrong.p1_p2 = &p1c1;
+  EXPECT_FALSE(wrong.validate().ok());
+}
+
+// RINEX input takes bias files by their kind, one of each.
+TEST(RinexPseudoranges, BiasFilesAreTakenByTheirKind) {
+  const std::string data = std::string(FIXLAG_TEST_DATA_DIR);
+  RinexInput in;
+  in.obs = data + "/rinex/berlin_excerpt.16o";
+  in.nav = {data + "/rinex/brdc1580_berlin_excerpt.16n"};
+  in.dcb = {data + "/gnss/P1C1_sample.DCB", data + "/gnss/P1P2_sample.DCB"};
+  auto source = RinexEpochSource::open(in);
+  ASSERT_TRUE(source.ok()) << source.status().message();
+  Epoch e;
+  ASSERT_EQ((*source)->next(e), io::ReadStatus::kOk);
+  EXPECT_GT((*source)->stats().group_delay_from_dcb, 0);  // G02 and G12 are in the excerpt
+  in.dcb = {data + "/gnss/P1P2_sample.DCB", data + "/gnss/P1P2_sample.DCB"};
+  const auto twice = RinexEpochSource::open(in);
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.status().message().find("a second P1-P2"), std::string::npos) << twice.status().message();
+}
+
+// GEONET's ionosphere-free vertical bias is the satellites'
+// (docs/gnss_frontend.md): at the stations' known coordinates each
+// satellite's IF residual (the epoch's mean removed, averaged over the
+// hour) repeats at the two stations 3.3 km apart and matches the
+// independent computation of scripts/static_code_biases.py (its own
+// reader, orbits and troposphere); the fixes sit over 3 m up, and within
+// half a metre of the station once those means are taken off the ranges.
+TEST(RinexPseudoranges, GeonetIonosphereFreeBiasIsPerSatelliteAndRepeatsAtBothStations) {
+  const std::string dir = std::string(FIXLAG_SHARED_DIR) + "/data/rinex/geonet_0759_3040_20050402/";
+  if (!std::filesystem::exists(dir + "07590920.05o")) GTEST_SKIP() << dir << " is absent";
+  struct Station {
+    std::string name;
+    Eigen::Vector3d truth;
+    std::map<int, double> script;  ///< scripts/static_code_biases.py's per-satellite means, m
+  };
+  const std::vector<Station> stations = {
+      {"0759", {-3976219.1454, 3382371.6073, 3652511.1964}, {{7, 0.38}, {11, -0.83}, {19, 2.09}, {24, -0.31}, {28, -1.82}}},
+      {"3040", {-3978241.9155, 3382840.2354, 3649900.9067}, {{7, 0.41}, {11, -0.82}, {19, 1.97}, {24, -0.07}, {28, -1.70}}}};
+  std::vector<std::map<int, double>> means;
+  for (const Station& st : stations) {
+    const auto nav = io::loadRinexNav(dir + st.name + "0920.05n");
+    ASSERT_TRUE(nav.ok());
+    BroadcastEphemerides eph;
+    eph.add(*nav);
+    io::RinexObsReader reader(dir + st.name + "0920.05o");
+    ASSERT_TRUE(reader.ok());
+    PseudorangeModelOptions o;
+    o.ionosphere_free = true;
+    o.elevation_mask_deg = 10;
+    RinexPseudoranges converter(eph, reader.header(), o);
+    std::vector<Epoch> epochs;
+    std::map<int, std::pair<double, int>> sums;
+    io::ObservationEpoch e;
+    while (reader.next(e) == io::ReadStatus::kOk) {
+      Epoch c = converter.convert(e);
+      if (c.pseudoranges.size() < 5) continue;
+      double mean = 0;
+      for (const auto& r : c.pseudoranges)
+        mean += r.pseudorange - sagnacRange(Eigen::Vector3d(r.satellite[0], r.satellite[1], r.satellite[2]), st.truth);
+      mean /= static_cast<double>(c.pseudoranges.size());
+      for (const auto& r : c.pseudoranges) {
+        auto& [sum, n] = sums[r.satellite_id];
+        sum += r.pseudorange - sagnacRange(Eigen::Vector3d(r.satellite[0], r.satellite[1], r.satellite[2]), st.truth) -
+               mean;
+        ++n;
+      }
+      epochs.push_back(std::move(c));
+    }
+    ASSERT_GE(epochs.size(), 115u);
+    std::map<int, double> m;
+    for (const auto& [prn, sn] : sums)
+      if (sn.second >= 60) m[prn] = sn.first / sn.second;
+    for (const auto& [prn, value] : st.script) {
+      ASSERT_TRUE(m.count(prn)) << st.name << " G" << prn;
+      EXPECT_NEAR(m[prn], value, 0.25) << st.name << " G" << prn;
+    }
+    // The fixes' height, as converted and with the means taken off.
+    const Eigen::Matrix3d enu = ecefToEnuRotation(st.truth);
+    std::vector<double> up, up_corrected;
+    for (Epoch& c : epochs) {
+      const SingleEpochFix fix = solveSingleEpochFix(c.pseudoranges, robustSingleEpochFixOptions());
+      if (fix.ok()) up.push_back((enu * (fix.position - st.truth)).z());
+      for (auto& r : c.pseudoranges)
+        if (const auto it = m.find(r.satellite_id); it != m.end()) r.pseudorange -= it->second;
+      const SingleEpochFix corrected = solveSingleEpochFix(c.pseudoranges, robustSingleEpochFixOptions());
+      if (corrected.ok()) up_corrected.push_back((enu * (corrected.position - st.truth)).z());
+    }
+    ASSERT_GE(up.size(), 115u);
+    std::nth_element(up.begin(), up.begin() + up.size() / 2, up.end());
+    std::nth_element(up_corrected.begin(), up_corrected.begin() + up_corrected.size() / 2, up_corrected.end());
+    EXPECT_GT(up[up.size() / 2], 3.0) << st.name;
+    EXPECT_LT(std::abs(up_corrected[up_corrected.size() / 2]), 0.5) << st.name;
+    std::printf("GEONET %s IF: fixes' up median %.2f m, with the per-satellite means off %.2f m\n", st.name.c_str(),
+                up[up.size() / 2], up_corrected[up_corrected.size() / 2]);
+    means.push_back(std::move(m));
+  }
+  int common = 0;
+  for (const auto& [prn, value] : means[0])
+    if (const auto it = means[1].find(prn); it != means[1].end()) {
+      EXPECT_NEAR(value, it->second, 0.35) << "G" << prn;
+      ++common;
+    }
+  EXPECT_GE(common, 6);
 }
 
 TEST(RinexPseudoranges, OptionsAreValidated) {
