@@ -10,12 +10,42 @@
 #include <memory>
 #include <span>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "fixlag/core/factor.hpp"
 #include "fixlag/core/noise_model.hpp"
+#include "fixlag/core/robust_kernel.hpp"
 
 namespace fixlag::test {
+
+/// x_b − x_a on scalar variables (a random walk), unit-free σ.
+class RandomWalk final : public Factor {
+ public:
+  RandomWalk(Key a, Key b, double sigma) : Factor({a, b}, NoiseModel::isotropic(1, sigma)) {}
+  bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> r,
+                std::span<Eigen::MatrixXd> J) const override {
+    r[0] = x[1][0] - x[0][0];
+    if (!J.empty()) {
+      J[0](0, 0) = -1.0;
+      J[1](0, 0) = 1.0;
+    }
+    return true;
+  }
+};
+
+/// (k²/2) log(1 + e²/k²): a weight that moves with the residual.
+class CauchyLike final : public RobustKernel {
+ public:
+  explicit CauchyLike(double k = 1.0) : k2_(k * k) {}
+  double rho(double e) const override { return 0.5 * k2_ * std::log1p(e * e / k2_); }
+  double derivative(double e) const override { return e / (1 + e * e / k2_); }
+  double weight(double e) const override { return 1 / (1 + e * e / k2_); }
+  std::string name() const override { return "cauchy-like"; }
+
+ private:
+  double k2_;
+};
 
 /// r = x − mean.
 class PriorFactor final : public Factor {

@@ -14,34 +14,6 @@
 namespace fixlag {
 namespace {
 
-// x_k − x_{k−1} with unit-free σ.
-class RandomWalk final : public Factor {
- public:
-  RandomWalk(Key a, Key b, double sigma) : Factor({a, b}, NoiseModel::isotropic(1, sigma)) {}
-  bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> r,
-                std::span<Eigen::MatrixXd> J) const override {
-    r[0] = x[1][0] - x[0][0];
-    if (!J.empty()) {
-      J[0](0, 0) = -1.0;
-      J[1](0, 0) = 1.0;
-    }
-    return true;
-  }
-};
-
-// (k²/2) log(1 + e²/k²): a weight that moves with the residual.
-class CauchyLike final : public RobustKernel {
- public:
-  explicit CauchyLike(double k) : k2_(k * k) {}
-  double rho(double e) const override { return 0.5 * k2_ * std::log1p(e * e / k2_); }
-  double derivative(double e) const override { return e / (1 + e * e / k2_); }
-  double weight(double e) const override { return 1 / (1 + e * e / k2_); }
-  std::string name() const override { return "cauchy-like"; }
-
- private:
-  double k2_;
-};
-
 // e²/2 inside k, k(|e| − k/2) beyond: convex, so the window has one IRLS fixed point.
 class HuberLike final : public RobustKernel {
  public:
@@ -69,7 +41,7 @@ UpdateRequest epoch(int k, RobustKernelPtr kernel = nullptr) {
   if (k == 0)
     req.addFactor(std::make_shared<test::PriorFactor>(key(0), Eigen::VectorXd::Zero(1), NoiseModel::isotropic(1, 10.0)));
   else
-    req.addFactor(std::make_shared<RandomWalk>(key(k - 1), key(k), 0.3));
+    req.addFactor(std::make_shared<test::RandomWalk>(key(k - 1), key(k), 0.3));
   req.addFactor(std::make_shared<test::ScalarMeasurement>(key(k), z + 0.5 * std::sin(1.7 * k), 1.0, kernel));
   return req;
 }
@@ -112,7 +84,7 @@ TEST(SmootherBacksubstitution, ConstantWeightKernelsAreNeverChecked) {
     auto s = test::incrementalFactory().make(o);
     ASSERT_TRUE(s);
     const RobustKernelPtr kernel = constant ? RobustKernelPtr(std::make_shared<QuadraticKernel>())
-                                            : RobustKernelPtr(std::make_shared<CauchyLike>(1.0));
+                                            : RobustKernelPtr(std::make_shared<test::CauchyLike>(1.0));
     long checked = 0;
     for (int k = 0; k < 100; ++k) {
       const UpdateResult r = s->update(epoch(k, kernel));
@@ -128,7 +100,7 @@ TEST(SmootherBacksubstitution, ConstantWeightKernelsAreNeverChecked) {
 }
 
 TEST(SmootherBacksubstitution, HorizonKeepsChecksToTheNewestEpochs) {
-  const auto kernel = std::make_shared<CauchyLike>(1.0);
+  const auto kernel = std::make_shared<test::CauchyLike>(1.0);
   int max_cliques[2] = {0, 0};
   for (const int horizon : {0, 3}) {
     SmootherOptions o;

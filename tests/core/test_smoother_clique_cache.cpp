@@ -62,29 +62,6 @@ class BiasedProjection final : public Factor {
   double z_;
 };
 
-// x_k − x_{k−1} on scalars.
-class ScalarWalk final : public Factor {
- public:
-  ScalarWalk(Key a, Key b, double sigma) : Factor({a, b}, NoiseModel::isotropic(1, sigma)) {}
-  bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> r,
-                std::span<Eigen::MatrixXd> J) const override {
-    r[0] = x[1][0] - x[0][0];
-    if (!J.empty()) {
-      J[0](0, 0) = -1.0;
-      J[1](0, 0) = 1.0;
-    }
-    return true;
-  }
-};
-
-class CauchyLike final : public RobustKernel {
- public:
-  double rho(double e) const override { return 0.5 * std::log1p(e * e); }
-  double derivative(double e) const override { return e / (1 + e * e); }
-  double weight(double e) const override { return 1 / (1 + e * e); }
-  std::string name() const override { return "cauchy-like"; }
-};
-
 Key stateKey(int k) { return symbol('x', static_cast<std::uint64_t>(k)); }
 Key biasKey(int k) { return symbol('b', static_cast<std::uint64_t>(k)); }
 
@@ -105,7 +82,7 @@ UpdateRequest epoch(int k, const RobustKernelPtr& kernel, bool linear = false) {
     req.addFactor(std::make_shared<test::PriorFactor>(biasKey(0), Eigen::VectorXd::Zero(1), NoiseModel::isotropic(1, 100.0)));
   } else {
     req.addFactor(std::make_shared<test::CvFactor>(stateKey(k - 1), stateKey(k), 2, 0.2, 0.5));
-    req.addFactor(std::make_shared<ScalarWalk>(biasKey(k - 1), biasKey(k), 0.05));
+    req.addFactor(std::make_shared<test::RandomWalk>(biasKey(k - 1), biasKey(k), 0.05));
   }
   const Eigen::Vector2d beacons[] = {{0, 100}, {100, 0}, {-80, -60}, {50, 90}, {-100, 10}};
   for (int i = 0; i < 5; ++i) {
@@ -120,7 +97,7 @@ UpdateRequest epoch(int k, const RobustKernelPtr& kernel, bool linear = false) {
 }
 
 TEST(SmootherCliqueCache, SameToTheBitAsSummingEveryFactor) {
-  const auto kernel = std::make_shared<CauchyLike>();
+  const auto kernel = std::make_shared<test::CauchyLike>();
   SmootherOptions on;
   on.lag = 8.0;  // 40 epochs
   on.reweight_threshold = 0.03;  // re-weight often: old ranges' cliques re-sum, the path above takes the cache
