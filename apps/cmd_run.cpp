@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "fixlag/common/realtime_memory.hpp"
 #include "fixlag/eval/run.hpp"
 #include "fixlag/eval/run_output.hpp"
 #include "fixlag/plugins/plugin_loader.hpp"
@@ -28,6 +29,7 @@ struct RunArgs {
   std::string odometry;  ///< --odometry
   std::vector<double> lever_arm, truth_ecef;
   long max_epochs = 0;
+  long prefault_mb = 0;
 };
 
 /// Distinct pseudorange timestamps, for the progress bar's total.
@@ -138,6 +140,11 @@ void runCommand(RunArgs& a) {
   }
   if (!a.out.empty()) o.output_dir = a.out;
   if (a.max_epochs > 0) o.max_epochs = a.max_epochs;
+  if (a.prefault_mb > 0) {
+    RealTimeMemoryOptions rt;
+    rt.prefault_bytes = std::size_t(a.prefault_mb) << 20;
+    if (const Status st = prepareRealTimeMemory(rt); !st.ok()) fail("--prefault-mb: " + st.message());
+  }
 
   const bool bar_on = ProgressBar::stderrIsTerminal();
   std::size_t total = bar_on && !o.rinex ? countEpochs(o.data_path) : 0;
@@ -222,6 +229,10 @@ void addRunCommand(CLI::App& app) {
   cmd->add_option("--out", a->out, "Directory for trajectory.csv, measurements.csv, summary.json");
   cmd->add_flag("--json", a->json, "Print the JSON summary on stdout");
   cmd->add_option("--max-epochs", a->max_epochs, "Stop after N epochs");
+  cmd->add_option("--prefault-mb", a->prefault_mb,
+                  "Before the run, set malloc up as a real-time program does and touch this many MB of heap, so that "
+                  "the updates of a filling window take no page faults (the latency figures; 0: off)")
+      ->check(CLI::Range(0L, 65536L));
   cmd->add_flag("--strict", a->options.strict_reader, "Stop at the first bad input line instead of skipping it");
   cmd->add_option("--iterations", a->options.iterations,
                   "Gauss-Newton (IRLS) iterations per update; more help redescending kernels converge")

@@ -6,4 +6,5 @@ fixlag_add_module(NAME common
   SOURCES
     src/status.cpp
     src/geodesy.cpp
+    src/realtime_memory.cpp
   PUBLIC_DEPS Eigen3::Eigen)

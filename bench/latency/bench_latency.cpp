@@ -40,6 +40,7 @@
 #include <string>
 #include <vector>
 
+#include "fixlag/common/realtime_memory.hpp"
 #include "fixlag/eval/fault_injection.hpp"
 #include "fixlag/eval/run.hpp"
 #include "fixlag/io/summary_writer.hpp"
@@ -73,11 +74,15 @@ struct Options {
   int repeats = 1;
   bool quick = false;
   bool per_minute = false;
+  int prefault_mb = 64;  // the real-time memory set-up of each run's process (0: none)
   bool fifo = false;
   std::string json_path;
   std::string plot_dir;
   // child mode: run one configuration and write its figures to this file
   std::string child_out;
+  // --updates-dir: one CSV of every update's work per configuration and repeat
+  std::string updates_dir;
+  std::string updates_csv;  // child mode: that CSV
   std::string truth;
   std::string commit;  // recorded as is (for a tree exported without .git); default: read from .git
 };
@@ -104,6 +109,11 @@ const char* kUsage =
     "  --repeats N            N runs per configuration, every figure the median of the N\n"
     "  --quick                l2,cauchy,switch; lags 1,10,60; clean; 60 s sim drive (unless given)\n"
     "  --per-minute           also p99 and resident memory per minute of drive\n"
+    "  --prefault-mb N        before the run, set malloc up as a real-time program does and touch N MB of\n"
+    "                         heap (fixlag/common/realtime_memory.hpp; default 64, 0: off): without it the\n"
+    "                         worst updates while a long window fills are first-touch page faults\n"
+    "  --updates-dir DIR      write DIR/<drive>_<problem>_<kernel>_lag<s>_f<f>_r<repeat>.csv: every epoch's\n"
+    "                         latency, stage times and work (cliques, factors, weights), to find what sets p99\n"
     "  --fifo                 run the configurations under SCHED_FIFO priority 1 (needs CAP_SYS_NICE), so\n"
     "                         that other jobs of a shared machine do not preempt the timed updates\n"
     "  --json FILE            everything printed, as JSON\n"
@@ -168,7 +178,8 @@ Result<Options> parseOptions(int argc, char** argv) {
     } else if (a == "--fifo") {
       o.fifo = true;
     } else if (a == "--data" || a == "--simulator" || a == "--scenario" || a == "--work-dir" || a == "--json" ||
-               a == "--plot" || a == "--child-out" || a == "--truth" || a == "--commit") {
+               a == "--plot" || a == "--child-out" || a == "--truth" || a == "--commit" ||
+               a == "--updates-dir" || a == "--updates-csv") {
       const auto v = value();
       if (!v) return v.status();
       std::string& target = a == "--data"        ? o.data
@@ -179,6 +190,8 @@ Result<Options> parseOptions(int argc, char** argv) {
                             : a == "--plot"      ? o.plot_dir
                             : a == "--truth"     ? o.truth
                             : a == "--commit"    ? o.commit
+                            : a == "--updates-dir" ? o.updates_dir
+                            : a == "--updates-csv" ? o.updates_csv
                                                  : o.child_out;
       target = *v;
     } else if (a == "--drives" || a == "--problems" || a == "--kernels") {
@@ -195,7 +208,7 @@ Result<Options> parseOptions(int argc, char** argv) {
       lags_given |= a == "--lags";
       faults_given |= a == "--faults";
     } else if (a == "--duration" || a == "--relinearize-horizon" || a == "--fault-sigma" || a == "--fault-seed" ||
-               a == "--sim-seed" || a == "--repeats") {
+               a == "--sim-seed" || a == "--repeats" || a == "--prefault-mb") {
       const auto v = number();
       if (!v) return v.status();
       if (a == "--duration") o.duration = *v, duration_given = true;
@@ -203,6 +216,7 @@ Result<Options> parseOptions(int argc, char** argv) {
       else if (a == "--fault-sigma") o.fault_sigma = *v;
       else if (a == "--fault-seed") o.fault_seed = static_cast<std::uint64_t>(*v);
       else if (a == "--sim-seed") o.sim_seed = static_cast<int>(*v);
+      else if (a == "--prefault-mb") o.prefault_mb = static_cast<int>(*v);
       else o.repeats = static_cast<int>(*v);
     } else {
       return Status::invalidArgument("unknown option '" + a + "' (--help lists them)");
@@ -216,6 +230,8 @@ Result<Options> parseOptions(int argc, char** argv) {
   }
   if (o.repeats < 1) return Status::invalidArgument("--repeats must be >= 1; got " + std::to_string(o.repeats));
   if (o.duration <= 0) return Status::invalidArgument("--duration must be > 0");
+  if (o.prefault_mb < 0 || o.prefault_mb > 65536)
+    return Status::invalidArgument("--prefault-mb must be in [0, 65536]; got " + std::to_string(o.prefault_mb));
   for (double l : o.lags)
     if (l <= 0) return Status::invalidArgument("every lag must be > 0; got " + std::to_string(l));
   for (const auto& d : o.drives)
@@ -426,6 +442,12 @@ Drift driftOf(const std::vector<Minute>& minutes, double lag) {
 // ------------------------------------------------------ child: one configuration
 
 int childMain(const Options& o) {
+  if (o.prefault_mb > 0) {
+    RealTimeMemoryOptions rt;
+    rt.prefault_bytes = std::size_t(o.prefault_mb) << 20;
+    if (const Status st = prepareRealTimeMemory(rt); !st.ok())
+      std::fprintf(stderr, "warning: --prefault-mb: %s\n", st.message().c_str());
+  }
   DefaultKernelRegistry loaded = makeDefaultKernelRegistry();
   for (const auto& e : loaded.errors) std::fprintf(stderr, "warning: %s\n", e.c_str());
   eval::RunOptions ro;
@@ -459,9 +481,22 @@ int childMain(const Options& o) {
   const double base_kb = statusKb("VmHWM");
   const auto start = std::chrono::steady_clock::now();
   // Outside the timed update; reading statm costs a few µs.
+  std::ofstream updates;
+  if (!o.updates_csv.empty()) {
+    updates.open(o.updates_csv);
+    updates << "time,solved,latency_us,update_us,linearize_us,eliminate_us,backsubstitute_us,marginalize_us,"
+               "cliques_reeliminated,cliques_summed,cliques_backsubstituted,factors_relinearized,"
+               "factors_reweighted,variables_relinearized,weights_checked\n";
+  }
   const eval::EpochCallback on_epoch = [&](const eval::EpochRecord& e) {
     figures.epoch(e);
     if (per_minute) minutes.epoch(e);
+    if (updates.is_open())
+      updates << e.time << ',' << int(e.solved) << ',' << e.latency_us << ',' << e.update_us << ',' << e.linearize_us
+              << ',' << e.eliminate_us << ',' << e.backsubstitute_us << ',' << e.marginalize_us << ','
+              << e.cliques_reeliminated << ',' << e.cliques_summed << ',' << e.cliques_backsubstituted << ','
+              << e.factors_relinearized << ',' << e.factors_reweighted << ',' << e.variables_relinearized << ','
+              << e.weights_checked << '\n';
   };
   const eval::RunResult r = eval::run(ro, loaded.registry, progress, on_epoch);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -685,6 +720,13 @@ Row runConfiguration(const Options& o, const std::string& self, const Row& key) 
                                      lag,          "--relinearize-horizon", horizon};
     if (!key.truth.empty()) argv.insert(argv.end(), {"--truth", key.truth});
     if (o.per_minute) argv.push_back("--per-minute");
+    argv.insert(argv.end(), {"--prefault-mb", std::to_string(o.prefault_mb)});
+    if (!o.updates_dir.empty()) {
+      char name[256];
+      std::snprintf(name, sizeof name, "%s_%s_%s_lag%g_f%g_r%d.csv", key.drive.c_str(), key.problem.c_str(),
+                    key.kernel.c_str(), key.lag, key.fault, rep);
+      argv.insert(argv.end(), {"--updates-csv", (fs::path(o.updates_dir) / name).string()});
+    }
     std::error_code ec;
     fs::remove(out_file, ec);
     const auto rc = bench::runProcess(argv);
@@ -903,6 +945,14 @@ int parentMain(const Options& o, int argc, char** argv) {
     std::fprintf(stderr, "bench_latency: cannot create %s: %s\n", o.work_dir.c_str(), ec.message().c_str());
     return 2;
   }
+  if (!o.updates_dir.empty()) {
+    fs::create_directories(o.updates_dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "bench_latency: cannot create --updates-dir %s: %s\n", o.updates_dir.c_str(),
+                   ec.message().c_str());
+      return 2;
+    }
+  }
 
   std::vector<Drive> drives;
   std::string simulator;
@@ -942,8 +992,8 @@ int parentMain(const Options& o, int argc, char** argv) {
   std::printf("relinearize horizon %g s, %d repeat(s) per configuration (figures: medians), faults sigma %g m seed "
               "%llu; latency = fixlag run's latency_us, solved epochs; cl/fr = cliques re-eliminated / factors "
               "relinearized per update (p50, p99), sm50 = cliques that summed their factors anew (p50; the rest reused their cached sum), bs99 = cliques back-substituted (p99); rss = peak resident "
-              "set of the configuration's process\n",
-              o.relinearize_horizon, o.repeats, o.fault_sigma, static_cast<unsigned long long>(o.fault_seed));
+              "set of the configuration's process (with --prefault-mb %d prefaulted: real-time memory set-up)\n",
+              o.relinearize_horizon, o.repeats, o.fault_sigma, static_cast<unsigned long long>(o.fault_seed), o.prefault_mb);
   printHeader();
   std::fflush(stdout);
 
@@ -1005,6 +1055,7 @@ int parentMain(const Options& o, int argc, char** argv) {
                         {"date", date},
                         {"command", command},
                         {"relinearize_horizon", o.relinearize_horizon},
+                        {"prefault_mb", o.prefault_mb},
                         {"repeats", o.repeats},
                         {"fault_sigma_m", o.fault_sigma},
                         {"fault_seed", o.fault_seed},

@@ -143,6 +143,13 @@ class RunSink {
     r.cliques_summed = e.stats.cliques_summed;
     r.cliques_backsubstituted = e.stats.cliques_backsubstituted;
     r.factors_relinearized = e.stats.factors_relinearized;
+    r.factors_reweighted = e.stats.factors_reweighted;
+    r.variables_relinearized = e.stats.variables_relinearized;
+    r.weights_checked = e.stats.weights_checked;
+    r.linearize_us = float(e.stats.linearize_us);
+    r.eliminate_us = float(e.stats.eliminate_us);
+    r.backsubstitute_us = float(e.stats.backsubstitute_us);
+    r.marginalize_us = float(e.stats.marginalize_us);
     r.filtered_2d_m = r.filtered_3d_m = r.smoothed_2d_m = r.smoothed_3d_m = std::nan("");
     if (e.solved && e.truth) {
       const TruthError filtered = truthError(e.filtered, *e.truth), smoothed = truthError(e.smoothed, *e.truth);

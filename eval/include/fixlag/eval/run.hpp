@@ -158,6 +158,9 @@ struct EpochRecord {
   /// The update's work (UpdateStats), 0 without an update.
   std::int32_t cliques_reeliminated = 0, cliques_backsubstituted = 0, factors_relinearized = 0;
   std::int32_t cliques_summed = 0;  ///< of cliques_reeliminated, those that summed their factors anew
+  std::int32_t factors_reweighted = 0, variables_relinearized = 0, weights_checked = 0;
+  /// UpdateStats' stage times, µs.
+  float linearize_us = 0, eliminate_us = 0, backsubstitute_us = 0, marginalize_us = 0;
   bool solved = false;
   bool has_truth = false;  ///< a truth point within 1 ms
   bool auto_fit = false;   ///< EpochOutcome::auto_fit
