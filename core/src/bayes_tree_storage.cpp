@@ -53,6 +53,7 @@ int BayesTreeSmoother::addFactor(const FactorPtr& f) {
   s.linear = f->isLinear() ? dynamic_cast<const LinearFactor*>(f.get()) : nullptr;
   s.id = next_factor_id_++;
   s.dirty = true;
+  s.evaluated_at_theta = false;
   s.clique = -1;
   s.weight = 1;
   s.total_dim = 0;

@@ -106,6 +106,10 @@ struct FactorSlot {
   // change, so that a clique can tell that its cached sum is still theirs.
   std::uint64_t linearized_serial = 0;
   bool dirty = true;  // linearization out of date
+  // residual and jacobian are the factor's at the current θ of its variables
+  // (false once a component that enters it moved): a factor dirty only for
+  // a new weight then keeps them instead of being evaluated again.
+  bool evaluated_at_theta = false;
   bool reweight_queued = false;
   int clique = -1;  // clique it is assigned to
   std::uint64_t stamp = 0;
@@ -118,6 +122,7 @@ struct FactorSlot {
     offsets.clear();
     clique = -1;
     dirty = true;
+    evaluated_at_theta = false;
     reweight_queued = false;
   }
 };

@@ -58,16 +58,21 @@ std::optional<Failure> BayesTreeSmoother::linearize(int fi) {
     s.dirty = false;
     return std::nullopt;
   }
-  x_ptrs_.clear();
-  for (std::size_t i = 0; i < s.vars.size(); ++i) {
-    x_ptrs_.push_back(vars_[s.vars[i]].theta.data());
-    s.jacobian_blocks[i].setZero();
+  // A factor dirty only for its weight keeps its evaluation at θ.
+  if (!s.evaluated_at_theta) {
+    x_ptrs_.clear();
+    for (std::size_t i = 0; i < s.vars.size(); ++i) {
+      x_ptrs_.push_back(vars_[s.vars[i]].theta.data());
+      s.jacobian_blocks[i].setZero();
+    }
+    s.residual.setZero();
+    if (!s.factor->whitened(x_ptrs_, s.residual, s.jacobian_blocks) || !s.residual.allFinite())
+      return nonFinite(fi, "residual");
+    for (const auto& J : s.jacobian_blocks)
+      if (!J.allFinite()) return nonFinite(fi, "Jacobian");
+    for (std::size_t i = 0; i < s.vars.size(); ++i)
+      s.jacobian.middleCols(s.offsets[i], s.jacobian_blocks[i].cols()) = s.jacobian_blocks[i];
   }
-  s.residual.setZero();
-  if (!s.factor->whitened(x_ptrs_, s.residual, s.jacobian_blocks) || !s.residual.allFinite())
-    return nonFinite(fi, "residual");
-  for (const auto& J : s.jacobian_blocks)
-    if (!J.allFinite()) return nonFinite(fi, "Jacobian");
   double w = 1;
   if (const RobustKernel* kernel = s.factor->kernel()) {
     double e = kernelArgument(*kernel, s.residual);
@@ -79,8 +84,6 @@ std::optional<Failure> BayesTreeSmoother::linearize(int fi) {
     w = kernel->weight(e);
     if (!std::isfinite(w) || w < 0) return nonFinite(fi, "kernel weight");
   }
-  for (std::size_t i = 0; i < s.vars.size(); ++i)
-    s.jacobian.middleCols(s.offsets[i], s.jacobian_blocks[i].cols()) = s.jacobian_blocks[i];
   s.A.resize(s.total_dim, s.total_dim);
   s.b.resize(s.total_dim);
   if (s.jacobian.rows() == 1) {
@@ -96,6 +99,7 @@ std::optional<Failure> BayesTreeSmoother::linearize(int fi) {
   touchLinearization(s);
   s.weight = w;
   s.dirty = false;
+  s.evaluated_at_theta = true;
   return std::nullopt;
 }
 

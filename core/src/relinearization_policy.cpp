@@ -66,6 +66,7 @@ bool BayesTreeSmoother::applyRelinearization(UpdateStats& stats) {
         journalFactor(fi);
         factors_[fi].dirty = true;
       }
+      factors_[fi].evaluated_at_theta = false;  // θ moved: evaluate it anew
       markFactorVariables(fi);
     }
     ++stats.variables_relinearized;

@@ -45,6 +45,9 @@ void restoreLinearization(FactorSlot& s, const Journal::FactorBefore& f, const d
     s.jacobian_blocks[i] = s.jacobian.middleCols(s.offsets[i], s.jacobian_blocks[i].cols());
   s.weight = f.weight;
   s.dirty = f.dirty;
+  // What was restored is the evaluation at the restored θ, unless the factor
+  // was waiting for one.
+  s.evaluated_at_theta = !f.dirty;
 }
 
 }  // namespace

@@ -17,9 +17,10 @@
 #pragma once
 
 // common: the error convention (Status, Result<T>), constants, geodesy,
-// measurement records.
+// measurement records, the real-time memory set-up of a program.
 #include "fixlag/common/constants.hpp"
 #include "fixlag/common/geodesy.hpp"
+#include "fixlag/common/realtime_memory.hpp"
 #include "fixlag/common/records.hpp"
 #include "fixlag/common/status.hpp"
 
