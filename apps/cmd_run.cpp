@@ -209,6 +209,10 @@ void addRunCommand(CLI::App& app) {
   addTwoWordOption(cmd, "--correlated-errors", a->options.correlated_error_inflation, "on", "off",
                    "gnss-imu: inflate a pseudorange's variance where its satellite's innovations persist longer "
                    "than white noise does (multipath; docs/imu.md)");
+  addTwoWordOption(cmd, "--standstill-vote", a->options.standstill_vote, "on", "off",
+                   "gnss-imu: the first standstill votes on one position from all its pseudoranges (a one-sided "
+                   "robust batch over its epochs, searched on a grid); where too few clean satellites agree on it, "
+                   "the heading comes from trajectory matching instead of the GNSS velocity (docs/imu.md)");
   addTwoWordOption(cmd, "--heading-init", a->options.heading_from_trajectory, "trajectory", "velocity",
                    "gnss-imu: the initial heading from the GNSS velocity at 3 m/s (velocity, default) or, after a "
                    "standstill, by matching the IMU's dead-reckoned track to the GNSS one (trajectory; docs/imu.md)");

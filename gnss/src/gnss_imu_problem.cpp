@@ -19,6 +19,7 @@
 #include "fixlag/gnss/correlated_error_inflation.hpp"
 #include "fixlag/gnss/heading_alignment.hpp"
 #include "fixlag/gnss/relinearization.hpp"
+#include "fixlag/gnss/standstill_vote.hpp"
 #include "gnss_problem_base.hpp"
 
 namespace fixlag::gnss {
@@ -48,6 +49,7 @@ Status ImuProblemOptions::validate() const {
   if (!lever_arm.allFinite() || lever_arm.norm() > 100)
     return Status::invalidArgument("ImuProblemOptions::lever_arm must be finite and within 100 m (body frame)");
   if (Status s = heading_fit.validate(); !s.ok()) return s;
+  if (Status s = standstill_vote.validate(); !s.ok()) return s;
   if (!(heading_baseline_m > 0) || !std::isfinite(heading_baseline_m))
     return Status::invalidArgument("ImuProblemOptions::heading_baseline_m must be positive and finite");
   if (!(heading_consistency_rad > 0) || !(heading_give_up_baselines >= 1))
@@ -122,7 +124,9 @@ class GnssImuProblem final : public GnssProblemBase {
  public:
   explicit GnssImuProblem(const ProblemOptions& options)
       : GnssProblemBase(options, options.lock_in.fix_distance_m), imu_(options.imu), stream_(options.imu.stream),
-        correlated_(options.imu.correlated_errors) {}
+        correlated_(options.imu.correlated_errors), vote_(options.imu.standstill_vote),
+        track_heading_(options.imu.heading_init == HeadingInit::kTrajectory ||
+                       (options.imu.standstill_vote.enabled && options.imu.standstill_vote.choose_heading)) {}
 
   std::string name() const override { return "gnss-imu"; }
   Eigen::Vector3d position(const Eigen::VectorXd& x) const override { return x.segment<3>(imu_state::kPosition); }
@@ -260,6 +264,7 @@ class GnssImuProblem final : public GnssProblemBase {
       heading_pending_ = true;
     }
 
+    planStandstillVote(epoch, plan, p_prev);
     planIsbs(epoch, plan, x.segment<3>(imu_state::kPosition), x[imu_state::kClock], isbs_);
     if (!plan.imu_only) sampleGuardFix(epoch, plan);
     const Eigen::Vector3d lever = leverArm(R, x.segment<3>(imu_state::kPosition));
@@ -295,6 +300,16 @@ class GnssImuProblem final : public GnssProblemBase {
       heading_time_ = plan.time;
     }
     heading_pending_ = false;
+    if (vote_pending_) {
+      vote_done_ = true;
+      // A standstill position that redundant clean satellites agree on:
+      // the velocity rule (docs/imu.md).
+      if (vote_accepted_ && imu_.heading_init == HeadingInit::kVelocity) {
+        track_heading_ = false;
+        track_.active = false;
+      }
+    }
+    vote_pending_ = false;
     if (plan.zero_velocity && !heading_known_) had_standstill_ = true;
     advanceTrack(plan);
     last_key_ = plan.state_key;
@@ -310,6 +325,7 @@ class GnssImuProblem final : public GnssProblemBase {
     // last accepted one through them.
     isbs_.pending.clear();
     heading_pending_ = false;
+    vote_pending_ = false;
   }
 
  private:
@@ -334,6 +350,41 @@ class GnssImuProblem final : public GnssProblemBase {
       variances_.push_back(m.variance);
     }
     return correlated_.update(epoch.time, sat_ids_, innovations_, variances_);
+  }
+
+  /// The standstill vote (standstill_vote.hpp), once, in the first
+  /// standstill while the heading is unknown: its epochs are collected, and
+  /// the vote is cast vote_after_s into it or when it ends. With
+  /// choose_heading, a refused vote leaves the heading to trajectory
+  /// matching (an accepted one to the velocity rule, see accept()); with
+  /// position_prior, an accepted vote is a position prior on this epoch (at
+  /// the end of the standstill the car has moved by centimetres, well
+  /// inside the prior's σ).
+  void planStandstillVote(const Epoch& epoch, EpochPlan& plan, const Eigen::Vector3d& guess) {
+    const StandstillVoteOptions& o = imu_.standstill_vote;
+    if (!o.enabled || vote_done_ || heading_known_ || !imu_.lever_arm.isZero()) return;
+    if (plan.zero_velocity && !epoch.pseudoranges.empty()) vote_.add(epoch.time, epoch.pseudoranges);
+    const bool ended = !plan.zero_velocity;
+    if (ended && vote_.duration() < o.min_duration_s) {
+      vote_.reset();  // too short to vote: wait for a standstill that is long enough
+      return;
+    }
+    if (!ended && vote_.duration() < o.vote_after_s) return;
+    const StandstillVoteResult vote = vote_.solve(guess);
+    vote_pending_ = true;
+    vote_accepted_ = vote.accepted;
+    if (!vote.accepted) {
+      event(plan, "standstill_vote_refused");
+      return;
+    }
+    event(plan, "standstill_vote");
+    if (!o.position_prior) return;
+    const Eigen::Matrix3d enu = ecefToEnuRotation(vote.position);
+    const Eigen::Vector3d sigma(o.prior_sigma_horizontal_m, o.prior_sigma_horizontal_m, o.prior_sigma_vertical_m);
+    const Eigen::Matrix3d cov = enu.transpose() * sigma.cwiseAbs2().asDiagonal() * enu;
+    plan.request.addFactor(std::make_shared<PriorFactor>(
+        plan.state_key, kDim, std::vector<int>{imu_state::kPosition, imu_state::kPosition + 1, imu_state::kPosition + 2},
+        vote.position, NoiseModel::covariance(cov)));
   }
 
   Key leverArmKey(const EpochPlan& plan) const { return imu_.lever_arm.isZero() ? 0 : plan.attitude_key; }
@@ -425,7 +476,7 @@ class GnssImuProblem final : public GnssProblemBase {
   /// unknown) restarts it at its own estimate with v = 0; every moving one
   /// adds the pair (dead-reckoned, filtered) horizontal position.
   void advanceTrack(const EpochPlan& plan) {
-    if (heading_known_ || imu_.heading_init != HeadingInit::kTrajectory || !last_state_ || last_state_->size() != kDim) {
+    if (heading_known_ || !track_heading_ || !last_state_ || last_state_->size() != kDim) {
       track_.active = false;
       return;
     }
@@ -513,6 +564,11 @@ class GnssImuProblem final : public GnssProblemBase {
   double heading_time_ = std::numeric_limits<double>::infinity();
   IsbChain isbs_;
   CorrelatedErrorInflation correlated_;
+  StandstillVote vote_;
+  bool vote_done_ = false, vote_pending_ = false, vote_accepted_ = false;
+  /// The heading waits for trajectory matching after a standstill (the
+  /// option, or the standstill vote's choice until it refuses or accepts).
+  bool track_heading_ = false;
   std::vector<int> sat_ids_;
   std::vector<double> innovations_, variances_;
 };

@@ -112,6 +112,10 @@ struct RunOptions {
   /// Initial heading after a standstill from trajectory matching
   /// (gnss::HeadingInit::kTrajectory); false: from the GNSS velocity.
   bool heading_from_trajectory = false;
+  /// gnss-imu: the first standstill votes on one position from all its
+  /// pseudoranges (gnss/standstill_vote.hpp); a refused vote leaves the
+  /// heading to trajectory matching.
+  bool standstill_vote = true;
   /// The antenna in the body frame (x forward, y left, z up), m; zero: at the IMU.
   std::array<double, 3> lever_arm{0.0, 0.0, 0.0};
   /// The simulator's full-state truth (`_truth.txt`): attitude errors in summary.json.

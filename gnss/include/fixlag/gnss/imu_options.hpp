@@ -8,6 +8,7 @@
 #include "fixlag/factors/imu_stream.hpp"
 #include "fixlag/gnss/correlated_error_inflation.hpp"
 #include "fixlag/gnss/heading_alignment.hpp"
+#include "fixlag/gnss/standstill_vote.hpp"
 
 namespace fixlag::gnss {
 
@@ -76,6 +77,11 @@ struct ImuProblemOptions {
   /// against the IMU prediction persist longer than white noise does
   /// (multipath): without it the covariance is optimistic (docs/imu.md).
   CorrelatedErrorOptions correlated_errors;
+
+  /// The first standstill (heading unknown) votes on one position from all
+  /// its epochs' pseudoranges (standstill_vote.hpp); an accepted vote is a
+  /// position prior, so that the car moves off from the right place.
+  StandstillVoteOptions standstill_vote;
 
   /// Ok, or the first figure out of range.
   Status validate() const;
