@@ -295,6 +295,71 @@ TEST(RunImu, HeadingFromTheTrajectoryMatchesTheTruth) {
   EXPECT_LT(worst, 3.0);  // the first 5 s with the heading known
 }
 
+/// Yaw error (deg) at the first epoch with the heading known, and the
+/// worst over its first 50 such epochs, against the state truth.
+std::pair<double, double> headingErrors(const RunResult& r, const std::vector<StateTruth>& truth) {
+  double first = NAN, worst = 0;
+  int known = 0;
+  for (const EpochOutcome& x : r.epochs) {
+    if (!x.inertial || !x.inertial->heading_known) continue;
+    const StateTruth* st = nearestState(truth, x.time);
+    if (st == nullptr) continue;
+    const double yaw_true = gnss::rollPitchYaw(st->attitude, st->position).z();
+    const double err = std::abs(std::remainder(x.inertial->roll_pitch_yaw.z() - yaw_true, 2 * M_PI)) * 180 / M_PI;
+    if (known++ == 0) first = err;
+    if (known <= 50) worst = std::max(worst, err);
+  }
+  return {first, known > 50 ? worst : NAN};
+}
+
+// The standstill vote picks the heading rule: on open-sky_s1 (15 clean
+// satellites agree on the standstill's position) the velocity rule; with
+// the ranges cut to six satellites (five unknowns: one of redundancy, the
+// vote needs two) it refuses, and trajectory matching takes the heading.
+// Either way the heading must match the truth (the velocity rule within
+// 10°, trajectory matching within 5°).
+TEST(RunImu, StandstillVoteChoosesTheHeadingRule) {
+  REQUIRE_SIM("open-sky_s1_consumer");
+  const std::string prefix = simPrefix("open-sky_s1_consumer");
+  const Result<std::vector<StateTruth>> truth = loadStateTruth(prefix + "_truth.txt");
+  ASSERT_TRUE(truth.ok()) << truth.status().message();
+  RunOptions o = imuOptions(prefix, "cauchy");
+  o.max_epochs = 400;
+  const RunResult all = run(o, test::registry());
+  ASSERT_TRUE(all.ok) << all.error;
+  EXPECT_EQ(all.inertial["events"].value("standstill_vote", 0), 1) << all.inertial["events"].dump();
+  EXPECT_EQ(all.inertial["events"].value("heading_initialized", 0), 1);
+  EXPECT_EQ(all.inertial["events"].value("heading_initialized_trajectory", 0), 0);
+  // The velocity rule at 3 m/s: 7° off here (σ_v / speed).
+  const auto [first_all, worst_all] = headingErrors(all, *truth);
+  EXPECT_LT(first_all, 10.0);
+  EXPECT_LT(worst_all, 10.0);
+
+  const std::string path = test::tempPath("standstill_six_Input.txt");
+  test::copyEdited(prefix + "_Input.txt", path, [](const std::string& line, int) {
+    if (line.rfind("pseudorange3 ", 0) != 0) return line;
+    std::istringstream w(line);
+    std::string tag;
+    double v[6];  // t, pseudorange, variance, satellite x y z
+    int sat = 0, sys = 0;
+    w >> tag;
+    for (double& x : v) w >> x;
+    w >> sat >> sys;
+    const int key = sat + 1000 * sys;
+    for (int keep : {1005, 1023, 1024, 1026, 8202, 8218})
+      if (key == keep) return line;
+    return std::string();
+  });
+  o.data_path = path;
+  const RunResult six = run(o, test::registry());
+  ASSERT_TRUE(six.ok) << six.error;
+  EXPECT_EQ(six.inertial["events"].value("standstill_vote_refused", 0), 1) << six.inertial["events"].dump();
+  EXPECT_EQ(six.inertial["events"].value("heading_initialized_trajectory", 0), 1);
+  const auto [first_six, worst_six] = headingErrors(six, *truth);
+  EXPECT_LT(first_six, 5.0);
+  EXPECT_LT(worst_six, 5.0);
+}
+
 // Faulty IMU data: a saturated sample, a duplicate and a time going back, a
 // 2 s gap in the samples, IMU data starting 2 s after the GNSS. No epoch may
 // fail because of them, and each is named.
