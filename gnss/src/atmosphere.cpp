@@ -44,6 +44,32 @@ double klobucharDelay(const std::array<double, 4>& alpha, const std::array<doubl
   return kSpeedOfLight * delay;
 }
 
+double beidouKlobucharDelay(const std::array<double, 4>& alpha, const std::array<double, 4>& beta,
+                            const Geodetic& receiver, const LookAngles& look, GpsSeconds t) {
+  if (look.elevation <= 0) return 0.0;
+  constexpr double kRadius = 6378e3, kHeight = 375e3;  // the ICD's sphere and layer height
+  const double ratio = kRadius / (kRadius + kHeight) * std::cos(look.elevation);
+  const double psi = M_PI / 2 - look.elevation - std::asin(ratio);  // Earth-centred angle to the pierce point
+  const double lat = std::asin(std::sin(receiver.lat_rad) * std::cos(psi) +
+                               std::cos(receiver.lat_rad) * std::sin(psi) * std::cos(look.azimuth));
+  const double lon = receiver.lon_rad + std::asin(std::sin(psi) * std::sin(look.azimuth) / std::cos(lat));
+  const double bdt_of_day = std::fmod(secondsOfWeek(t + kBdtMinusGpst), 86400.0);
+  double local_time = std::fmod(bdt_of_day + lon * 43200.0 / M_PI, 86400.0);
+  if (local_time < 0) local_time += 86400.0;
+  const double x = std::abs(lat) / M_PI;
+  double amplitude = 0, period = 0, power = 1;
+  for (int n = 0; n < 4; ++n) {
+    amplitude += alpha[static_cast<std::size_t>(n)] * power;
+    period += beta[static_cast<std::size_t>(n)] * power;
+    power *= x;
+  }
+  amplitude = std::max(amplitude, 0.0);
+  period = std::clamp(period, 72000.0, 172800.0);
+  double vertical = 5e-9;
+  if (std::abs(local_time - 50400.0) < period / 4) vertical += amplitude * std::cos(2 * M_PI * (local_time - 50400.0) / period);
+  return kSpeedOfLight * vertical / std::sqrt(1.0 - ratio * ratio);
+}
+
 double saastamoinenDelay(const Geodetic& receiver, double elevation, double relative_humidity) {
   const double h = receiver.height_m;
   if (elevation <= 0 || h < -100.0 || h > 1e4) return 0.0;
