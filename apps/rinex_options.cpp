@@ -33,9 +33,21 @@ void addRinexModelOptions(CLI::App* cmd, gnss::RinexInput& input) {
                 "E1/E5a)");
   addTwoWordOption(cmd, "--troposphere", m.troposphere, "saastamoinen", "none",
                    "RINEX: remove the a priori troposphere");
-  cmd->add_option("--carrier-smoothing", m.carrier_smoothing.window,
-                  "RINEX: smooth each code with its carrier (Hatch filter) over this many epochs; 0: off")
-      ->capture_default_str();
+  cmd->add_option("--carrier-smoothing", m.carrier_smoothing.window_s,
+                  "RINEX: smooth each code with its carrier (Hatch filter) over this window, with its unit: 600s, "
+                  "10min; 0: off")
+      ->transform(CLI::Validator(
+          [](std::string& text) {
+            const Result<double> seconds = gnss::parseSmoothingWindow(text);
+            if (!seconds.ok()) return seconds.status().message();
+            text = std::to_string(*seconds);
+            return std::string();
+          },
+          "DURATION"))
+      ->default_str("0");
+  addTwoWordOption(cmd, "--divergence-free", m.carrier_smoothing.divergence_free, "on", "off",
+                   "RINEX, with --carrier-smoothing: smooth single-frequency codes with the divergence-free carrier "
+                   "L1 + 2 (L1 - L2) / (gamma - 1) where the second carrier is tracked");
 }
 
 std::string conversionSummary(const gnss::RinexEpochSource& source) {

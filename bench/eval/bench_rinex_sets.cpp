@@ -9,7 +9,7 @@
 //   bench_rinex_sets [--sets berlin,geonet,arl1,zimm] [--kernels l2,huber,cauchy,skew,dcs] [--lag S]
 //                    [--lag-epochs N] [--problem gnss-cv] [--mask DEG] [--cn0-mask DBHZ]
 //                    [--cn0-weighting DBHZ] [--elevation-weighting on|off] [--wet-delay on|off|both]
-//                    [--carrier-smoothing N] [--verbose]
+//                    [--carrier-smoothing 600s] [--divergence-free on|off] [--verbose]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "fixlag/eval/run.hpp"
+#include "fixlag/gnss/carrier_smoothing.hpp"
 #include "fixlag/io/rinex_obs.hpp"
 #include "fixlag/plugins/plugin_loader.hpp"
 
@@ -175,7 +176,8 @@ struct Settings {
   double cn0_reference = 40;
   /// Smoother rows without the wet-delay state, with it, or both (static sets only for "both").
   std::string wet_delay = "both";
-  int carrier_smoothing = 0;  ///< Hatch window, epochs; 0: off
+  double carrier_smoothing_s = 0;  ///< Hatch window, s; 0: off
+  bool divergence_free = false;
   bool verbose = false;
 };
 
@@ -192,7 +194,8 @@ Figures runOne(const SetCase& c, const std::string& problem, const std::string& 
   in.model.cn0_mask_dbhz = st.cn0_mask;
   in.model.elevation_weighting = st.elevation_weighting;
   in.model.cn0_weighting_reference_dbhz = st.cn0_reference;
-  in.model.carrier_smoothing.window = st.carrier_smoothing;
+  in.model.carrier_smoothing.window_s = st.carrier_smoothing_s;
+  in.model.carrier_smoothing.divergence_free = st.divergence_free;
   o.rinex = in;
   o.data_path = c.obs;
   o.problem = problem;
@@ -251,13 +254,20 @@ int main(int argc, char** argv) {
     else if (a == "--cn0-weighting" && has) st.cn0_reference = std::atof(argv[++i]);
     else if (a == "--elevation-weighting" && has) st.elevation_weighting = std::string(argv[++i]) == "on";
     else if (a == "--wet-delay" && has) st.wet_delay = argv[++i];
-    else if (a == "--carrier-smoothing" && has) st.carrier_smoothing = std::atoi(argv[++i]);
+    else if (a == "--carrier-smoothing" && has) {
+      const Result<double> w = gnss::parseSmoothingWindow(argv[++i]);
+      if (!w.ok()) {
+        std::fprintf(stderr, "--carrier-smoothing: %s\n", w.status().message().c_str());
+        return 2;
+      }
+      st.carrier_smoothing_s = *w;
+    } else if (a == "--divergence-free" && has) st.divergence_free = std::string(argv[++i]) == "on";
     else if (a == "--verbose") st.verbose = true;
     else {
       std::fprintf(stderr,
                    "usage: %s [--sets a,b] [--kernels k1,k2] [--lag S] [--lag-epochs N] [--problem P] [--mask DEG] "
                    "[--cn0-mask DBHZ] [--cn0-weighting DBHZ] [--elevation-weighting on|off] [--wet-delay on|off|both] "
-                   "[--carrier-smoothing N] [--verbose]\n",
+                   "[--carrier-smoothing 600s] [--divergence-free on|off] [--verbose]\n",
                    argv[0]);
       return 2;
     }
@@ -268,10 +278,10 @@ int main(int argc, char** argv) {
   }
   DefaultKernelRegistry loaded = makeDefaultKernelRegistry();
   std::printf("problem %s, lag max(%.0f s, %d intervals), elevation mask %.0f deg, C/N0 mask %.0f dBHz, elevation "
-              "weighting %s, C/N0 weighting below %.0f dBHz, carrier smoothing %d epochs; errors m: 2D median / RMSE / p95 / max | 3D median / "
+              "weighting %s, C/N0 weighting below %.0f dBHz, carrier smoothing %.0f s%s; errors m: 2D median / RMSE / p95 / max | 3D median / "
               "RMSE / p95 / max | share of observation epochs solved\n\n",
               st.problem.c_str(), st.lag, st.lag_epochs, st.mask_deg, st.cn0_mask, st.elevation_weighting ? "on" : "off",
-              st.cn0_reference, st.carrier_smoothing);
+              st.cn0_reference, st.carrier_smoothing_s, st.divergence_free ? " (divergence-free)" : "");
   std::printf("| set | solution | 2D med / RMSE / p95 / max | 3D med / RMSE / p95 / max | solved |\n|---|---|---|---|---|\n");
   for (const SetCase& c : allCases(sets)) {
     const Figures fix = runOne(c, "spp", "cauchy", st, false, loaded.registry);

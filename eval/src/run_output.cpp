@@ -80,7 +80,8 @@ nlohmann::json summaryJson(const RunResult& r) {
                             {"cn0_mask_dbhz", in.model.cn0_mask_dbhz},
                             {"elevation_weighting", in.model.elevation_weighting},
                             {"cn0_weighting_reference_dbhz", in.model.cn0_weighting_reference_dbhz},
-                            {"carrier_smoothing_window", in.model.carrier_smoothing.window},
+                            {"carrier_smoothing_window_s", in.model.carrier_smoothing.window_s},
+                            {"carrier_smoothing_divergence_free", in.model.carrier_smoothing.divergence_free},
                             {"odometry", r.options.odometry_path ? nlohmann::json(*r.options.odometry_path)
                                                                  : nlohmann::json(nullptr)}};
     if (const auto& c = r.rinex_conversion)

@@ -74,6 +74,13 @@ std::optional<double> carrierOfCode(const io::ObservationHeader& header, const i
   return v.value * kSpeedOfLight / *f;
 }
 
+// The carrier frequency of a BeiDou code: B1I for "C2I", RINEX 3.02's
+// "C1I"/"C1Q" and RINEX 2's "C2"; the code's band otherwise (B1C for "C1P").
+double beidouCodeFrequency(const std::string& code) {
+  if (code.size() < 2 || code == "C2" || code == "C1I" || code == "C1Q") return 1561.098e6;
+  return carrierFrequency('C', code[1]).value_or(1561.098e6);
+}
+
 }  // namespace
 
 int textSystemCode(char system) {
@@ -98,6 +105,9 @@ RinexPseudoranges::RinexPseudoranges(const SatelliteEphemerides& ephemerides, co
       glonass_channels_(glonass_channels),
       origin_(options_.time_origin),
       smoother_(options_.carrier_smoothing) {
+  if (const io::IonosphereCoefficients* bds = glonass_channels_ ? glonass_channels_->ionosphere("BDS") : nullptr;
+      bds && bds->has_alpha && bds->has_beta && ionosphere_)
+    beidou_ionosphere_ = bds;
   if (header_.has_approx_position)
     receiver_ = Eigen::Vector3d(header_.approx_position[0], header_.approx_position[1], header_.approx_position[2]);
 }
@@ -126,6 +136,7 @@ Epoch RinexPseudoranges::convert(const io::ObservationEpoch& epoch) {
     GpsSeconds transmitted;
     char system;
     int prn;
+    std::string code;
   };
   std::vector<Candidate> candidates;
   for (const auto& sat : epoch.satellites) {
@@ -167,6 +178,15 @@ Epoch RinexPseudoranges::convert(const io::ObservationEpoch& epoch) {
         const double gamma = frequencyRatioSquared(sat.system);
         carrier = second_carrier ? std::optional<double>((gamma * *carrier - *second_carrier) / (gamma - 1.0))
                                  : std::nullopt;
+      } else if (carrier && options_.carrier_smoothing.divergence_free && code[1] == '1') {
+        // Φ1 − Φ2 = (γ − 1) I1 + ambiguities: Φ1 + 2 (Φ1 − Φ2) / (γ − 1) carries +I1, as the code does.
+        std::string df_code;
+        if (presentCode(header_, sat, options_.codes_second, df_code) >= 0) {
+          if (const auto second_carrier = carrierOfCode(header_, sat, df_code, channel, lost_lock)) {
+            const double gamma = frequencyRatioSquared(sat.system);
+            carrier = *carrier + 2.0 * (*carrier - *second_carrier) / (gamma - 1.0);
+          }
+        }
       }
       const long before = smoother_.smoothed();
       raw = smoother_.smooth(sat.system, sat.prn, t_rx, raw, carrier, lost_lock);
@@ -181,6 +201,7 @@ Epoch RinexPseudoranges::convert(const io::ObservationEpoch& epoch) {
     Candidate c;
     c.system = sat.system;
     c.prn = sat.prn;
+    c.code = code;
     c.state = tx->state;
     c.transmitted = tx->time;
     PseudorangeRecord& r = c.record;
@@ -237,15 +258,21 @@ Epoch RinexPseudoranges::convert(const io::ObservationEpoch& epoch) {
         r.variance /= s * s;
       }
       if (options_.troposphere) r.pseudorange -= saastamoinenDelay(geo, look.elevation);
-      if (options_.ionosphere && ionosphere_ && !options_.ionosphere_free) {
-        double iono = klobucharDelay(ionosphere_->alpha, ionosphere_->beta, geo, look, c.transmitted);
-        if (c.system == 'R') {
-          const double f = *carrierFrequency('R', '1', glonassChannel(c.prn));
+      if (options_.ionosphere && !options_.ionosphere_free) {
+        if (c.system == 'C' && beidou_ionosphere_) {
+          // BDS's own coefficients give the B1I delay; another band scales by (f_B1I / f)².
+          const double f = beidouCodeFrequency(c.code);
+          r.pseudorange -= beidouKlobucharDelay(beidou_ionosphere_->alpha, beidou_ionosphere_->beta, geo, look,
+                                                c.transmitted) *
+                           (1561.098e6 / f) * (1561.098e6 / f);
+        } else if (ionosphere_) {
+          double iono = klobucharDelay(ionosphere_->alpha, ionosphere_->beta, geo, look, c.transmitted);
+          double f = 1575.42e6;
+          if (c.system == 'R') f = *carrierFrequency('R', '1', glonassChannel(c.prn));
+          else if (c.system == 'C') f = beidouCodeFrequency(c.code);
           iono *= (1575.42e6 / f) * (1575.42e6 / f);
-        } else if (c.system == 'C') {
-          iono *= (1575.42e6 / 1561.098e6) * (1575.42e6 / 1561.098e6);  // B1I
+          r.pseudorange -= iono;
         }
-        r.pseudorange -= iono;
       }
     }
     if (r.cn0_dbhz > 0) {

@@ -262,6 +262,13 @@ TEST(CliRunRinex, OptionErrors) {
   r = fixlag("run --obs '" + nav + "' --nav '" + nav + "'");  // navigation as observations
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("file_type"), std::string::npos) << r.err;
+  // The smoothing window takes its unit; a bare count (the old epochs) is refused.
+  for (const std::string bad : {"20", "-5s", "10h", "nan", "inf s"}) {
+    r = fixlag("run --obs '" + obs + "' --nav '" + nav + "' --carrier-smoothing '" + bad + "'");
+    EXPECT_NE(r.status, 0) << bad;
+    EXPECT_NE(r.err.find("--carrier-smoothing"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("600s or 10min"), std::string::npos) << r.err;
+  }
 }
 
 TEST(CliRunRinex, InspectReadsRinexObservations) {

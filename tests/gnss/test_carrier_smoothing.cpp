@@ -34,7 +34,7 @@ Arc makeArc(int epochs, double sigma, unsigned seed) {
 }
 
 TEST(CarrierSmoothing, WhileTheWindowFillsItIsTheCarrierPlusTheArcsMeanCodeMinusCarrier) {
-  CarrierSmoother smoother({.window = 50});
+  CarrierSmoother smoother({.window_s = 50 * 30.0});
   const Arc a = makeArc(40, 2.0, 1);
   double sum = 0;
   for (int k = 0; k < 40; ++k) {
@@ -49,7 +49,7 @@ TEST(CarrierSmoothing, WhileTheWindowFillsItIsTheCarrierPlusTheArcsMeanCodeMinus
 TEST(CarrierSmoothing, FullWindowLeavesTheExponentialAveragesNoise) {
   const int window = 20;
   const double sigma = 1.5;
-  CarrierSmoother smoother({.window = window});
+  CarrierSmoother smoother({.window_s = window * 1.0});
   const Arc a = makeArc(6000, sigma, 7);
   double sq = 0;
   long n = 0;
@@ -64,8 +64,46 @@ TEST(CarrierSmoothing, FullWindowLeavesTheExponentialAveragesNoise) {
   EXPECT_NEAR(std::sqrt(sq / n), expected, 0.15 * expected);
 }
 
+// A window in seconds is the same time constant at any rate: white code
+// noise comes out with σ / sqrt(2 T/Δt − 1) at 1 Hz and at 5 Hz, and on an
+// irregular 0.2/0.3 s spacing each step's weight is Δt / T (checked against
+// the recursion written out with that weight).
+TEST(CarrierSmoothing, WindowInSecondsHoldsItsTimeConstantAtEveryRate) {
+  const double window_s = 20, sigma = 1.5;
+  for (double dt : {1.0, 0.2}) {
+    CarrierSmoother smoother({.window_s = window_s});
+    const Arc a = makeArc(20000, sigma, 11);
+    double sq = 0;
+    long n = 0;
+    for (int k = 0; k < 20000; ++k) {
+      const double s = smoother.smooth('G', 3, dt * k, a.code[k], a.carrier[k], false);
+      if (k * dt >= 5 * window_s) {
+        sq += (s - a.range[k]) * (s - a.range[k]);
+        ++n;
+      }
+    }
+    const double expected = sigma / std::sqrt(2.0 * window_s / dt - 1.0);
+    EXPECT_NEAR(std::sqrt(sq / n), expected, 0.15 * expected) << "dt " << dt;
+  }
+  CarrierSmoother smoother({.window_s = 2.0});
+  const Arc a = makeArc(200, sigma, 5);
+  double t = 0, expected = 0;
+  for (int k = 0; k < 200; ++k) {
+    const double dt = (k % 2) ? 0.3 : 0.2;
+    if (k > 0) t += dt;
+    const double s = smoother.smooth('R', 4, t, a.code[k], a.carrier[k], false);
+    if (k == 0) {
+      expected = a.code[0];
+    } else {
+      const double w = std::max(1.0 / (k + 1), dt / 2.0);  // filling: 1/k; then Δt / T
+      expected = w * a.code[k] + (1 - w) * (expected + a.carrier[k] - a.carrier[k - 1]);
+    }
+    EXPECT_NEAR(s, expected, 1e-6) << "epoch " << k;
+  }
+}
+
 TEST(CarrierSmoothing, RestartsAtLossOfLockSlipAndGap) {
-  CarrierSmoother smoother({.window = 100, .max_gap_s = 60, .slip_threshold_m = 15});
+  CarrierSmoother smoother({.window_s = 100, .max_gap_s = 60, .slip_threshold_m = 15});
   const Arc a = makeArc(60, 1.0, 3);
   // Epochs 0-19 one arc, 20 flagged loss of lock, 30 an unflagged slip of
   // 100 L1 cycles, 40 after a 90 s gap: each restarts with the raw code and
@@ -93,10 +131,10 @@ TEST(CarrierSmoothing, RestartsAtLossOfLockSlipAndGap) {
 }
 
 TEST(CarrierSmoothing, WithoutACarrierOrWhenOffTheCodeIsKept) {
-  CarrierSmoother off({.window = 0});
+  CarrierSmoother off({.window_s = 0});
   EXPECT_DOUBLE_EQ(off.smooth('G', 1, 0, 2.1e7, 2.1e7 - 5, false), 2.1e7);
   EXPECT_DOUBLE_EQ(off.smooth('G', 1, 1, 2.1e7 + 3, 2.1e7 - 5, false), 2.1e7 + 3);
-  CarrierSmoother on({.window = 10});
+  CarrierSmoother on({.window_s = 10});
   on.smooth('G', 1, 0, 2.1e7, 2.1e7 - 5, false);
   EXPECT_DOUBLE_EQ(on.smooth('G', 1, 1, 2.1e7 + 1, std::nullopt, false), 2.1e7 + 1);
   // The carrier's return starts a new arc.
@@ -107,9 +145,25 @@ TEST(CarrierSmoothing, WithoutACarrierOrWhenOffTheCodeIsKept) {
 
 TEST(CarrierSmoothing, OptionsAreValidated) {
   EXPECT_TRUE(CarrierSmoothingOptions{}.validate().ok());
-  EXPECT_FALSE(CarrierSmoothingOptions{.window = -1}.validate().ok());
-  EXPECT_FALSE((CarrierSmoothingOptions{.window = 10, .max_gap_s = 0}.validate().ok()));
-  EXPECT_FALSE((CarrierSmoothingOptions{.window = 10, .slip_threshold_m = std::nan("")}.validate().ok()));
+  EXPECT_FALSE(CarrierSmoothingOptions{.window_s = -1}.validate().ok());
+  EXPECT_FALSE(CarrierSmoothingOptions{.window_s = std::nan("")}.validate().ok());
+  EXPECT_FALSE(CarrierSmoothingOptions{.window_s = INFINITY}.validate().ok());
+  EXPECT_FALSE((CarrierSmoothingOptions{.window_s = 10, .max_gap_s = 0}.validate().ok()));
+  EXPECT_FALSE((CarrierSmoothingOptions{.window_s = 10, .slip_threshold_m = std::nan("")}.validate().ok()));
+}
+
+TEST(CarrierSmoothing, WindowIsWrittenWithItsUnit) {
+  EXPECT_DOUBLE_EQ(*parseSmoothingWindow("600s"), 600.0);
+  EXPECT_DOUBLE_EQ(*parseSmoothingWindow("2.5s"), 2.5);
+  EXPECT_DOUBLE_EQ(*parseSmoothingWindow("10min"), 600.0);
+  EXPECT_DOUBLE_EQ(*parseSmoothingWindow("0"), 0.0);
+  EXPECT_DOUBLE_EQ(*parseSmoothingWindow("0s"), 0.0);
+  for (const std::string bad : {"20", "", "s", "-1s", "10 s", "10sec", "1e400s", "nans", "0x10s", "10m"}) {
+    const Result<double> r = parseSmoothingWindow(bad);
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_NE(r.status().message().find("600s or 10min"), std::string::npos);
+    EXPECT_NE(r.status().message().find("'" + bad + "'"), std::string::npos);
+  }
 }
 
 TEST(SignalFrequency, BandsOfEverySystem) {

@@ -82,7 +82,7 @@ TEST(RinexPseudoranges, CarrierSmoothingOfZimmsIonosphereFreeRangesIsUnbiasedAnd
   raw.ionosphere_free = true;
   raw.elevation_mask_deg = 10;
   PseudorangeModelOptions smoothed = raw;
-  smoothed.carrier_smoothing.window = 20;
+  smoothed.carrier_smoothing.window_s = 600;  // 20 epochs of 30 s
   ASSERT_TRUE(smoothed.validate().ok());
 
   const auto nav = io::loadRinexNav(kZimm + "brdc0010.21n");

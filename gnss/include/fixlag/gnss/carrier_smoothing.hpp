@@ -1,5 +1,8 @@
 // Carrier smoothing of the code (Hatch filter): per satellite,
-//   S_k = P_k / n + (n - 1) / n · (S_{k-1} + Φ_k − Φ_{k-1}),  n = min(k, window),
+//   S_k = P_k / n + (n - 1) / n · (S_{k-1} + Φ_k − Φ_{k-1}),
+//   n = min(k, max(1, T / Δt_k)),
+// k the epochs in the arc, T the window in seconds and Δt_k the time since
+// the satellite's previous epoch: the same time constant at 30 s and 5 Hz,
 // the code P and carrier Φ in metres of the same signal or of the same
 // combination (the ionosphere-free one has no code-carrier divergence;
 // single-frequency smoothing carries twice the ionosphere's change over the
@@ -11,6 +14,7 @@
 
 #include <map>
 #include <optional>
+#include <string>
 #include <utility>
 
 #include "fixlag/common/status.hpp"
@@ -18,18 +22,31 @@
 namespace fixlag::gnss {
 
 struct CarrierSmoothingOptions {
-  /// Hatch window, epochs (the code's weight never falls below 1/window); 0: off.
-  int window = 0;
+  /// Hatch window, s (the code's weight never falls below Δt / window_s,
+  /// nor below 1/k in the arc's first k epochs); 0: off.
+  double window_s = 0;
+  /// Single-frequency codes smoothed with the divergence-free carrier
+  /// Φ1 + 2 (Φ1 − Φ2) / (γ − 1) (γ = (f1/f2)², the second carrier of the
+  /// system's ionosphere-free pair), which follows the code's ionosphere
+  /// instead of its opposite, where the second carrier is tracked (used by
+  /// RinexPseudoranges; the smoother takes whatever carrier it is given).
+  bool divergence_free = false;
   /// An arc restarts after a gap longer than this, s.
   double max_gap_s = 60;
   /// An arc restarts when P − Φ differs from the arc's mean by more, m
   /// (a cycle slip the receiver did not flag, or a code fault).
   double slip_threshold_m = 15;
 
-  bool enabled() const { return window > 0; }
+  bool enabled() const { return window_s > 0; }
   /// Says which option is out of range.
   Status validate() const;
 };
+
+/// A smoothing window as written on a command line: a number with its unit,
+/// "600s", "10min" or "0" (off). A bare number other than 0 is refused (the
+/// window used to be a count of epochs; a unit keeps old scripts from
+/// silently meaning seconds).
+Result<double> parseSmoothingWindow(const std::string& text);
 
 class CarrierSmoother {
  public:
@@ -48,7 +65,7 @@ class CarrierSmoother {
  private:
   struct Arc {
     double t = 0, smoothed = 0, carrier = 0;
-    int n = 0;  ///< epochs in the arc (capped at the window)
+    long n = 0;  ///< epochs in the arc
   };
   CarrierSmoothingOptions options_;
   std::map<std::pair<char, int>, Arc> arcs_;

@@ -40,7 +40,11 @@ struct PseudorangeModelOptions {
       {'G', {"C1W", "P1", "C1C", "C1"}}, {'R', {"C1P", "P1", "C1C", "C1"}}, {'E', {"C1C", "C1X", "C1"}}};
   std::map<char, std::vector<std::string>> codes_second = {
       {'G', {"C2W", "P2", "C2L", "C2X", "C2"}}, {'R', {"C2P", "P2", "C2C", "C2"}}, {'E', {"C5Q", "C5X", "C5"}}};
-  bool ionosphere = true;   ///< Klobuchar from the navigation files' GPS coefficients (single frequency)
+  /// Broadcast ionosphere (single frequency): GPS's Klobuchar coefficients
+  /// for GPS, Galileo, QZSS, GLONASS (scaled by (f_L1/f)²) and BeiDou; BeiDou
+  /// with its own BDSA/BDSB model when the navigation files carry them.
+  /// Galileo's NeQuick-G is not implemented (docs/gnss_frontend.md).
+  bool ionosphere = true;
   bool troposphere = true;  ///< Saastamoinen, standard atmosphere
   bool group_delay = true;  ///< TGD / BGD of the broadcast record
   double elevation_mask_deg = 0;  ///< ranges below are left out
@@ -100,7 +104,9 @@ struct ConversionStats {
 
 class RinexPseudoranges {
  public:
-  /// `ionosphere`: the Klobuchar coefficients (nullptr: no ionosphere model).
+  /// `ionosphere`: the GPS Klobuchar coefficients (nullptr: no ionosphere
+  /// model). `glonass_channels`: the broadcast records, for GLONASS
+  /// channels and the BeiDou ionosphere coefficients (BDSA/BDSB).
   RinexPseudoranges(const SatelliteEphemerides& ephemerides, const io::ObservationHeader& header,
                     PseudorangeModelOptions options = {}, const io::IonosphereCoefficients* ionosphere = nullptr,
                     const BroadcastEphemerides* glonass_channels = nullptr);
@@ -119,6 +125,8 @@ class RinexPseudoranges {
   PseudorangeModelOptions options_;
   const io::IonosphereCoefficients* ionosphere_;
   const BroadcastEphemerides* glonass_channels_;
+  /// BDSA/BDSB of the navigation files, when they carry both (BeiDou's own model).
+  const io::IonosphereCoefficients* beidou_ionosphere_ = nullptr;
   std::optional<GpsSeconds> origin_;
   std::optional<Eigen::Vector3d> receiver_;
   CarrierSmoother smoother_;
