@@ -119,6 +119,84 @@ TEST(RinexPseudoranges, CarrierSmoothingOfZimmsIonosphereFreeRangesIsUnbiasedAnd
               spread, n, before.median_3d, after.median_3d);
 }
 
+// Single-frequency carrier smoothing carries twice the ionosphere's change
+// (the carrier advances by −ΔI where the code does by +ΔI); the
+// divergence-free carrier L1 + 2 (L1 − L2) / (γ − 1) does not. Between the
+// two, ZIMM's smoothed C1 ranges (600 s, 2 h) must differ by exactly
+//   D_k = (n − 1) / n · (D_{k−1} − 2 ΔI_k),   n = min(k, 600 s / Δt),
+// ΔI the change of the geometry-free carrier (L1 − L2) / (γ − 1), computed
+// here from the file's raw carriers (arcs restarted where the receiver
+// flags loss of lock on either).
+TEST(RinexPseudoranges, DivergenceFreeSmoothingRemovesTwiceTheIonospheresChange) {
+  if (!std::filesystem::exists(kZimm + "zimm0010.21o")) GTEST_SKIP() << kZimm << " is absent";
+  PseudorangeModelOptions plain_options;
+  plain_options.systems = "G";
+  plain_options.elevation_mask_deg = 10;
+  plain_options.carrier_smoothing.window_s = 600;
+  PseudorangeModelOptions df_options = plain_options;
+  df_options.carrier_smoothing.divergence_free = true;
+  ASSERT_TRUE(df_options.validate().ok());
+  const auto nav = io::loadRinexNav(kZimm + "brdc0010.21n");
+  ASSERT_TRUE(nav.ok());
+  BroadcastEphemerides eph;
+  eph.add(*nav);
+  io::RinexObsReader reader(kZimm + "zimm0010.21o");
+  ASSERT_TRUE(reader.ok());
+  const io::ObservationHeader& h = reader.header();
+  const int l1 = h.typeIndex('G', "L1"), l2 = h.typeIndex('G', "L2");
+  ASSERT_GE(l1, 0);
+  ASSERT_GE(l2, 0);
+  RinexPseudoranges plain(eph, h, plain_options), df(eph, h, df_options);
+  const double gamma = (1575.42 / 1227.60) * (1575.42 / 1227.60);
+  struct Model {
+    double t = 0, iono = 0, d = 0;
+    long k = 0;
+  };
+  std::map<int, Model> model;
+  long compared = 0, matched = 0;
+  double largest = 0;
+  io::ObservationEpoch epoch;
+  for (int e = 0; e < 240 && reader.next(epoch) == io::ReadStatus::kOk; ++e) {
+    const double t = toGpst(epoch.time, h.time_system);
+    const Epoch a = plain.convert(epoch), b = df.convert(epoch);
+    for (const auto& sat : epoch.satellites) {
+      if (sat.system != 'G') continue;
+      const auto& v1 = sat.values[static_cast<std::size_t>(l1)];
+      const auto& v2 = sat.values[static_cast<std::size_t>(l2)];
+      if (!v1.present || !v2.present) {
+        model.erase(sat.prn);
+        continue;
+      }
+      const double iono =
+          (v1.value * kSpeedOfLight / 1575.42e6 - v2.value * kSpeedOfLight / 1227.60e6) / (gamma - 1.0);
+      auto it = model.find(sat.prn);
+      if (it == model.end() || (v1.lli & 1) || (v2.lli & 1) || t - it->second.t > 60) {
+        model[sat.prn] = Model{t, iono, 0.0, 1};
+      } else {
+        Model& m = it->second;
+        ++m.k;
+        const double n = std::max(1.0, std::min(static_cast<double>(m.k), 600.0 / (t - m.t)));
+        m.d = (n - 1.0) / n * (m.d - 2.0 * (iono - m.iono));
+        m.t = t;
+        m.iono = iono;
+      }
+      for (const auto& ra : a.pseudoranges)
+        for (const auto& rb : b.pseudoranges)
+          if (ra.satellite_id == sat.prn && rb.satellite_id == sat.prn) {
+            ++compared;
+            const double d = ra.pseudorange - rb.pseudorange;
+            largest = std::max(largest, std::abs(d));
+            if (std::abs(d - model[sat.prn].d) < 0.01) ++matched;
+          }
+    }
+  }
+  ASSERT_GT(compared, 1500);
+  EXPECT_GT(largest, 0.3);  // the divergence is there to be removed
+  EXPECT_GT(matched, 0.98 * compared) << matched << " of " << compared;
+  std::printf("ZIMM L1, 2 h, 600 s: plain - divergence-free up to %.2f m; %ld of %ld ranges within 1 cm of the "
+              "closed form\n", largest, matched, compared);
+}
+
 // ARL1 hour b with the day's SP3 orbits and clocks and the L1/L2
 // ionosphere-free combination of P1/P2: single-epoch fixes against GPSTk's
 // PRSolve on the same data (its per-epoch solutions, extracted from
