@@ -16,11 +16,15 @@ line-of-sight part, the variances, elevations, and the ranges only one
 file has.
 
     scripts/compare_inputs.py A.txt B.txt GT.txt
-    scripts/compare_inputs.py A.txt B.txt GT.txt --shift IN OUT [--sign -1]
+    scripts/compare_inputs.py A.txt B.txt GT.txt --shift IN OUT [--sign -1] [--scale 0]
+        [--drop R11] [--add R11] [--odometry FILE]
 
---shift writes IN with every range moved by sign x its satellite's mean
-(a diagnostic: with sign +1 on B's ranges, B carries A's per-satellite
-constants). --self-test makes B from A with known per-satellite offsets,
+--shift writes IN with every range moved by sign x scale x its satellite's
+mean (a diagnostic: with sign +1 on B's ranges, B carries A's per-satellite
+constants; --scale 0 copies it unchanged), without the ranges of --drop
+satellites, with B's ranges of --add satellites, and with the odom3 lines
+of --odometry merged in by time (each line's time written as the first
+file's for the same 0.01 s, so the text reader puts them into one epoch). --self-test makes B from A with known per-satellite offsets,
 a per-epoch clock and moved satellite positions, and checks they come back.
 """
 import argparse
@@ -116,15 +120,41 @@ def offsets(per):
     return {k: mean(s["res"]) for k, s in per.items()}
 
 
-def shift_file(inp, out, off, sign):
-    with open(inp) as f, open(out, "w") as o:
-        for line in f:
-            w = line.split()
-            if len(w) >= 11 and w[0] == "pseudorange3":
-                w[2] = repr(float(w[2]) + sign * off.get(satellite_key(int(w[8]), int(w[7])), 0.0))
-                o.write(" ".join(w) + "\n")
-            else:
-                o.write(line)
+def parse_satellite(name):
+    return ({"G": 1, "R": 4, "E": 8, "C": 32, "J": 16}[name[0]], int(name[1:]))
+
+
+def shift_file(inp, out, off, sign, drop=(), add_from=None, add=(), odometry=None):
+    """Writes inp's pseudorange3 (and odom3) lines, shifted, filtered, merged by time."""
+    rows, canonical = [], {}
+
+    def take(path, source, keep):
+        with open(path) as f:
+            for n, line in enumerate(f):
+                w = line.split()
+                if not w or w[0] not in ("pseudorange3", "odom3"):
+                    continue
+                if w[0] == "pseudorange3":
+                    if len(w) < 11:
+                        continue
+                    key = satellite_key(int(w[8]), int(w[7]))
+                    if not keep(key):
+                        continue
+                    w[2] = repr(float(w[2]) + sign * off.get(key, 0.0))
+                elif source != 2:
+                    continue
+                t = round(float(w[1]), 2)
+                w[1] = canonical.setdefault(t, w[1])
+                rows.append((float(w[1]), 0 if w[0] == "odom3" else 1, source, n, " ".join(w) + "\n"))
+
+    take(inp, 0, lambda k: k not in drop)
+    if add_from:
+        take(add_from, 1, lambda k: k in add)
+    if odometry:
+        take(odometry, 2, lambda k: False)
+    rows.sort()
+    with open(out, "w") as o:
+        o.writelines(r[4] for r in rows)
 
 
 def self_test():
@@ -166,6 +196,10 @@ def main():
     ap.add_argument("files", nargs="*", help="A B TRUTH")
     ap.add_argument("--shift", nargs=2, metavar=("IN", "OUT"), help="write IN with the per-satellite means applied")
     ap.add_argument("--sign", type=float, default=1.0)
+    ap.add_argument("--scale", type=float, default=1.0, help="times the means (0: none)")
+    ap.add_argument("--drop", action="append", default=[], help="leave this satellite out (G12, R11)")
+    ap.add_argument("--add", action="append", default=[], help="add B's ranges of this satellite")
+    ap.add_argument("--odometry", help="merge this file's odom3 lines")
     ap.add_argument("--self-test", action="store_true")
     args = ap.parse_args()
     if args.self_test:
@@ -184,7 +218,9 @@ def main():
         print(f"| {name} | {len(s['res'])} | {mean(s['el']):.1f} | {mean(s['pos']):.2f} | {mean(s['los']):.2f} | "
               f"{mean(s['res']):+.2f} / {spread(s['res']):.2f} | {mean(s['var_a']):.0f} / {mean(s['var_b']):.0f} |")
     if args.shift:
-        shift_file(args.shift[0], args.shift[1], offsets(per), args.sign)
+        shift_file(args.shift[0], args.shift[1], offsets(per), args.sign * args.scale,
+                   {parse_satellite(x) for x in args.drop}, args.files[1], {parse_satellite(x) for x in args.add},
+                   args.odometry)
     return 0
 
 
