@@ -114,5 +114,6 @@
 #include "fixlag/gnss/signal_transmission.hpp"
 #include "fixlag/gnss/single_epoch_fix.hpp"
 #include "fixlag/gnss/skew_adaptation.hpp"
+#include "fixlag/gnss/standstill_vote.hpp"
 #include "fixlag/gnss/start_window.hpp"
 #include "fixlag/gnss/zenith_wet_delay.hpp"
