@@ -74,7 +74,7 @@ void printHuman(const eval::RunResult& r) {
     const eval::AutoFitSummary& a = r.auto_fit;
     std::cout << "  auto kernel: " << a.attempted << " fits, " << a.fitted << " improved the likelihood ("
               << a.too_few << " too few residuals, " << a.no_spread << " all equal, " << a.failed << " failed, "
-              << a.not_improved << " not improved); fit " << std::fixed << std::setprecision(1) << a.fit_us_mean
+              << a.not_improved << " not improved; " << a.unsettled << " not attempted, unsettled); fit " << std::fixed << std::setprecision(1) << a.fit_us_mean
               << " us mean, " << a.fit_us_max << " us max; epoch p50 " << a.latency_us_p50_fit << " us with a fit, "
               << a.latency_us_p50_no_fit << " us without\n  last mixture: auto:" << a.mixture << '\n';
   }

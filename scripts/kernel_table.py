@@ -35,6 +35,8 @@ def main():
     ap.add_argument("--auto", default="auto", help="spec of the adaptive kernel")
     ap.add_argument("--json", help="write the rows here too")
     ap.add_argument("--markdown", help="write docs/kernels.md's median and mean tables here")
+    ap.add_argument("--fixed-from", help="run only the --auto kernel; the fixed kernels' figures are this rows "
+                                         "JSON's (of an earlier --json with the same drives)")
     ap.add_argument("--sweep-args", default="",
                     help="more fixlag sweep options for every kernel, e.g. '--start-window 0 --lock-in-guard off "
                          "--skew-adaptation off' (the fixed kernels without the hand-set rules)")
@@ -48,6 +50,11 @@ def main():
         return
     if not (a.fixlag and a.out and a.drive):
         ap.error("--fixlag, --out and --drive are needed (or --render)")
+    fixed_rows = {}
+    if a.fixed_from:
+        with open(a.fixed_from) as f:
+            for r in json.load(f):
+                fixed_rows[label(r)] = {k: v for k, v in r["kernels"].items() if k in FIXED}
     rows = []
     for d in a.drive:
         name, rest = d.split("=", 1)
@@ -60,7 +67,8 @@ def main():
                     lv = ",".join(x for x in levels.split(",") if float(x) != 0)
                 if not lv:
                     continue
-                j = sweep(a.fixlag, data, problem, lv, seed, FIXED + [a.auto], out, a.sweep_args.split())
+                kernels = [a.auto] if a.fixed_from else FIXED + [a.auto]
+                j = sweep(a.fixlag, data, problem, lv, seed, kernels, out, a.sweep_args.split())
                 by = {}
                 for c in j["cells"]:
                     by.setdefault(c["fault_level"], {})[c["kernel"]] = c
@@ -71,6 +79,10 @@ def main():
                         e2, e3 = c.get("errors_2d"), c.get("errors_3d")
                         row["kernels"][k] = None if not e2 else {
                             "med2": e2["median"], "mean2": e2["mean"], "med3": e3["median"], "mean3": e3["mean"]}
+                    if a.fixed_from:
+                        if label(row) not in fixed_rows:
+                            sys.exit(f"--fixed-from has no row {label(row)}")
+                        row["kernels"].update(fixed_rows[label(row)])
                     rows.append(row)
                     print_row(row, a.auto)
     if a.json:

@@ -227,6 +227,7 @@ class SmootherRun {
     AutoFitSummary& s = result_.auto_fit;
     s.mixture = a->mixture().toSpecParameters();
     const gnss::AutoFitEvent& ev = a->lastEvent();
+    if (ev.unsettled) ++s.unsettled;
     if (!ev.due) return;
     out.auto_fit = true;
     ++s.attempted;

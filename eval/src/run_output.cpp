@@ -120,6 +120,7 @@ nlohmann::json summaryJson(const RunResult& r) {
     j["auto_fit"] = {{"attempted", a.attempted},       {"fitted", a.fitted},
                      {"too_few", a.too_few},           {"no_spread", a.no_spread},
                      {"failed", a.failed},             {"not_improved", a.not_improved},
+                     {"unsettled", a.unsettled},
                      {"fit_us_mean", a.fit_us_mean},   {"fit_us_max", a.fit_us_max},
                      {"latency_us_p50_fit", a.latency_us_p50_fit},
                      {"latency_us_p50_no_fit", a.latency_us_p50_no_fit},

@@ -1,5 +1,6 @@
 #include "fixlag/gnss/auto_adaptation.hpp"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -28,6 +29,8 @@ AutoAdaptation::AutoAdaptation(const AutoAdaptationOptions& options, const Kerne
   every_ = options_.enabled ? static_cast<int>(kernel.params.scalar("every")) : 0;
   options_.fit.min_residuals = static_cast<std::size_t>(kernel.params.scalar("min"));
   max_leverage_ = kernel.params.scalar("loo");
+  settle_ = kernel.params.scalar("settle");
+  options_.fit.bounds.min_inlier_sigma = kernel.params.scalar("smin");
 }
 
 AutoFitEvent AutoAdaptation::fit(const std::vector<double>& residuals) {
@@ -121,12 +124,19 @@ void AutoAdaptation::accept(const Smoother& smoother) {
   const auto start = std::chrono::steady_clock::now();
   // The newest epochs first, until max_residuals are read.
   residuals_.clear();
+  changes_.clear();
   cov_key_ = 0;  // covariances change with every update
   std::size_t end = ids_.size();
   for (std::size_t k = epoch_sizes_.size(); k > 0 && residuals_.size() < options_.max_residuals; --k) {
     const std::size_t begin = end - epoch_sizes_[k - 1];
-    for (std::size_t i = begin; i < end; ++i)
-      if (const auto e = residualOf(ids_[i], smoother)) residuals_.push_back(*e);
+    for (std::size_t i = begin; i < end; ++i) {
+      Entry& entry = ids_[i];
+      if (const auto e = residualOf(entry, smoother)) {
+        residuals_.push_back(*e);
+        if (std::isfinite(entry.last) && std::isfinite(*e)) changes_.push_back(std::abs(*e - entry.last));
+        entry.last = *e;
+      }
+    }
     end = begin;
   }
   // The oldest epochs whose pseudoranges have all left the window are dropped.
@@ -137,8 +147,23 @@ void AutoAdaptation::accept(const Smoother& smoother) {
     if (any) break;
     dropOldestEpoch();
   }
+  double change = std::numeric_limits<double>::quiet_NaN();
+  if (!changes_.empty()) {
+    const auto mid = changes_.begin() + static_cast<std::ptrdiff_t>(changes_.size() / 2);
+    std::nth_element(changes_.begin(), mid, changes_.end());
+    change = *mid;
+  }
   const double read_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+  // Not settled: no residual read twice yet, or the median one moved more than `settle`.
+  if (settle_ > 0 && !(change <= settle_)) {
+    ++counts_.unsettled;
+    last_.unsettled = true;
+    last_.residual_change = change;
+    last_.microseconds = read_us;
+    return;
+  }
   last_ = fit(residuals_);
+  last_.residual_change = change;
   last_.microseconds += read_us;
 }
 

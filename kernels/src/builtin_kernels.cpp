@@ -150,7 +150,12 @@ Status KernelRegistry::addBuiltins() {
       {"min", {kAutoDefaultMinResiduals}, "residuals a fit needs (fewer: keep the last parameters)", false},
       {"loo", {kAutoDefaultMaxLeverage},
        "the fit reads leave-one-out residuals e/(1-h), h the factor's leverage capped at this (0: plain residuals)",
-       false}};
+       false},
+      {"settle", {kAutoDefaultSettle},
+       "a fit is due only when the window's residuals have settled: the median change of a range's whitened residual "
+       "since the last fit due is at most this (sigma units; 0: always)",
+       false},
+      {"smin", {kAutoDefaultMinInlierSigma}, "lower bound of the fitted inlier sigma (sigma units)", false}};
   au.family = KernelFamily::kMixture;
   au.flags = {false, false, false};
   add(std::move(au), [](const KernelParams& p) -> Result<RobustKernelPtr> {
@@ -163,6 +168,9 @@ Status KernelRegistry::addBuiltins() {
       return Status::invalidArgument("min must be a whole number >= 2");
     const double loo = p.scalar("loo");
     if (!(loo >= 0 && loo <= 0.99)) return Status::invalidArgument("loo must be in [0, 0.99]");
+    const double settle = p.scalar("settle"), smin = p.scalar("smin");
+    if (!(settle >= 0) || !std::isfinite(settle)) return Status::invalidArgument("settle must be a finite number >= 0");
+    if (!(smin > 0 && smin <= 5)) return Status::invalidArgument("smin must be in (0, 5] (the inlier sigma's upper bound is 5)");
     return RobustKernelPtr(std::make_shared<const MixtureKernel>(std::move(*m)));
   });
 

@@ -4,6 +4,7 @@
 // policies stay off for it.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <random>
 
@@ -130,6 +131,80 @@ TEST(AutoAdaptation, LeverageIsCappedAtLoo) {
   ASSERT_EQ(a.lastFitResiduals().size(), 2u);
   EXPECT_NEAR(a.lastFitResiduals()[0], (x_hat - 1.0) / 0.1 / 0.5, 1e-6);
   EXPECT_NEAR(a.lastFitResiduals()[1], (1.0 - 0.0) / 1.0, 1e-6);  // leverage 1/101: against the other alone
+}
+
+// One scalar x measured 8 times (σ = 2) in the first epoch; later epochs
+// add nothing but a prior that moves x̂ (the weighted mean, computed
+// here). Every pseudorange's whitened residual moves by Δx̂/σ: the gate
+// must see that change and attempt no fit until it falls below `settle`.
+TEST(AutoAdaptation, NoFitUntilTheResidualsHaveSettled) {
+  const KernelRegistry reg = KernelRegistry::withBuiltins();
+  AutoAdaptation a({}, *reg.create("auto:every=1:min=2:settle=0.5"));
+  SmootherOptions options;
+  options.lag = 100;
+  auto smoother = makeIncrementalSmoother(options).value();
+  const Key x = symbol('x', 0);
+  const double sigma = 2.0;
+  const std::vector<double> z{1.0, -2.0, 0.5, 3.0, -1.0, 2.0, 0.0, -0.5};
+  UpdateRequest req;
+  req.addVector(x, Eigen::VectorXd::Constant(1, 0.0), 0.0);
+  for (double v : z) req.addFactor(std::make_shared<PriorFactor>(x, Eigen::VectorXd::Constant(1, v), NoiseModel::isotropic(1, sigma)));
+  UpdateResult r = smoother->update(req);
+  ASSERT_TRUE(r.ok()) << r.message;
+  for (std::size_t i = 0; i < z.size(); ++i) a.addFactor(r.factor_ids[i]);
+  a.accept(*smoother);
+  // Nothing read twice yet: not settled.
+  EXPECT_TRUE(a.lastEvent().unsettled);
+  EXPECT_FALSE(a.lastEvent().due);
+  EXPECT_TRUE(std::isnan(a.lastEvent().residual_change));
+
+  // The mean of z with a prior of precision p at m: x̂ = (Σz/σ² + p·m)/(n/σ² + p).
+  const double sum = 0.0 + 1.0 - 2.0 + 0.5 + 3.0 - 1.0 + 2.0 + 0.0 - 0.5, n = 8;
+  double x_prev = sum / n;
+  double prior_precision = 0, prior_num = 0;
+  auto pull = [&](double target, double prior_sigma) {
+    UpdateRequest q;
+    q.addFactor(std::make_shared<PriorFactor>(x, Eigen::VectorXd::Constant(1, target), NoiseModel::isotropic(1, prior_sigma)));
+    ASSERT_TRUE(smoother->update(q).ok());
+    prior_precision += 1 / (prior_sigma * prior_sigma);
+    prior_num += target / (prior_sigma * prior_sigma);
+    a.accept(*smoother);
+  };
+  pull(20.0, 0.5);  // x̂ moves by several σ
+  double x_now = (sum / (sigma * sigma) + prior_num) / (n / (sigma * sigma) + prior_precision);
+  ASSERT_NEAR((*smoother->estimate(x))[0], x_now, 1e-6);
+  EXPECT_NEAR(a.lastEvent().residual_change, std::abs(x_now - x_prev) / sigma, 1e-6);
+  EXPECT_GT(a.lastEvent().residual_change, 0.5);
+  EXPECT_TRUE(a.lastEvent().unsettled);
+  EXPECT_FALSE(a.lastEvent().due);
+  x_prev = x_now;
+  pull(x_now, 100.0);  // a prior at the estimate moves it by nothing
+  x_now = (sum / (sigma * sigma) + prior_num) / (n / (sigma * sigma) + prior_precision);
+  EXPECT_NEAR(a.lastEvent().residual_change, std::abs(x_now - x_prev) / sigma, 1e-6);
+  EXPECT_LT(a.lastEvent().residual_change, 0.5);
+  EXPECT_FALSE(a.lastEvent().unsettled);
+  EXPECT_TRUE(a.lastEvent().due);
+  EXPECT_EQ(a.counts().unsettled, 2);
+  EXPECT_EQ(a.counts().attempted, 1);
+}
+
+// Inliers narrower than `smin`: the fit stops the inlier σ at that bound;
+// with the default bound it recovers their σ.
+TEST(AutoAdaptation, InlierSigmaIsBoundedBelowBySmin) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> zn(0, 1);
+  std::vector<double> e;
+  for (int i = 0; i < 3000; ++i) e.push_back(u(rng) < 0.8 ? 0.5 * zn(rng) : -6 + 2 * zn(rng));
+  const KernelRegistry reg = KernelRegistry::withBuiltins();
+  AutoAdaptation free_fit({}, *reg.create("auto:w=0.75,0.2,0.05:s=1,3,30:mu=0,-3,0"));
+  ASSERT_EQ(free_fit.fit(e).outcome, MixtureFitOutcome::kFitted);
+  EXPECT_NEAR(free_fit.mixture().components[0].sigma, 0.5, 0.04);
+  AutoAdaptation bounded({}, *reg.create("auto:w=0.75,0.2,0.05:s=1,3,30:mu=0,-3,0:smin=0.8"));
+  ASSERT_EQ(bounded.fit(e).outcome, MixtureFitOutcome::kFitted);
+  EXPECT_NEAR(bounded.mixture().components[0].sigma, 0.8, 1e-9);
+  EXPECT_FALSE(reg.create("auto:smin=0").ok());
+  EXPECT_FALSE(reg.create("auto:settle=-1").ok());
 }
 
 TEST(AutoAdaptation, OptionsAreChecked) {

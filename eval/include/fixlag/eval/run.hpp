@@ -221,6 +221,7 @@ struct RetainedPeak {
 /// The `auto` kernel's online fits over a run (all zero without `auto`).
 struct AutoFitSummary {
   long attempted = 0, fitted = 0, too_few = 0, no_spread = 0, failed = 0, not_improved = 0;
+  long unsettled = 0;  ///< fits due but not attempted: the residuals had not settled (`settle`)
   double fit_us_mean = 0, fit_us_max = 0;  ///< the fit alone (residuals read, ML fit, kernel made)
   /// Median latency (EpochOutcome::latency_us) of epochs with a fit and of
   /// the solved epochs without one: what a fit adds to its epoch.

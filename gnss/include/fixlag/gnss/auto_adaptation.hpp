@@ -7,12 +7,16 @@
 // likelihood leaves the last good mixture in place. Epochs with no fit due
 // only store their factor ids, in rings that, once warm, allocate nothing.
 // With the kernel's `loo` > 0 the fit reads leave-one-out residuals (see
-// residualOf()). The hand-set policies (start window, lock-in guard, skew
+// residualOf()). With `settle` > 0 a fit is due only once the estimate has
+// settled: while it still moves (a start far off, a jump), the window's
+// residuals measure the estimate's error, not the ranges', and a mixture
+// fitted to them makes a kernel that holds the wrong estimate. The hand-set policies (start window, lock-in guard, skew
 // adaptation) do not apply to `auto`: the fit replaces them
 // (docs/robustness.md).
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -54,6 +58,12 @@ struct AutoAdaptationOptions {
 /// What the last accept() did.
 struct AutoFitEvent {
   bool due = false;  ///< a fit was attempted at this epoch
+  /// A fit was due but the window had not settled (the kernel's `settle`):
+  /// none was attempted and the last good mixture stays.
+  bool unsettled = false;
+  /// The median |change| of a range's whitened residual since the last fit
+  /// due (NaN: none read at both).
+  double residual_change = 0;
   MixtureFitOutcome outcome = MixtureFitOutcome::kFailed;
   std::size_t residuals = 0;
   double microseconds = 0;  ///< reading the residuals, the fit and making the kernel
@@ -62,6 +72,7 @@ struct AutoFitEvent {
 /// Counts over a run.
 struct AutoFitCounts {
   long attempted = 0, fitted = 0, too_few = 0, no_spread = 0, failed = 0, not_improved = 0;
+  long unsettled = 0;  ///< fits due but not attempted: the window had not settled
 };
 
 class AutoAdaptation {
@@ -103,6 +114,7 @@ class AutoAdaptation {
   struct Entry {
     FactorId id = 0;
     std::shared_ptr<const Factor> gaussian;
+    double last = std::numeric_limits<double>::quiet_NaN();  ///< its residual at the last fit due
   };
   /// The residual of `e` as the fit reads it: leave-one-out when the
   /// kernel's `loo` is > 0 (see the .cpp); none when it left the window.
@@ -112,6 +124,8 @@ class AutoAdaptation {
   Ring<std::uint32_t> epoch_sizes_;     ///< ids per epoch, oldest first
   std::uint32_t open_ = 0;              ///< ids of the epoch not yet accepted
   std::vector<double> residuals_;       ///< a fit's input, reused
+  std::vector<double> changes_;         ///< |residual changes| since the last fit due, reused
+  double settle_ = 0;                   ///< the kernel's `settle`
   double max_leverage_ = 0;             ///< the kernel's `loo`
   Key cov_key_ = 0;                     ///< the variable whose covariance is cached in cov_
   Eigen::MatrixXd cov_;

@@ -17,6 +17,7 @@ class Ring {
   std::size_t capacity() const { return storage_.size(); }
   /// i-th value from the oldest (i < size()).
   const T& operator[](std::size_t i) const { return storage_[(head_ + i) % storage_.size()]; }
+  T& operator[](std::size_t i) { return storage_[(head_ + i) % storage_.size()]; }
   const T& front() const { return (*this)[0]; }
 
   void push_back(T v) {

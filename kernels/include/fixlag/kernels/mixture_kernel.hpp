@@ -56,6 +56,8 @@ inline const std::vector<double> kAutoDefaultDofs{0.0, 0.0, 0.0};
 inline constexpr double kAutoDefaultEvery = 10;
 inline constexpr double kAutoDefaultMinResiduals = 40;
 inline constexpr double kAutoDefaultMaxLeverage = 0;
+inline constexpr double kAutoDefaultSettle = 0;
+inline constexpr double kAutoDefaultMinInlierSigma = 0.3;
 
 /// The mixture of an `auto` kernel's parameters (w, s, mu, defaults filled
 /// in): fails (invalid argument) when the lists differ in length or the
