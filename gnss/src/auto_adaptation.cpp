@@ -31,6 +31,10 @@ AutoAdaptation::AutoAdaptation(const AutoAdaptationOptions& options, const Kerne
   max_leverage_ = kernel.params.scalar("loo");
   settle_ = kernel.params.scalar("settle");
   options_.fit.bounds.min_inlier_sigma = kernel.params.scalar("smin");
+  // MAP: the start mixture is the prior, held for every fit (not the last fit's).
+  prior_strength_ = kernel.params.scalar("prior");
+  prior_fade_ = kernel.params.scalar("fade");
+  if (prior_strength_ > 0) options_.fit.prior = mixture_.components;
 }
 
 AutoFitEvent AutoAdaptation::fit(const std::vector<double>& residuals) {
@@ -38,6 +42,9 @@ AutoFitEvent AutoAdaptation::fit(const std::vector<double>& residuals) {
   AutoFitEvent ev;
   ev.due = true;
   ev.residuals = residuals.size();
+  // The k-th fit's prior weighs prior / k^fade residuals.
+  if (prior_strength_ > 0)
+    options_.fit.prior_strength = prior_strength_ / std::pow(static_cast<double>(counts_.attempted + 1), prior_fade_);
   const MixtureFitResult r = fitErrorMixture(residuals, mixture_, options_.fit);
   ev.outcome = r.outcome;
   ++counts_.attempted;

@@ -155,7 +155,12 @@ Status KernelRegistry::addBuiltins() {
        "a fit is due only when the window's residuals have settled: the median change of a range's whitened residual "
        "since the last fit due is at most this (sigma units; 0: always)",
        false},
-      {"smin", {kAutoDefaultMinInlierSigma}, "lower bound of the fitted inlier sigma (sigma units)", false}};
+      {"smin", {kAutoDefaultMinInlierSigma}, "lower bound of the fitted inlier sigma (sigma units)", false},
+      {"prior", {kAutoDefaultPrior},
+       "MAP fit: a prior at the start mixture (w, s, mu, tau) that weighs as much as this many residuals (0: ML)",
+       false},
+      {"fade", {kAutoDefaultPriorFade},
+       "the prior's weight at the k-th fit is prior / k^fade (0: constant; 1: it fades as fits accumulate)", false}};
   au.family = KernelFamily::kMixture;
   au.flags = {false, false, false};
   add(std::move(au), [](const KernelParams& p) -> Result<RobustKernelPtr> {
@@ -170,6 +175,10 @@ Status KernelRegistry::addBuiltins() {
     if (!(loo >= 0 && loo <= 0.99)) return Status::invalidArgument("loo must be in [0, 0.99]");
     const double settle = p.scalar("settle"), smin = p.scalar("smin");
     if (!(settle >= 0) || !std::isfinite(settle)) return Status::invalidArgument("settle must be a finite number >= 0");
+    const double prior = p.scalar("prior");
+    if (!(prior >= 0) || !std::isfinite(prior)) return Status::invalidArgument("prior must be a finite number >= 0");
+    const double fade = p.scalar("fade");
+    if (!(fade >= 0 && fade <= 4)) return Status::invalidArgument("fade must be in [0, 4]");
     if (!(smin > 0 && smin <= 5)) return Status::invalidArgument("smin must be in (0, 5] (the inlier sigma's upper bound is 5)");
     return RobustKernelPtr(std::make_shared<const MixtureKernel>(std::move(*m)));
   });

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <numeric>
@@ -211,6 +212,8 @@ Status ErrorMixtureFitOptions::validate() const {
   if (max_evaluations < 1) return Status::invalidArgument("error mixture fit: max_evaluations must be >= 1");
   if (!(relative_tolerance > 0)) return Status::invalidArgument("error mixture fit: relative_tolerance must be > 0");
   if (!(max_abs_residual > 0)) return Status::invalidArgument("error mixture fit: max_abs_residual must be > 0");
+  if (!(prior_strength >= 0) || !finite(prior_strength))
+    return Status::invalidArgument("error mixture fit: prior_strength must be finite and >= 0");
   return Status::success();
 }
 
@@ -365,16 +368,39 @@ MixtureFitResult fitErrorMixture(const std::vector<double>& residuals, const Err
     std::vector<double> x = likelihood.pack(start);
     for (std::size_t i = 0; i < x.size(); ++i) x[i] = std::clamp(x[i], lower[i], upper[i]);
     r.start_nll = start.meanNegativeLogLikelihood(e);
+    // The prior's parameters (clamped like the start's) and its weight per residual.
+    std::vector<double> x_prior;
+    double lambda = 0;
+    if (options.prior_strength > 0 && !options.prior.empty()) {
+      ErrorMixture prior{options.prior};
+      if (prior.components.size() != start.components.size() || !prior.validate().ok()) return r;  // kFailed
+      x_prior = likelihood.pack(prior);
+      for (std::size_t i = 0; i < x_prior.size(); ++i) x_prior[i] = std::clamp(x_prior[i], lower[i], upper[i]);
+      lambda = options.prior_strength / static_cast<double>(e.size());
+    }
+    auto penalty = [&](const std::vector<double>& xv, std::vector<double>* grad) {
+      double p = 0;
+      for (std::size_t i = 0; i < x_prior.size(); ++i) {
+        const double d = xv[i] - x_prior[i];
+        p += 0.5 * lambda * d * d;
+        if (grad) (*grad)[i] += lambda * d;
+      }
+      return p;
+    };
+    r.start_objective = r.start_nll + penalty(x, nullptr);
 
     // The best point evaluated: NLopt may stop with an exception (round-off)
     // after it has already found a better one.
     struct Context {
       const MixtureLikelihood* likelihood;
       const std::vector<double>* residuals;
+      const std::function<double(const std::vector<double>&, std::vector<double>*)>* penalty;
       std::vector<double> best_x;
       double best = std::numeric_limits<double>::infinity();
       int evaluations = 0;
-    } context{&likelihood, &e, x, std::numeric_limits<double>::infinity(), 0};
+    };
+    const std::function<double(const std::vector<double>&, std::vector<double>*)> penalty_fn = penalty;
+    Context context{&likelihood, &e, &penalty_fn, x, std::numeric_limits<double>::infinity(), 0};
     nlopt::opt opt(nlopt::LD_LBFGS, static_cast<unsigned>(x.size()));
     opt.set_lower_bounds(lower);
     opt.set_upper_bounds(upper);
@@ -386,7 +412,8 @@ MixtureFitResult fitErrorMixture(const std::vector<double>& residuals, const Err
           auto* c = static_cast<Context*>(data);
           ++c->evaluations;
           std::vector<double> g;
-          const double f = c->likelihood->value(xv, *c->residuals, grad.empty() ? nullptr : &g);
+          double f = c->likelihood->value(xv, *c->residuals, grad.empty() ? nullptr : &g);
+          f += (*c->penalty)(xv, grad.empty() ? nullptr : &g);
           if (!grad.empty()) grad = g;
           if (finite(f) && f < c->best) {
             c->best = f;
@@ -415,16 +442,20 @@ MixtureFitResult fitErrorMixture(const std::vector<double>& residuals, const Err
     const double nll = fitted.meanNegativeLogLikelihood(e);
     if (!finite(nll) || !fitted.validate().ok()) {
       r.nll = r.start_nll;
+      r.objective = r.start_objective;
       return r;
     }
-    if (!(nll < r.start_nll - 1e-12)) {
+    const double objective = nll + penalty(context.best_x, nullptr);
+    if (!(objective < r.start_objective - 1e-12)) {
       r.outcome = MixtureFitOutcome::kNotImproved;
       r.nll = r.start_nll;
+      r.objective = r.start_objective;
       return r;
     }
     r.outcome = MixtureFitOutcome::kFitted;
     r.mixture = fitted;
     r.nll = nll;
+    r.objective = objective;
     return r;
   } catch (...) {
     r.outcome = MixtureFitOutcome::kFailed;

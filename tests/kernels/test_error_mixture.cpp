@@ -362,5 +362,54 @@ TEST(AutoKernel, TakesStudentComponentsByNuAndRefusesBadOnes) {
     EXPECT_NEAR(again->kernel->rho(e), direct.rho(e), 1e-3 * (1 + direct.rho(e)));
 }
 
+// The MAP fit's objective, computed here: mean NLL + (S/n)·½‖x − x_prior‖²
+// in the fit's parameters (MixtureLikelihood::pack).
+double mapObjective(const ErrorMixture& m, const ErrorMixture& prior, const std::vector<double>& e, double strength) {
+  const MixtureLikelihood l(prior, ErrorMixtureBounds{});
+  const std::vector<double> x = l.pack(m), x0 = l.pack(prior);
+  double p = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) p += 0.5 * (x[i] - x0[i]) * (x[i] - x0[i]);
+  return m.meanNegativeLogLikelihood(e) + strength / static_cast<double>(e.size()) * p;
+}
+
+TEST(ErrorMixtureFit, MapFitMinimizesThePenalizedLikelihoodBetweenThePriorAndTheMlFit) {
+  // 60 residuals from a mixture far from the prior (inlier 0.5 wide, 40 % late).
+  const ErrorMixture truth = mixture({{0.6, 0.0, 0.5}, {0.4, -6.0, 2.0}});
+  const ErrorMixture prior = mixture({{0.9, 0.0, 1.0}, {0.1, -3.0, 3.0}});
+  const std::vector<double> e = draw(truth, 60, 31);
+  ErrorMixtureFitOptions ml;
+  ml.min_residuals = 20;
+  const MixtureFitResult r_ml = fitErrorMixture(e, prior, ml);
+  ASSERT_EQ(r_ml.outcome, MixtureFitOutcome::kFitted);
+  ErrorMixtureFitOptions map = ml;
+  map.prior = prior.components;
+  map.prior_strength = 60;  // the prior weighs as much as the data
+  const MixtureFitResult r_map = fitErrorMixture(e, prior, map);
+  ASSERT_EQ(r_map.outcome, MixtureFitOutcome::kFitted);
+  EXPECT_NEAR(r_map.objective, mapObjective(r_map.mixture, prior, e, 60), 1e-9);
+  EXPECT_NEAR(r_map.start_objective, prior.meanNegativeLogLikelihood(e), 1e-12);  // the start is the prior
+  // No better point than the fit's among the ML fit, the prior and the truth.
+  EXPECT_LE(r_map.objective, mapObjective(r_ml.mixture, prior, e, 60) + 1e-7);
+  EXPECT_LE(r_map.objective, mapObjective(prior, prior, e, 60) + 1e-7);
+  EXPECT_LE(r_map.objective, mapObjective(truth, prior, e, 60) + 1e-7);
+  // Each parameter of the MAP fit lies between the prior's and the ML fit's.
+  const double s_ml = r_ml.mixture.components[0].sigma, s_map = r_map.mixture.components[0].sigma;
+  EXPECT_LT(s_ml, s_map);
+  EXPECT_LT(s_map, 1.0);
+  EXPECT_GT(r_map.nll, r_ml.nll);  // the prior costs likelihood
+  // With no strength it is the ML fit; with an overwhelming one the prior.
+  map.prior_strength = 0;
+  EXPECT_NEAR(fitErrorMixture(e, prior, map).mixture.components[0].sigma, s_ml, 1e-12);
+  map.prior_strength = 1e9;
+  const MixtureFitResult r_hold = fitErrorMixture(e, prior, map);
+  EXPECT_NE(r_hold.outcome, MixtureFitOutcome::kFailed);
+  EXPECT_NEAR(r_hold.mixture.components[0].sigma, 1.0, 1e-3);
+  EXPECT_NEAR(r_hold.mixture.components[1].mean, -3.0, 1e-3);
+  // A prior of another structure is refused (kFailed, the start kept).
+  map.prior_strength = 60;
+  map.prior = gaussianStart().components;
+  EXPECT_EQ(fitErrorMixture(e, prior, map).outcome, MixtureFitOutcome::kFailed);
+}
+
 }  // namespace
 }  // namespace fixlag

@@ -126,6 +126,7 @@ class AutoAdaptation {
   std::vector<double> residuals_;       ///< a fit's input, reused
   std::vector<double> changes_;         ///< |residual changes| since the last fit due, reused
   double settle_ = 0;                   ///< the kernel's `settle`
+  double prior_strength_ = 0, prior_fade_ = 0;  ///< the kernel's `prior` and `fade`
   double max_leverage_ = 0;             ///< the kernel's `loo`
   Key cov_key_ = 0;                     ///< the variable whose covariance is cached in cov_
   Eigen::MatrixXd cov_;

@@ -85,6 +85,15 @@ struct ErrorMixtureFitOptions {
   /// Residuals beyond this |e| are clamped to it, so that one absurd value
   /// cannot stretch a component beyond its bound.
   double max_abs_residual = 1e4;
+  /// MAP instead of ML when > 0 and `prior` is set: the objective adds
+  /// (prior_strength / n)·½‖x − x_prior‖² to the mean NLL of the n
+  /// residuals, x the fit's parameters (log weight ratios, log sigmas, free
+  /// means, log delays; MixtureLikelihood) and x_prior those of `prior` (of
+  /// the same structure as the start). A window of few residuals then moves
+  /// the mixture little from the prior; prior_strength residuals weigh as
+  /// much as the prior does.
+  double prior_strength = 0;
+  std::vector<MixtureComponent> prior;  ///< empty: no prior (ML)
 
   Status validate() const;
 };
@@ -103,6 +112,9 @@ struct MixtureFitResult {
   ErrorMixture mixture;          ///< the fitted mixture, or the start unchanged
   double start_nll = 0;          ///< mean NLL of the start on the residuals (when computed)
   double nll = 0;                ///< mean NLL of `mixture`
+  /// The objective the fit minimized at the start and at `mixture`: the
+  /// mean NLL plus the prior's term (ErrorMixtureFitOptions::prior_strength).
+  double start_objective = 0, objective = 0;
   int evaluations = 0;
   bool fitted() const { return outcome == MixtureFitOutcome::kFitted; }
 };
