@@ -31,6 +31,7 @@ AutoAdaptation::AutoAdaptation(const AutoAdaptationOptions& options, const Kerne
   max_leverage_ = kernel.params.scalar("loo");
   settle_ = kernel.params.scalar("settle");
   options_.fit.bounds.min_inlier_sigma = kernel.params.scalar("smin");
+  options_.fit.bounds.max_weight_ratio = kernel.params.scalar("wmax");
   // MAP: the start mixture is the prior, held for every fit (not the last fit's).
   prior_strength_ = kernel.params.scalar("prior");
   prior_fade_ = kernel.params.scalar("fade");

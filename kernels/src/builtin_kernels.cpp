@@ -159,6 +159,8 @@ Status KernelRegistry::addBuiltins() {
       {"prior", {kAutoDefaultPrior},
        "MAP fit: a prior at the start mixture (w, s, mu, tau) that weighs as much as this many residuals (0: ML)",
        false},
+      {"wmax", {kAutoDefaultMaxWeightRatio},
+       "each outlier component's weight is at most this times the inlier's (0: 1000)", false},
       {"fade", {kAutoDefaultPriorFade},
        "the prior's weight at the k-th fit is prior / k^fade (0: constant; 1: it fades as fits accumulate)", false}};
   au.family = KernelFamily::kMixture;
@@ -177,6 +179,8 @@ Status KernelRegistry::addBuiltins() {
     if (!(settle >= 0) || !std::isfinite(settle)) return Status::invalidArgument("settle must be a finite number >= 0");
     const double prior = p.scalar("prior");
     if (!(prior >= 0) || !std::isfinite(prior)) return Status::invalidArgument("prior must be a finite number >= 0");
+    const double wmax = p.scalar("wmax");
+    if (!(wmax == 0 || (wmax >= 0.01 && wmax <= 1000))) return Status::invalidArgument("wmax must be 0 or in [0.01, 1000]");
     const double fade = p.scalar("fade");
     if (!(fade >= 0 && fade <= 4)) return Status::invalidArgument("fade must be in [0, 4]");
     if (!(smin > 0 && smin <= 5)) return Status::invalidArgument("smin must be in (0, 5] (the inlier sigma's upper bound is 5)");

@@ -202,6 +202,8 @@ Status ErrorMixtureBounds::validate() const {
   if (!(min_mean < max_late_mean && max_late_mean <= 0) || !finite(min_mean))
     return bad("need min_mean < max_late_mean <= 0, both finite");
   if (!(min_weight > 0 && min_weight < 1)) return bad("min_weight must be in (0, 1)");
+  if (!(max_weight_ratio == 0 || (max_weight_ratio > min_weight && finite(max_weight_ratio))))
+    return bad("max_weight_ratio must be 0 (1/min_weight) or finite and > min_weight");
   return Status::success();
 }
 
@@ -269,9 +271,10 @@ void MixtureLikelihood::bounds(std::vector<double>& lower, std::vector<double>& 
   lower.assign(dimension_, 0);
   upper.assign(dimension_, 0);
   const double logit = std::log(1 / bounds_.min_weight);
+  const double max_logit = bounds_.max_weight_ratio > 0 ? std::min(logit, std::log(bounds_.max_weight_ratio)) : logit;
   for (std::size_t j = 1; j < k_; ++j) {
     lower[j - 1] = -logit;
-    upper[j - 1] = logit;
+    upper[j - 1] = max_logit;
   }
   for (std::size_t j = 0; j < k_; ++j) {
     const bool late = mean_index_[j] >= 0;

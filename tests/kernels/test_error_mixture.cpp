@@ -411,5 +411,31 @@ TEST(ErrorMixtureFit, MapFitMinimizesThePenalizedLikelihoodBetweenThePriorAndThe
   EXPECT_EQ(fitErrorMixture(e, prior, map).outcome, MixtureFitOutcome::kFailed);
 }
 
+TEST(ErrorMixtureFit, MaxWeightRatioKeepsTheInlierTheBody) {
+  // 30 % inliers, 70 % late: unbounded, the fit recovers the truth (late
+  // component 2.33 times the inlier); with max_weight_ratio 1 it stops at
+  // equal weights.
+  const ErrorMixture truth = mixture({{0.3, 0.0, 0.8}, {0.7, -6.0, 2.0}});
+  const std::vector<double> e = draw(truth, 20000, 37);
+  const ErrorMixture start = mixture({{0.7, 0.0, 1.0}, {0.3, -3.0, 3.0}});
+  const MixtureFitResult free_fit = fitErrorMixture(e, start);
+  ASSERT_EQ(free_fit.outcome, MixtureFitOutcome::kFitted);
+  expectClose(free_fit.mixture, truth, 0.02, 0.08, 0.25);
+  ErrorMixtureFitOptions o;
+  o.bounds.max_weight_ratio = 1;
+  const MixtureFitResult bounded = fitErrorMixture(e, start, o);
+  ASSERT_EQ(bounded.outcome, MixtureFitOutcome::kFitted);
+  EXPECT_NEAR(bounded.mixture.components[0].weight, 0.5, 1e-6);
+  EXPECT_NEAR(bounded.mixture.components[1].weight, 0.5, 1e-6);
+  EXPECT_GT(bounded.nll, free_fit.nll);
+  o.bounds.max_weight_ratio = 1e-4;  // below min_weight
+  EXPECT_FALSE(o.validate().ok());
+  const KernelRegistry reg = KernelRegistry::withBuiltins();
+  EXPECT_TRUE(reg.create("auto:wmax=2").ok());
+  EXPECT_FALSE(reg.create("auto:wmax=-1").ok());
+  EXPECT_FALSE(reg.create("auto:prior=-1").ok());
+  EXPECT_FALSE(reg.create("auto:fade=5").ok());
+}
+
 }  // namespace
 }  // namespace fixlag

@@ -71,6 +71,10 @@ struct ErrorMixtureBounds {
   double min_delay = 0.3, max_delay = 100.0;  ///< of delayed components (MixtureComponent::delay)
   /// Each outlier's weight relative to the inlier's stays in [min_weight, 1/min_weight].
   double min_weight = 1e-3;
+  /// > 0: each outlier's weight is at most this times the inlier's (tighter
+  /// than 1/min_weight), so that the inlier stays the body of the residuals
+  /// and cannot hand that role to an outlier component. 0: 1/min_weight.
+  double max_weight_ratio = 0;
   std::vector<bool> fit_mean;  ///< per component; empty: every outlier whose start mean is < 0
 
   Status validate() const;

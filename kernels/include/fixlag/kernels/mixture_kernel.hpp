@@ -59,6 +59,7 @@ inline constexpr double kAutoDefaultMaxLeverage = 0;
 inline constexpr double kAutoDefaultSettle = 0;
 inline constexpr double kAutoDefaultPrior = 0;
 inline constexpr double kAutoDefaultPriorFade = 0;
+inline constexpr double kAutoDefaultMaxWeightRatio = 0;
 inline constexpr double kAutoDefaultMinInlierSigma = 0.3;
 
 /// The mixture of an `auto` kernel's parameters (w, s, mu, defaults filled
