@@ -4,7 +4,8 @@
 // components. An outlier component whose mean is free (ErrorMixtureBounds)
 // may move to e < 0 only: NLOS delays lengthen a range, which makes e
 // negative. The fit minimizes the mean negative log-likelihood with a
-// bounded gradient method (NLopt), warm-started from the given parameters,
+// bounded gradient method (NLopt; a MAP fit with ErrorMixtureFitOptions::prior),
+// warm-started from the given parameters,
 // and keeps those parameters when the window is degenerate or the fit does
 // not improve the likelihood.
 #pragma once
