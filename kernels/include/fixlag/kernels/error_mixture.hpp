@@ -4,7 +4,8 @@
 // components. An outlier component whose mean is free (ErrorMixtureBounds)
 // may move to e < 0 only: NLOS delays lengthen a range, which makes e
 // negative. The fit minimizes the mean negative log-likelihood with a
-// bounded gradient method (NLopt), warm-started from the given parameters,
+// bounded gradient method (NLopt; a MAP fit with ErrorMixtureFitOptions::prior),
+// warm-started from the given parameters,
 // and keeps those parameters when the window is degenerate or the fit does
 // not improve the likelihood.
 #pragma once
@@ -71,6 +72,10 @@ struct ErrorMixtureBounds {
   double min_delay = 0.3, max_delay = 100.0;  ///< of delayed components (MixtureComponent::delay)
   /// Each outlier's weight relative to the inlier's stays in [min_weight, 1/min_weight].
   double min_weight = 1e-3;
+  /// > 0: each outlier's weight is at most this times the inlier's (tighter
+  /// than 1/min_weight), so that the inlier stays the body of the residuals
+  /// and cannot hand that role to an outlier component. 0: 1/min_weight.
+  double max_weight_ratio = 0;
   std::vector<bool> fit_mean;  ///< per component; empty: every outlier whose start mean is < 0
 
   Status validate() const;
@@ -85,6 +90,15 @@ struct ErrorMixtureFitOptions {
   /// Residuals beyond this |e| are clamped to it, so that one absurd value
   /// cannot stretch a component beyond its bound.
   double max_abs_residual = 1e4;
+  /// MAP instead of ML when > 0 and `prior` is set: the objective adds
+  /// (prior_strength / n)·½‖x − x_prior‖² to the mean NLL of the n
+  /// residuals, x the fit's parameters (log weight ratios, log sigmas, free
+  /// means, log delays; MixtureLikelihood) and x_prior those of `prior` (of
+  /// the same structure as the start). A window of few residuals then moves
+  /// the mixture little from the prior; prior_strength residuals weigh as
+  /// much as the prior does.
+  double prior_strength = 0;
+  std::vector<MixtureComponent> prior;  ///< empty: no prior (ML)
 
   Status validate() const;
 };
@@ -103,6 +117,9 @@ struct MixtureFitResult {
   ErrorMixture mixture;          ///< the fitted mixture, or the start unchanged
   double start_nll = 0;          ///< mean NLL of the start on the residuals (when computed)
   double nll = 0;                ///< mean NLL of `mixture`
+  /// The objective the fit minimized at the start and at `mixture`: the
+  /// mean NLL plus the prior's term (ErrorMixtureFitOptions::prior_strength).
+  double start_objective = 0, objective = 0;
   int evaluations = 0;
   bool fitted() const { return outcome == MixtureFitOutcome::kFitted; }
 };
