@@ -6,22 +6,31 @@
 //
 // Usage: bench_ceres_window [--data FILE] [--truth FILE] [--kernels l2,huber,cauchy]
 //        [--lags 1,10,60] [--max-epochs N] [--repeats N] [--json FILE]
-//        [--iterations N] [--lm] [--check-epochs N]
+//        [--iterations N] [--lm] [--check-epochs N] [--fifo]
+//        [--fixlag-iterations N] [--relinearize-horizon S] [--reweight-threshold X]
 // --check-epochs N (default 200, 0: none): first, on the first N epochs, the
 // Ceres window with a lag longer than the data (and with lag 10 s) iterated
 // to convergence against fixlag's batch smoother; the largest filtered
 // position difference is printed.
+// --fifo: run under SCHED_FIFO priority 1 (needs CAP_SYS_NICE), so that other
+// jobs of a shared machine do not preempt the timed epochs.
+// --fixlag-iterations, --relinearize-horizon, --reweight-threshold: fixlag's
+// solver options (RunOptions), for both fixlag runs; unset: `fixlag run`'s.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <cerrno>
+#include <chrono>
 #include <ctime>
 #include <fstream>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <sched.h>
 
 #include <nlohmann/json.hpp>
 
@@ -48,6 +57,10 @@ struct Args {
   int iterations = 10;
   bool dogleg = true;
   long check_epochs = 200;
+  bool fifo = false;
+  std::optional<int> fixlag_iterations;
+  std::optional<double> relinearize_horizon;
+  std::optional<double> reweight_threshold;
 };
 
 std::vector<std::string> splitList(const std::string& s) {
@@ -66,6 +79,10 @@ bool parseArgs(int argc, char** argv, Args& a) {
     const char* v = nullptr;
     if (o == "--lm") {
       a.dogleg = false;
+      continue;
+    }
+    if (o == "--fifo") {
+      a.fifo = true;
       continue;
     }
     if (o == "--help" || o == "-h") return false;
@@ -93,6 +110,9 @@ bool parseArgs(int argc, char** argv, Args& a) {
     else if (o == "--json") a.json = std::string(v);
     else if (o == "--iterations") a.iterations = static_cast<int>(std::strtol(v, &end, 10));
     else if (o == "--check-epochs") a.check_epochs = std::strtol(v, &end, 10);
+    else if (o == "--fixlag-iterations") a.fixlag_iterations = static_cast<int>(std::strtol(v, &end, 10));
+    else if (o == "--relinearize-horizon") a.relinearize_horizon = std::strtod(v, &end);
+    else if (o == "--reweight-threshold") a.reweight_threshold = std::strtod(v, &end);
     else {
       std::fprintf(stderr, "unknown option %s\n", o.c_str());
       return false;
@@ -102,8 +122,12 @@ bool parseArgs(int argc, char** argv, Args& a) {
       return false;
     }
   }
-  if (a.repeats < 1 || a.iterations < 1 || (a.max_epochs && *a.max_epochs < 1) || a.check_epochs < 0) {
-    std::fprintf(stderr, "--repeats, --iterations, --max-epochs must be >= 1, --check-epochs >= 0\n");
+  if (a.repeats < 1 || a.iterations < 1 || (a.max_epochs && *a.max_epochs < 1) || a.check_epochs < 0 ||
+      (a.fixlag_iterations && *a.fixlag_iterations < 1) || (a.relinearize_horizon && !(*a.relinearize_horizon >= 0)) ||
+      (a.reweight_threshold && !(*a.reweight_threshold >= 0))) {
+    std::fprintf(stderr,
+                 "--repeats, --iterations, --max-epochs, --fixlag-iterations must be >= 1, --check-epochs, "
+                 "--relinearize-horizon, --reweight-threshold >= 0\n");
     return false;
   }
   return true;
@@ -115,6 +139,31 @@ double loadAverage() {
   in >> l;
   return l;
 }
+
+// Under a real-time policy (--fifo) the kernel throttles a task that runs
+// longer than sched_rt_runtime_us (0.95 s) of every second for the rest of
+// that second, a stall inside some timed epoch. So both solvers pause 5 ms
+// after every 50 ms, between epochs (outside the timed span).
+class RealtimePause {
+ public:
+  RealtimePause() {
+    const int policy = sched_getscheduler(0);
+    realtime_ = policy == SCHED_FIFO || policy == SCHED_RR;
+  }
+  void betweenEpochs() {
+    if (!realtime_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_ > std::chrono::milliseconds(50)) {
+      const timespec pause{0, 5'000'000};
+      nanosleep(&pause, nullptr);
+      last_ = std::chrono::steady_clock::now();
+    }
+  }
+
+ private:
+  bool realtime_ = false;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
 
 // ---- statistics ------------------------------------------------------------
 
@@ -200,7 +249,9 @@ CeresRun runCeres(const std::vector<Epoch>& epochs, const bench::CeresWindowOpti
                                    : epochs.size();
   out.estimates.reserve(n);
   out.latency_us.reserve(n);
+  RealtimePause pause;
   for (std::size_t i = 0; i < n; ++i) {
+    pause.betweenEpochs();
     const bench::CeresEpoch e = window.addEpoch(epochs[i]);
     if (!e.solved) {
       ++out.failed;
@@ -242,7 +293,9 @@ Options keepingOutcomes(Options o) {
 }
 
 FixlagRun runFixlag(const eval::RunOptions& options, const KernelRegistry& registry) {
-  const eval::RunResult r = eval::run(keepingOutcomes(options), registry);
+  RealtimePause pause;
+  const eval::RunResult r =
+      eval::run(keepingOutcomes(options), registry, [&pause](long) { pause.betweenEpochs(); });
   FixlagRun out;
   out.ok = r.ok;
   out.error = r.error;
@@ -330,8 +383,18 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "usage: bench_ceres_window [--data FILE] [--truth FILE] [--kernels l2,huber,cauchy] "
                  "[--lags 1,10,60] [--max-epochs N] [--repeats N] [--json FILE] [--iterations N] [--lm] "
-                 "[--check-epochs N]\n");
+                 "[--check-epochs N] [--fifo] [--fixlag-iterations N] [--relinearize-horizon S] [--reweight-threshold X]\n");
     return 2;
+  }
+  std::string scheduling = "normal (SCHED_OTHER)";
+  if (args.fifo) {
+    sched_param param{};
+    param.sched_priority = 1;
+    if (sched_setscheduler(0, SCHED_FIFO, &param) == 0)
+      scheduling = "SCHED_FIFO 1 (--fifo)";
+    else
+      std::fprintf(stderr, "note: --fifo: cannot switch to SCHED_FIFO (%s); running with the normal policy\n",
+                   std::strerror(errno));
   }
   for (const auto& k : args.kernels)
     if (!bench::makeCeresLoss(k).ok()) {
@@ -373,14 +436,19 @@ int main(int argc, char** argv) {
               args.data.c_str(), n_used, epochs.size(), duration,
               epochs.empty() ? 0.0 : double(ranges) / double(epochs.size()),
               truth_path ? truth_path->c_str() : "none", truth.size());
-  const eval::RunOptions defaults;
+  eval::RunOptions defaults;
+  if (args.fixlag_iterations) defaults.iterations = *args.fixlag_iterations;
+  if (args.relinearize_horizon) defaults.relinearize_horizon = *args.relinearize_horizon;
+  if (args.reweight_threshold) defaults.reweight_threshold = *args.reweight_threshold;
   std::printf("Ceres %s, SPARSE_NORMAL_CHOLESKY/SUITE_SPARSE, %s, <= %d iterations, 1 thread; repeats %d\n",
               CERES_VERSION_STRING, args.dogleg ? "dogleg" : "Levenberg-Marquardt", args.iterations, args.repeats);
-  std::printf("fixlag: incremental smoother, %d iteration(s) an update, relinearize horizon %g s;\n"
+  std::printf("scheduling %s\n", scheduling.c_str());
+  std::printf("fixlag: incremental smoother, %d iteration(s) an update, relinearize horizon %g s, reweight "
+              "threshold %g;\n"
               "  fixlag-pure: lock-in guard, NLOS-aware initial fix, start window, skew adaptation, restarts off;\n"
               "  fixlag-default: RunOptions' defaults: lock-in guard %s, NLOS-aware initial fix %s, start window "
               "%g s, skew adaptation %s, restart after %d failed epochs\n",
-              defaults.iterations, defaults.relinearize_horizon, defaults.lock_in_guard ? "on" : "off",
+              defaults.iterations, defaults.relinearize_horizon, defaults.reweight_threshold, defaults.lock_in_guard ? "on" : "off",
               defaults.nlos_aware_initial_fix ? "on" : "off", defaults.start_window_s,
               defaults.skew_adaptation ? "on" : "off", defaults.restart_after_failed_epochs);
 
@@ -394,6 +462,10 @@ int main(int argc, char** argv) {
                      {"strategy", args.dogleg ? "dogleg" : "levenberg-marquardt"},
                      {"max_iterations", args.iterations}};
   report["repeats"] = args.repeats;
+  report["scheduling"] = scheduling;
+  report["fixlag"] = {{"iterations", defaults.iterations},
+                      {"relinearize_horizon_s", defaults.relinearize_horizon},
+                      {"reweight_threshold", defaults.reweight_threshold}};
   report["load_average_start"] = load_start;
 
   // ---- Correctness: the converged window against fixlag's batch smoother ----
@@ -450,7 +522,7 @@ int main(int argc, char** argv) {
       co.lag = lag;
       co.max_iterations = args.iterations;
       co.dogleg = args.dogleg;
-      eval::RunOptions fo;
+      eval::RunOptions fo = defaults;
       fo.data_path = args.data;
       fo.truth_path = truth_path;
       fo.problem = "gnss-cv";
