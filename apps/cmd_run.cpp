@@ -224,9 +224,9 @@ void addRunCommand(CLI::App& app) {
   cmd->add_option("--max-epochs", a->max_epochs, "Stop after N epochs");
   cmd->add_flag("--strict", a->options.strict_reader, "Stop at the first bad input line instead of skipping it");
   cmd->add_option("--iterations", a->options.iterations,
-                  "Gauss-Newton (IRLS) iterations per update; more help redescending kernels converge")
-      ->check(CLI::Range(1, 100))
-      ->capture_default_str();
+                  "Gauss-Newton (IRLS) iterations per update, at most (an update stops once nothing moved enough "
+                  "to relinearize or re-weight); default 5 under gnss-cv, 1 under the other problems")
+      ->check(CLI::Range(1, 100));
   addTwoWordOption(cmd, "--lock-in-guard", a->options.lock_in_guard, "on", "off",
                    "on: when nearly every pseudorange is down-weighted for a while, or the estimate stays far "
                    "from the epochs' own single-epoch fixes (150 m; 90 m under gnss-cv for kernels that are not "

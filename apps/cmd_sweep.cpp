@@ -137,9 +137,8 @@ void addSweepCommand(CLI::App& app) {
   cmd->add_option("--reweight-threshold", r.reweight_threshold, "As fixlag run --reweight-threshold")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  cmd->add_option("--iterations", r.iterations, "As fixlag run --iterations")
-      ->check(CLI::Range(1, 100))
-      ->capture_default_str();
+  cmd->add_option("--iterations", r.iterations, "As fixlag run --iterations (default 5 under gnss-cv, 1 otherwise)")
+      ->check(CLI::Range(1, 100));
   cmd->add_option("--jobs", s.jobs, "Runs in parallel (worker threads)")->check(CLI::Range(1, 64))->capture_default_str();
   cmd->add_option("--out", s.out_dir, "Output directory")->capture_default_str();
   cmd->add_option("--max-epochs", opt->max_epochs, "Only the first N epochs of each run (0: all)")

@@ -437,7 +437,7 @@ int main(int argc, char** argv) {
               epochs.empty() ? 0.0 : double(ranges) / double(epochs.size()),
               truth_path ? truth_path->c_str() : "none", truth.size());
   eval::RunOptions defaults;
-  if (args.fixlag_iterations) defaults.iterations = *args.fixlag_iterations;
+  defaults.iterations = args.fixlag_iterations.value_or(eval::defaultIterations("gnss-cv"));
   if (args.relinearize_horizon) defaults.relinearize_horizon = *args.relinearize_horizon;
   if (args.reweight_threshold) defaults.reweight_threshold = *args.reweight_threshold;
   std::printf("Ceres %s, SPARSE_NORMAL_CHOLESKY/SUITE_SPARSE, %s, <= %d iterations, 1 thread; repeats %d\n",
@@ -448,7 +448,7 @@ int main(int argc, char** argv) {
               "  fixlag-pure: lock-in guard, NLOS-aware initial fix, start window, skew adaptation, restarts off;\n"
               "  fixlag-default: RunOptions' defaults: lock-in guard %s, NLOS-aware initial fix %s, start window "
               "%g s, skew adaptation %s, restart after %d failed epochs\n",
-              defaults.iterations, defaults.relinearize_horizon, defaults.reweight_threshold, defaults.lock_in_guard ? "on" : "off",
+              *defaults.iterations, defaults.relinearize_horizon, defaults.reweight_threshold, defaults.lock_in_guard ? "on" : "off",
               defaults.nlos_aware_initial_fix ? "on" : "off", defaults.start_window_s,
               defaults.skew_adaptation ? "on" : "off", defaults.restart_after_failed_epochs);
 
@@ -463,7 +463,7 @@ int main(int argc, char** argv) {
                      {"max_iterations", args.iterations}};
   report["repeats"] = args.repeats;
   report["scheduling"] = scheduling;
-  report["fixlag"] = {{"iterations", defaults.iterations},
+  report["fixlag"] = {{"iterations", *defaults.iterations},
                       {"relinearize_horizon_s", defaults.relinearize_horizon},
                       {"reweight_threshold", defaults.reweight_threshold}};
   report["load_average_start"] = load_start;

@@ -778,7 +778,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
 
   SmootherOptions smoother_options;
   smoother_options.lag = opt.lag;
-  smoother_options.iterations = opt.iterations;
+  smoother_options.iterations = opt.iterations.value_or(defaultIterations(result.problem));
   smoother_options.relinearize_horizon = opt.relinearize_horizon;
   smoother_options.reweight_threshold = opt.reweight_threshold;
   gnss::ProblemOptions problem_options{*kernel};
@@ -957,6 +957,8 @@ std::optional<std::string> defaultTruthPath(const std::string& data_path) {
   if (fs::is_regular_file(truth, ec)) return truth.string();
   return std::nullopt;
 }
+
+int defaultIterations(const std::string& problem) { return problem == "gnss-cv" ? 5 : 1; }
 
 RunResult run(const RunOptions& options, const KernelRegistry& registry, const ProgressCallback& progress,
               const EpochCallback& on_epoch) noexcept {

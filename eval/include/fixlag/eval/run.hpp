@@ -71,7 +71,10 @@ struct RunOptions {
   bool keep_outcomes = false;
   std::optional<long> max_epochs;          ///< stop after this many epochs (tests)
   bool strict_reader = false;              ///< stop at the first bad line instead of skipping it
-  int iterations = 1;                      ///< SmootherOptions::iterations (Gauss-Newton/IRLS per update)
+  /// SmootherOptions::iterations (Gauss-Newton/IRLS per update; an update
+  /// stops early once nothing needs relinearizing or re-weighting); unset:
+  /// defaultIterations(problem).
+  std::optional<int> iterations;
   /// SmootherOptions::relinearize_horizon, s (0: the whole window); only the
   /// incremental solver reads it. The default equals the default lag, so it
   /// changes nothing up to a 10 s lag and bounds the work per epoch of a
@@ -117,6 +120,14 @@ struct RunOptions {
   /// The simulator's full-state truth (`_truth.txt`): attitude errors in summary.json.
   std::optional<std::string> truth_state_path;
 };
+
+/// The iterations an update gets when RunOptions::iterations is unset: 5
+/// under gnss-cv, 1 under the other problems. gnss-cv's constant-velocity
+/// model carries little of an epoch, so one IRLS pass from the prediction
+/// leaves the newest ranges' robust weights unconverged and costs more than
+/// 2 % of the median error on deep-urban drives; gnss-odo and gnss-imu gain
+/// nothing from more (docs/ceres_baseline.md has the measurements).
+int defaultIterations(const std::string& problem);
 
 /// One epoch of the run, whole (RunResult::epochs, with RunOptions::keep_outcomes;
 /// a trajectory.csv row).
