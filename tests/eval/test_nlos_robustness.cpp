@@ -117,11 +117,13 @@ TEST(NlosRobustness, LockInGuardBringsBackALostKernel) {
 
 // gnss-cv on a data file, lag 10 s, every safeguard on; `distance` overrides
 // the guard's fix distance (unset: the problem's default).
-Errors runBerlinCv(const std::string& data, const std::string& kernel, std::optional<double> distance = {}) {
+Errors runBerlinCv(const std::string& data, const std::string& kernel, std::optional<double> distance = {},
+                   std::optional<int> iterations = {}) {
   RunOptions o = test::berlinOptions("gnss-cv", kernel, 0);
   o.max_epochs.reset();
   o.data_path = data;
   o.guard_fix_distance_m = distance;
+  o.iterations = iterations;
   return runErrors(o);
 }
 
@@ -130,10 +132,13 @@ TEST(NlosRobustness, CvGuardDistanceFitsHowFarEachKernelIsFromTheFixes) {
   // up with the clock; at the 150 m that suits gnss-odo the guard does not see
   // it (measured 73.5 m 3D median against l2's 73.7: no better than l2), at
   // gnss-cv's 90 m it does (42.1 / 50.2 m median / mean against 73.7 / 73.3).
+  // One iteration an update: gnss-cv's default of 5 keeps switch on track
+  // here by itself, even at 150 m (measured 43.9 m against l2's 73.7), and
+  // the guard is for the updates that drift all the same.
   const std::string data = faultedBerlin(0.4, 7, "cvguard");
-  const Errors l2 = runBerlinCv(data, "l2");
-  const Errors wide = runBerlinCv(data, "switch", 150.0);
-  const Errors cv = runBerlinCv(data, "switch");
+  const Errors l2 = runBerlinCv(data, "l2", {}, 1);
+  const Errors wide = runBerlinCv(data, "switch", 150.0, 1);
+  const Errors cv = runBerlinCv(data, "switch", {}, 1);
   EXPECT_GT(wide.median_3d, 0.95 * l2.median_3d) << "the draw no longer loses switch at 150 m: pick another";
   EXPECT_GT(cv.recovery_epochs, wide.recovery_epochs);
   EXPECT_LT(cv.median_3d, 0.8 * l2.median_3d);
@@ -141,8 +146,8 @@ TEST(NlosRobustness, CvGuardDistanceFitsHowFarEachKernelIsFromTheFixes) {
   EXPECT_EQ(cv.solved, 1372);
   // skew (signed) keeps 150 m: it is 20 m off, the fixes 30-80 m, and at 90 m
   // their own errors raise false alarms (measured 22.5 against 25.3 m).
-  const Errors skew = runBerlinCv(data, "skew");
-  const Errors skew_narrow = runBerlinCv(data, "skew", 90.0);
+  const Errors skew = runBerlinCv(data, "skew", {}, 1);
+  const Errors skew_narrow = runBerlinCv(data, "skew", 90.0, 1);
   EXPECT_LT(skew.median_3d, 0.92 * skew_narrow.median_3d);
   EXPECT_LT(skew.recovery_epochs, skew_narrow.recovery_epochs);
 }

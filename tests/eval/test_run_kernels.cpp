@@ -1,6 +1,7 @@
 // A short run on the Berlin drive with every kernel of the default registry,
 // on both problems and both solvers: every epoch solved with finite estimates
 // that stay near the ground truth, and the incremental and batch solvers agree.
+#include <algorithm>
 #include <cmath>
 
 #include "run_test_util.hpp"
@@ -101,6 +102,40 @@ TEST(RunKernels, AutoPicksOdometryProblemForBerlin) {
   EXPECT_EQ(resolveProblem(o), "gnss-odo");
   ASSERT_TRUE(defaultTruthPath(o.data_path).has_value());
   EXPECT_EQ(*defaultTruthPath(o.data_path), test::berlinTruth());
+}
+
+// RunOptions::iterations unset: gnss-cv updates iterate up to
+// defaultIterations("gnss-cv") times (the same run as asking for that many),
+// gnss-odo updates once; an explicit count is what the smoother gets.
+TEST(RunKernels, UnsetIterationsTakeTheProblemsDefault) {
+  const long n = 150;
+  const auto maxIterations = [](const RunResult& r) {
+    int most = 0;
+    for (const auto& e : r.epochs) most = std::max(most, e.stats.iterations);
+    return most;
+  };
+  RunOptions cv = test::berlinOptions("gnss-cv", "cauchy", n);
+  ASSERT_FALSE(cv.iterations.has_value());
+  const RunResult unset = run(cv, test::registry());
+  ASSERT_TRUE(unset.ok) << unset.error;
+  EXPECT_EQ(defaultIterations("gnss-cv"), 5);
+  EXPECT_GT(maxIterations(unset), 1);
+  EXPECT_LE(maxIterations(unset), 5);
+  cv.iterations = 5;
+  const RunResult five = run(cv, test::registry());
+  ASSERT_TRUE(five.ok) << five.error;
+  ASSERT_EQ(unset.epochs.size(), five.epochs.size());
+  for (std::size_t i = 0; i < five.epochs.size(); ++i)
+    EXPECT_EQ(unset.epochs[i].filtered, five.epochs[i].filtered) << "epoch " << i;
+  cv.iterations = 1;
+  const RunResult one = run(cv, test::registry());
+  ASSERT_TRUE(one.ok) << one.error;
+  EXPECT_EQ(maxIterations(one), 1);
+
+  const RunResult odo = run(test::berlinOptions("gnss-odo", "cauchy", n), test::registry());
+  ASSERT_TRUE(odo.ok) << odo.error;
+  EXPECT_EQ(defaultIterations("gnss-odo"), 1);
+  EXPECT_EQ(maxIterations(odo), 1);
 }
 
 TEST(RunKernels, BadOptionsAreReportedNotThrown) {
