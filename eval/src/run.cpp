@@ -698,6 +698,10 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     result.error = "the gnss::relinearization horizon must be a finite number of seconds >= 0 (0: the whole window)";
     return;
   }
+  if (opt.iterations && *opt.iterations < 1) {
+    result.error = "the iterations an update must be at least 1 (or unset: the problem's default)";
+    return;
+  }
   if (!(opt.reweight_threshold >= 0) || !std::isfinite(opt.reweight_threshold)) {
     result.error = "the re-weighting threshold must be a finite number >= 0 (0: re-weight every robust factor "
                    "every update)";

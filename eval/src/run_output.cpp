@@ -106,6 +106,9 @@ nlohmann::json summaryJson(const RunResult& r) {
   j["reweight_threshold"] = r.problem != "spp" && r.options.solver == "incremental"
                                 ? nlohmann::json(r.options.reweight_threshold)
                                 : nlohmann::json(nullptr);
+  j["iterations"] = r.problem != "spp" && r.options.solver == "incremental"
+                        ? nlohmann::json(r.options.iterations.value_or(defaultIterations(r.problem)))
+                        : nlohmann::json(nullptr);
   j["guard_fix_distance_m"] =
       r.options.guard_fix_distance_m ? nlohmann::json(*r.options.guard_fix_distance_m) : nlohmann::json(nullptr);
   j["solver"] = r.problem == "spp" ? "single-epoch" : r.options.solver;

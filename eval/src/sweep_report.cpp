@@ -240,6 +240,7 @@ nlohmann::json sweepToJson(const SweepResult& r) {
                   {"nlos_aware_initial_fix", ro.nlos_aware_initial_fix}, {"start_window_s", ro.start_window_s},
                   {"skew_adaptation", ro.skew_adaptation}, {"relinearize_horizon_s", ro.relinearize_horizon},
                   {"reweight_threshold", ro.reweight_threshold},
+                  {"iterations", ro.iterations ? nlohmann::json(*ro.iterations) : nlohmann::json(nullptr)},
                   {"nav", ro.nav_path ? nlohmann::json(*ro.nav_path) : nlohmann::json(nullptr)},
                   {"jobs", o.jobs}, {"out_dir", o.out_dir},
                   {"max_epochs", ro.max_epochs.value_or(0)}};
