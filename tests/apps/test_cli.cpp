@@ -160,6 +160,21 @@ TEST(Cli, RunJsonSurvivesABadLineThatIsNotUtf8) {
   EXPECT_NE(r.err.find("fixlag_cli_not_utf8.txt:2: field 'pseudorange'"), std::string::npos) << r.err;
 }
 
+// The summary names the iterations an update got: the problem's default
+// (gnss-cv 5, gnss-odo 1) unless --iterations says otherwise; 0 is refused.
+TEST(Cli, RunReportsTheIterationsAnUpdateGets) {
+  const auto iterations = [](const std::string& args) {
+    const CliRun r = fixlag("run --json --max-epochs 10 --data '" + kBerlin + "' " + args);
+    EXPECT_EQ(r.status, 0) << args << ": " << r.err;
+    return r.status == 0 ? nlohmann::json::parse(r.out).at("iterations") : nlohmann::json(nullptr);
+  };
+  EXPECT_EQ(iterations("--problem gnss-cv"), 5);
+  EXPECT_EQ(iterations("--problem gnss-odo"), 1);
+  EXPECT_EQ(iterations("--problem gnss-cv --iterations 2"), 2);
+  EXPECT_EQ(iterations("--problem gnss-cv --solver batch"), nullptr);
+  EXPECT_NE(fixlag("run --iterations 0 --data '" + kBerlin + "'").status, 0);
+}
+
 TEST(Cli, InspectUsesTheTruthGiven) {
   // The RTK truth has 1375 points (wc -l), three more than the _GT.txt found by default.
   const CliRun r = fixlag("inspect --json --truth '" + kData + "/Berlin_Potsdamer_Platz_RTK_GT.txt' '" + kBerlin + "'");
