@@ -706,6 +706,10 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     result.error = "the gnss::relinearization horizon must be a finite number of seconds >= 0 (0: the whole window)";
     return;
   }
+  if (opt.iterations && *opt.iterations < 1) {
+    result.error = "the iterations an update must be at least 1 (or unset: the problem's default)";
+    return;
+  }
   if (!(opt.reweight_threshold >= 0) || !std::isfinite(opt.reweight_threshold)) {
     result.error = "the re-weighting threshold must be a finite number >= 0 (0: re-weight every robust factor "
                    "every update)";
@@ -786,7 +790,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
 
   SmootherOptions smoother_options;
   smoother_options.lag = opt.lag;
-  smoother_options.iterations = opt.iterations;
+  smoother_options.iterations = opt.iterations.value_or(defaultIterations(result.problem));
   smoother_options.relinearize_horizon = opt.relinearize_horizon;
   smoother_options.reweight_threshold = opt.reweight_threshold;
   gnss::ProblemOptions problem_options{*kernel};
@@ -966,6 +970,8 @@ std::optional<std::string> defaultTruthPath(const std::string& data_path) {
   if (fs::is_regular_file(truth, ec)) return truth.string();
   return std::nullopt;
 }
+
+int defaultIterations(const std::string& problem) { return problem == "gnss-cv" ? 5 : 1; }
 
 RunResult run(const RunOptions& options, const KernelRegistry& registry, const ProgressCallback& progress,
               const EpochCallback& on_epoch) noexcept {
