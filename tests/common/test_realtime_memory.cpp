@@ -14,14 +14,14 @@
 namespace fixlag {
 namespace {
 
-long minorFaults() {
+[[maybe_unused]] long minorFaults() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_minflt;
 }
 
 // Faults taken while allocating `bytes`, writing every page and freeing it.
-long faultsToTouch(std::size_t bytes) {
+[[maybe_unused]] long faultsToTouch(std::size_t bytes) {
   const long before = minorFaults();
   auto* p = static_cast<volatile char*>(std::malloc(bytes));
   EXPECT_NE(p, nullptr);
