@@ -74,7 +74,7 @@ struct Options {
   int repeats = 1;
   bool quick = false;
   bool per_minute = false;
-  int prefault_mb = 64;  // the real-time memory set-up of each run's process (0: none)
+  int prefault_mb = 256;  // the real-time memory set-up of each run's process (0: none)
   bool fifo = false;
   std::string json_path;
   std::string plot_dir;
@@ -110,7 +110,7 @@ const char* kUsage =
     "  --quick                l2,cauchy,switch; lags 1,10,60; clean; 60 s sim drive (unless given)\n"
     "  --per-minute           also p99 and resident memory per minute of drive\n"
     "  --prefault-mb N        before the run, set malloc up as a real-time program does and touch N MB of\n"
-    "                         heap (fixlag/common/realtime_memory.hpp; default 64, 0: off): without it the\n"
+    "                         heap (fixlag/common/realtime_memory.hpp; default 256, 0: off): without it the\n"
     "                         worst updates while a long window fills are first-touch page faults\n"
     "  --updates-dir DIR      write DIR/<drive>_<problem>_<kernel>_lag<s>_f<f>_r<repeat>.csv: every epoch's\n"
     "                         latency, stage times and work (cliques, factors, weights), to find what sets p99\n"
