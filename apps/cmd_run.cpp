@@ -261,6 +261,11 @@ void addRunCommand(CLI::App& app) {
                   "horizons cost robustness to faults)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--iteration-horizon", a->options.iteration_horizon,
+                  "An update's iterations after the first relinearize and re-weight only the last S seconds "
+                  "(0: as far as --relinearize-horizon); what is older waits for the next epoch's first iteration")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--reweight-threshold", a->options.reweight_threshold,
                   "Re-weight a robust factor when its kernel weight changed by more than this times its whitened "
                   "residual (at least 1); larger is faster and further from the converged robust solution")

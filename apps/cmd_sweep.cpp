@@ -134,6 +134,9 @@ void addSweepCommand(CLI::App& app) {
   cmd->add_option("--relinearize-horizon", r.relinearize_horizon, "Seconds: as fixlag run --relinearize-horizon")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--iteration-horizon", r.iteration_horizon, "Seconds: as fixlag run --iteration-horizon")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--reweight-threshold", r.reweight_threshold, "As fixlag run --reweight-threshold")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();

@@ -71,6 +71,7 @@ struct Options {
   std::string simulator;
   std::string work_dir = (fs::temp_directory_path() / "fixlag_bench_latency").string();
   double relinearize_horizon = eval::RunOptions{}.relinearize_horizon;
+  double iteration_horizon = eval::RunOptions{}.iteration_horizon;
   int repeats = 1;
   bool quick = false;
   bool per_minute = false;
@@ -106,6 +107,7 @@ const char* kUsage =
     "  --sim-seed N           simulator seed (default 7)\n"
     "  --work-dir DIR         simulated drives (cached) and faulted copies (default $TMPDIR/fixlag_bench_latency)\n"
     "  --relinearize-horizon S  as fixlag run (default 10)\n"
+    "  --iteration-horizon S    as fixlag run (default: fixlag run's)\n"
     "  --repeats N            N runs per configuration, every figure the median of the N\n"
     "  --quick                l2,cauchy,switch; lags 1,10,60; clean; 60 s sim drive (unless given)\n"
     "  --per-minute           also p99 and resident memory per minute of drive\n"
@@ -207,12 +209,13 @@ Result<Options> parseOptions(int argc, char** argv) {
       (a == "--lags" ? o.lags : o.faults) = *l;
       lags_given |= a == "--lags";
       faults_given |= a == "--faults";
-    } else if (a == "--duration" || a == "--relinearize-horizon" || a == "--fault-sigma" || a == "--fault-seed" ||
+    } else if (a == "--duration" || a == "--relinearize-horizon" || a == "--iteration-horizon" || a == "--fault-sigma" || a == "--fault-seed" ||
                a == "--sim-seed" || a == "--repeats" || a == "--prefault-mb") {
       const auto v = number();
       if (!v) return v.status();
       if (a == "--duration") o.duration = *v, duration_given = true;
       else if (a == "--relinearize-horizon") o.relinearize_horizon = *v;
+      else if (a == "--iteration-horizon") o.iteration_horizon = *v;
       else if (a == "--fault-sigma") o.fault_sigma = *v;
       else if (a == "--fault-seed") o.fault_seed = static_cast<std::uint64_t>(*v);
       else if (a == "--sim-seed") o.sim_seed = static_cast<int>(*v);
@@ -457,6 +460,7 @@ int childMain(const Options& o) {
   ro.kernel = o.kernels.at(0);
   ro.lag = o.lags.at(0);
   ro.relinearize_horizon = o.relinearize_horizon;
+  ro.iteration_horizon = o.iteration_horizon;
   FigureStream figures;
   MinuteStream minutes;
   // Under a real-time policy (--fifo) the kernel throttles a task that runs
@@ -715,9 +719,12 @@ Row runConfiguration(const Options& o, const std::string& self, const Row& key) 
     std::snprintf(lag, sizeof lag, "%.17g", key.lag);
     char horizon[32];
     std::snprintf(horizon, sizeof horizon, "%.17g", o.relinearize_horizon);
+    char iteration_horizon[32];
+    std::snprintf(iteration_horizon, sizeof iteration_horizon, "%.17g", o.iteration_horizon);
     std::vector<std::string> argv = {self,         "--child-out", out_file,   "--data", key.data,
                                      "--problems", key.problem,   "--kernels", key.kernel, "--lags",
-                                     lag,          "--relinearize-horizon", horizon};
+                                     lag,          "--relinearize-horizon", horizon,
+                                     "--iteration-horizon", iteration_horizon};
     if (!key.truth.empty()) argv.insert(argv.end(), {"--truth", key.truth});
     if (o.per_minute) argv.push_back("--per-minute");
     argv.insert(argv.end(), {"--prefault-mb", std::to_string(o.prefault_mb)});
@@ -989,11 +996,11 @@ int parentMain(const Options& o, int argc, char** argv) {
   const std::string load_start = loadAverage();
   std::printf("command: %s\nload average at start: %s; scheduling: %s\n", command.c_str(), load_start.c_str(),
               scheduling.c_str());
-  std::printf("relinearize horizon %g s, %d repeat(s) per configuration (figures: medians), faults sigma %g m seed "
+  std::printf("relinearize horizon %g s, iteration horizon %g s, %d repeat(s) per configuration (figures: medians), faults sigma %g m seed "
               "%llu; latency = fixlag run's latency_us, solved epochs; cl/fr = cliques re-eliminated / factors "
               "relinearized per update (p50, p99), sm50 = cliques that summed their factors anew (p50; the rest reused their cached sum), bs99 = cliques back-substituted (p99); rss = peak resident "
               "set of the configuration's process (with --prefault-mb %d prefaulted: real-time memory set-up)\n",
-              o.relinearize_horizon, o.repeats, o.fault_sigma, static_cast<unsigned long long>(o.fault_seed), o.prefault_mb);
+              o.relinearize_horizon, o.iteration_horizon, o.repeats, o.fault_sigma, static_cast<unsigned long long>(o.fault_seed), o.prefault_mb);
   printHeader();
   std::fflush(stdout);
 
@@ -1055,6 +1062,7 @@ int parentMain(const Options& o, int argc, char** argv) {
                         {"date", date},
                         {"command", command},
                         {"relinearize_horizon", o.relinearize_horizon},
+                        {"iteration_horizon", o.iteration_horizon},
                         {"prefault_mb", o.prefault_mb},
                         {"repeats", o.repeats},
                         {"fault_sigma_m", o.fault_sigma},

@@ -156,7 +156,11 @@ std::optional<Failure> BayesTreeSmoother::run(const UpdateRequest& request, Upda
   for (int it = 0; it < std::max(1, options_.iterations); ++it) {
     // 3. Mark: relinearize variables whose step exceeded the threshold, and
     // robust factors whose weight moved.
-    const bool more = applyRelinearization(result.stats) | applyReweighting(result.stats);
+    // Later iterations only where the epochs still move (iteration_horizon).
+    const double young_after = it > 0 && options_.iteration_horizon > 0
+                                   ? update_newest_time_ - options_.iteration_horizon
+                                   : -std::numeric_limits<double>::infinity();
+    const bool more = applyRelinearization(result.stats, young_after) | applyReweighting(result.stats, young_after);
     if (it > 0 && !more) break;
     // A later iteration that fails is undone alone: the update keeps
     // what the earlier iterations reached.

@@ -90,10 +90,12 @@ class BayesTreeSmoother final : public Smoother {
   // request_validation.cpp
   std::optional<Failure> validate(const UpdateRequest& request) const;
 
-  // relinearization_policy.cpp: what to relinearize and re-weight.
-  bool applyRelinearization(UpdateStats& stats);
+  // relinearization_policy.cpp: what to relinearize and re-weight. The
+  // apply* functions take only what is younger than young_after (-inf: all)
+  // and leave the rest queued.
+  bool applyRelinearization(UpdateStats& stats, double young_after);
   static double exceedance(const Variable& x);
-  bool applyReweighting(UpdateStats& stats);
+  bool applyReweighting(UpdateStats& stats, double young_after);
   void markFactorVariables(int fi);
   void afterDeltaChange(int v, std::uint64_t checked, UpdateStats& stats);
   double newestTime(const FactorSlot& s) const;
@@ -180,6 +182,7 @@ class BayesTreeSmoother final : public Smoother {
   std::vector<int> extra_marked_;
   std::vector<int> relin_queue_;
   std::vector<int> relin_take_;  // applyRelinearization's scratch
+  std::vector<int> deferred_;    // apply*: what waits for the next update
   std::vector<int> reweight_queue_;
   std::vector<int> gathered_;
   std::vector<int> orphan_parent_;

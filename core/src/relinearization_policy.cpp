@@ -28,19 +28,27 @@ double reweightChange(double w, double w_old, double residual_norm) {
 
 // The queue is read in place and emptied only once nothing can fail, so
 // that an exception (an allocation) leaves it whole for the undo.
-bool BayesTreeSmoother::applyRelinearization(UpdateStats& stats) {
+bool BayesTreeSmoother::applyRelinearization(UpdateStats& stats, double young_after) {
   if (relin_queue_.empty()) return false;
   // How far past its threshold a variable moved (> 1: relinearize).
   auto magnitude = [&](int v) { return exceedance(vars_[v]); };
+  const bool bounded = young_after > -std::numeric_limits<double>::infinity();
   std::vector<int>& take = relin_take_;
   take.clear();
   take.reserve(relin_queue_.size());
+  deferred_.clear();
+  deferred_.reserve(relin_queue_.size());
   for (int v : relin_queue_) {
     if (!vars_[v].alive || !vars_[v].relin_queued) continue;
+    if (bounded && (vars_[v].is_static || vars_[v].time < young_after)) {
+      deferred_.push_back(v);  // stays queued
+      continue;
+    }
     vars_[v].relin_queued = false;
     if (magnitude(v) > 1.0) take.push_back(v);
   }
   relin_queue_.clear();
+  relin_queue_.insert(relin_queue_.end(), deferred_.begin(), deferred_.end());  // room: the queue held them
   if (options_.max_relinearized_variables > 0 &&
       static_cast<int>(take.size()) > options_.max_relinearized_variables) {
     std::nth_element(take.begin(), take.begin() + options_.max_relinearized_variables, take.end(),
@@ -78,11 +86,18 @@ double BayesTreeSmoother::exceedance(const Variable& x) {
   return (x.delta.cwiseAbs().array() / x.relin_threshold.array()).maxCoeff();
 }
 
-bool BayesTreeSmoother::applyReweighting(UpdateStats& stats) {
+bool BayesTreeSmoother::applyReweighting(UpdateStats& stats, double young_after) {
   if (reweight_queue_.empty()) return false;
+  const bool bounded = young_after > -std::numeric_limits<double>::infinity();
   bool any = false;
+  deferred_.clear();
+  deferred_.reserve(reweight_queue_.size());
   for (int fi : reweight_queue_) {
     if (!factors_[fi].alive || !factors_[fi].reweight_queued) continue;
+    if (bounded && newestTime(factors_[fi]) < young_after) {
+      deferred_.push_back(fi);  // stays queued
+      continue;
+    }
     if (!factors_[fi].dirty) {
       journalFactor(fi);
       factors_[fi].dirty = true;
@@ -93,6 +108,7 @@ bool BayesTreeSmoother::applyReweighting(UpdateStats& stats) {
     any = true;
   }
   reweight_queue_.clear();
+  reweight_queue_.insert(reweight_queue_.end(), deferred_.begin(), deferred_.end());  // room: the queue held them
   return any;
 }
 

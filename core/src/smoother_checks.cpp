@@ -41,6 +41,10 @@ Status SmootherOptions::validate() const {
   if (!nonNegativeFinite(relinearize_horizon))
     return outOfRange("relinearize_horizon", ">= 0 and finite (seconds; 0 is the whole window)",
                       relinearize_horizon);
+  if (!nonNegativeFinite(iteration_horizon))
+    return outOfRange("iteration_horizon",
+                      ">= 0 and finite (seconds; 0 bounds later iterations by relinearize_horizon alone)",
+                      iteration_horizon);
   if (max_relinearized_variables < 0)
     return outOfRange("max_relinearized_variables", ">= 0 (0 is no cap)", max_relinearized_variables);
   if (degeneracy_policy != DegeneracyPolicy::kError && degeneracy_policy != DegeneracyPolicy::kDamping &&

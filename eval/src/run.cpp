@@ -706,6 +706,10 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     result.error = "the gnss::relinearization horizon must be a finite number of seconds >= 0 (0: the whole window)";
     return;
   }
+  if (!(opt.iteration_horizon >= 0) || !std::isfinite(opt.iteration_horizon)) {
+    result.error = "the iteration horizon must be a finite number of seconds >= 0 (0: the relinearization horizon)";
+    return;
+  }
   if (opt.iterations && *opt.iterations < 1) {
     result.error = "the iterations an update must be at least 1 (or unset: the problem's default)";
     return;
@@ -792,6 +796,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
   smoother_options.lag = opt.lag;
   smoother_options.iterations = opt.iterations.value_or(defaultIterations(result.problem));
   smoother_options.relinearize_horizon = opt.relinearize_horizon;
+  smoother_options.iteration_horizon = opt.iteration_horizon;
   smoother_options.reweight_threshold = opt.reweight_threshold;
   gnss::ProblemOptions problem_options{*kernel};
   problem_options.lock_in.enabled = opt.lock_in_guard;

@@ -148,11 +148,11 @@ class RangeFactor final : public Factor {
   double range_;
 };
 
-/// r = x[index] − z: sees one component only.
+/// r = x[index] − z: sees one component only; an optional kernel.
 class ComponentFactor final : public Factor {
  public:
-  ComponentFactor(Key key, int dim, int index, double z, double sigma)
-      : Factor({key}, NoiseModel::isotropic(1, sigma)), dim_(dim), index_(index), z_(z) {}
+  ComponentFactor(Key key, int dim, int index, double z, double sigma, RobustKernelPtr kernel = nullptr)
+      : Factor({key}, NoiseModel::isotropic(1, sigma), std::move(kernel)), dim_(dim), index_(index), z_(z) {}
   bool evaluate(std::span<const double* const> x, Eigen::Ref<Eigen::VectorXd> r,
                 std::span<Eigen::MatrixXd> J) const override {
     r[0] = x[0][index_] - z_;

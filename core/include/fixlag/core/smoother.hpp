@@ -67,6 +67,14 @@ struct SmootherOptions {
   /// (work per update then grows with the lag). The default bounds it; up to
   /// a lag of this length nothing changes.
   double relinearize_horizon = 10.0;
+  /// Iterations after an update's first relinearize and re-weight only what
+  /// is younger than this (time units) behind the newest variable; what is
+  /// older and due waits in its queue for the next update's first
+  /// iteration. A later iteration then re-eliminates only the top of the
+  /// tree, where the epochs that still move are, instead of every path the
+  /// first one touched. Static variables wait too (each reaches every epoch).
+  /// 0 = later iterations are bounded by relinearize_horizon alone.
+  double iteration_horizon = 0.0;
   /// Cap on variables relinearized per update (largest steps first), 0 = none.
   int max_relinearized_variables = 0;
   DegeneracyPolicy degeneracy_policy = DegeneracyPolicy::kError;
@@ -89,7 +97,7 @@ struct SmootherOptions {
   /// Ok, or the first option out of range with what to give instead
   /// ("SmootherOptions::lag must be > 0 and finite (seconds); got -1"): lag
   /// > 0; iterations >= 1; relinearize_threshold, reweight_threshold,
-  /// wildfire_threshold and relinearize_horizon >= 0; max_relinearized_variables
+  /// wildfire_threshold, relinearize_horizon and iteration_horizon >= 0; max_relinearized_variables
   /// >= 0; damping > 0; rank_tolerance in [0, 1); all finite, and a
   /// degeneracy_policy that is one of the enum's values. The factories check it.
   Status validate() const;

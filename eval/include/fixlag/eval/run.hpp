@@ -81,6 +81,9 @@ struct RunOptions {
   /// longer window near the 10 s one's (what that costs in accuracy:
   /// docs/benchmarks.md, "The relinearization horizon").
   double relinearize_horizon = 10.0;
+  /// SmootherOptions::iteration_horizon, s (0: later iterations bounded by
+  /// the relinearization horizon alone); incremental solver only.
+  double iteration_horizon = 0.0;
   /// SmootherOptions::reweight_threshold (incremental solver only): larger
   /// re-weights robust factors less often, faster and further from the IRLS
   /// fixed point (docs/core.md, "Re-weighting").
