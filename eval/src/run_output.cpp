@@ -104,6 +104,9 @@ nlohmann::json summaryJson(const RunResult& r) {
   j["relinearize_horizon"] = r.problem != "spp" && r.options.solver == "incremental"
                                  ? nlohmann::json(r.options.relinearize_horizon)
                                  : nlohmann::json(nullptr);
+  j["iteration_horizon"] = r.problem != "spp" && r.options.solver == "incremental"
+                               ? nlohmann::json(r.options.iteration_horizon)
+                               : nlohmann::json(nullptr);
   j["reweight_threshold"] = r.problem != "spp" && r.options.solver == "incremental"
                                 ? nlohmann::json(r.options.reweight_threshold)
                                 : nlohmann::json(nullptr);

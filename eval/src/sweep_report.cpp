@@ -147,6 +147,7 @@ std::string formatSweepMarkdown(const SweepResult& r) {
   out << ", skew adaptation " << (ro.skew_adaptation ? "on" : "off");
   if (ro.relinearize_horizon > 0 && ro.relinearize_horizon < ro.lag)
     out << ", relinearize horizon " << fmt(ro.relinearize_horizon, "%g") << " s";
+  if (ro.iteration_horizon > 0) out << ", iteration horizon " << fmt(ro.iteration_horizon, "%g") << " s";
   if (ro.max_epochs) out << ", first " << *ro.max_epochs << " epochs";
   if (ro.nav_path) out << ", GPS group delays (TGD) from `" << *ro.nav_path << "`";
   out << "\n";
@@ -239,6 +240,7 @@ nlohmann::json sweepToJson(const SweepResult& r) {
                   {"solver", ro.solver}, {"lock_in_guard", ro.lock_in_guard},
                   {"nlos_aware_initial_fix", ro.nlos_aware_initial_fix}, {"start_window_s", ro.start_window_s},
                   {"skew_adaptation", ro.skew_adaptation}, {"relinearize_horizon_s", ro.relinearize_horizon},
+                  {"iteration_horizon_s", ro.iteration_horizon},
                   {"reweight_threshold", ro.reweight_threshold},
                   {"iterations", ro.iterations ? nlohmann::json(*ro.iterations) : nlohmann::json(nullptr)},
                   {"nav", ro.nav_path ? nlohmann::json(*ro.nav_path) : nlohmann::json(nullptr)},

@@ -196,14 +196,17 @@ TEST(RunRobustness, BadHorizonOrGuardDistanceIsAnErrorThatSaysWhatIsAllowed) {
 TEST(RunRobustness, SummaryRecordsTheHorizonOnlyWhereItActs) {
   RunOptions o = test::berlinOptions("gnss-odo", "l2", 20);
   o.relinearize_horizon = 4.0;
+  o.iteration_horizon = 1.5;
   o.guard_fix_distance_m = 120.0;
   nlohmann::json j = summaryJson(run(o, test::registry()));
   EXPECT_EQ(j["relinearize_horizon"], 4.0);
+  EXPECT_EQ(j["iteration_horizon"], 1.5);
   EXPECT_EQ(j["guard_fix_distance_m"], 120.0);
   o.solver = "batch";
   o.guard_fix_distance_m.reset();
   j = summaryJson(run(o, test::registry()));
   EXPECT_TRUE(j["relinearize_horizon"].is_null());  // the batch solver relinearizes everything
+  EXPECT_TRUE(j["iteration_horizon"].is_null());
   EXPECT_TRUE(j["guard_fix_distance_m"].is_null());
 }
 
