@@ -98,7 +98,6 @@ class BayesTreeSmoother final : public Smoother {
   bool applyReweighting(UpdateStats& stats, double young_after);
   void markFactorVariables(int fi);
   void afterDeltaChange(int v, std::uint64_t checked, UpdateStats& stats);
-  double newestTime(const FactorSlot& s) const;
 
   // factor_linearization.cpp: factors at θ, residuals at the estimate.
   std::optional<Failure> linearizeDirty(UpdateStats& stats);

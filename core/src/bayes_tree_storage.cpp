@@ -4,6 +4,7 @@
 // slot, its variables and the id index consistent; decides nothing about
 // when to add, remove, relinearize or eliminate.
 #include <algorithm>
+#include <limits>
 
 #include "bayes_tree_smoother.hpp"
 #include "fixlag/core/manifold.hpp"
@@ -57,11 +58,13 @@ int BayesTreeSmoother::addFactor(const FactorPtr& f) {
   s.clique = -1;
   s.weight = 1;
   s.total_dim = 0;
+  s.newest_time = -std::numeric_limits<double>::infinity();
   for (Key k : f->keys()) {
     const int v = find(k);
     s.vars.push_back(v);
     s.offsets.push_back(s.total_dim);
     s.total_dim += vars_[v].type.dim;
+    if (!vars_[v].is_static) s.newest_time = std::max(s.newest_time, vars_[v].time);
     vars_[v].factors.push_back(fi);
     vars_[v].mark_stamp = pass_;
   }

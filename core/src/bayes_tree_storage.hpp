@@ -89,6 +89,9 @@ struct FactorSlot {
   std::vector<int> vars;
   std::vector<int> offsets;  // column offset of each variable in A
   int total_dim = 0;
+  // The time of its newest non-static variable (-inf for statics only),
+  // kept with vars for the horizons' tests.
+  double newest_time = 0;
   // Information form over [vars]: H = AᵀA and g = Aᵀb for a nonlinear
   // factor (A = √w W J, b = −√w W r), kept from its linearization so that
   // re-eliminating its clique only adds blocks; a linear one's H and

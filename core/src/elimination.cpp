@@ -285,16 +285,16 @@ std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& st
       const FactorSlot& s = factors_[fi];
       for (std::size_t i = 0; i < s.vars.size(); ++i) {
         const int oi = vars_[s.vars[i]].local, di = vars_[s.vars[i]].type.dim;
-        g.segment(oi, di) += s.b.segment(s.offsets[i], di);
+        detail::addBlock(g.segment(oi, di), s.b.segment(s.offsets[i], di));
         for (std::size_t j = 0; j < s.vars.size(); ++j) {
           const int oj = vars_[s.vars[j]].local, dj = vars_[s.vars[j]].type.dim;
-          H.block(oi, oj, di, dj) += s.A.block(s.offsets[i], s.offsets[j], di, dj);
+          detail::addBlock(H.block(oi, oj, di, dj), s.A.block(s.offsets[i], s.offsets[j], di, dj));
         }
       }
     }
     if (options_.cache_clique_information) {
-      q.factor_H.reshape(n, n) = H;
-      q.factor_g.reshape(n) = g;
+      detail::copyBlock(q.factor_H.reshape(n, n), H);
+      detail::copyBlock(q.factor_g.reshape(n), g);
       q.has_factor_sum = true;
       q.factor_sum_count = q.factors.size();
       q.factor_sum_serial = linearization_serial_;
@@ -308,11 +308,11 @@ std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& st
     int oi_child = 0;
     for (int vi : k.separator) {
       const int di = vars_[vi].type.dim, oi = vars_[vi].local;
-      g.segment(oi, di) += child_g.segment(oi_child, di);
+      detail::addBlock(g.segment(oi, di), child_g.segment(oi_child, di));
       int oj_child = 0;
       for (int vj : k.separator) {
         const int dj = vars_[vj].type.dim;
-        H.block(oi, vars_[vj].local, di, dj) += child_H.block(oi_child, oj_child, di, dj);
+        detail::addBlock(H.block(oi, vars_[vj].local, di, dj), child_H.block(oi_child, oj_child, di, dj));
         oj_child += dj;
       }
       oi_child += di;
@@ -322,7 +322,7 @@ std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& st
   const int nf = q.frontal_dim, ns = q.sep_dim;
   const double max_diag = std::max(H.diagonal().head(nf).cwiseAbs().maxCoeff(), 1e-300);
   auto Hff = Hff_.reshape(nf, nf);
-  Hff = H.topLeftCorner(nf, nf);
+  detail::copyBlock(Hff, H.topLeftCorner(nf, nf));
   const auto R = q.R.reshape(nf, nf);
   bool ok = factorPD(R);
   if (!ok) {
@@ -336,7 +336,7 @@ std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& st
     stats.damped = true;
   }
   auto d = q.d.reshape(nf);
-  d = g.head(nf);
+  detail::copyBlock(d, g.head(nf));
   detail::solveUpperTransposedInPlace(R, d);
   if (ns == 0) {  // a root: nothing to pass up (and no empty-matrix algebra)
     q.S.reshape(nf, 0);
@@ -345,13 +345,13 @@ std::optional<Failure> BayesTreeSmoother::eliminateClique(int c, UpdateStats& st
     return std::nullopt;
   }
   auto S = q.S.reshape(nf, ns);
-  S = H.topRightCorner(nf, ns);
+  detail::copyBlock(S, H.topRightCorner(nf, ns));
   detail::solveUpperTransposedInPlace(R, S);
   auto cache_H = q.cache_H.reshape(ns, ns);
-  cache_H = H.bottomRightCorner(ns, ns);
+  detail::copyBlock(cache_H, H.bottomRightCorner(ns, ns));
   detail::subtractGram(S, cache_H);
   auto cache_g = q.cache_g.reshape(ns);
-  cache_g = g.tail(ns);
+  detail::copyBlock(cache_g, g.tail(ns));
   detail::subtractTransposedProduct(S, d, cache_g);
   return std::nullopt;
 }
@@ -372,8 +372,8 @@ bool BayesTreeSmoother::takeFactorSum(int c, detail::ReusableMatrix::View H, det
     return false;
   for (int fi : q.factors)
     if (factors_[fi].clique != oc || factors_[fi].linearized_serial > o.factor_sum_serial) return false;
-  H = o.factor_H.view();
-  g = o.factor_g.view();
+  detail::copyBlock(H, o.factor_H.view());
+  detail::copyBlock(g, o.factor_g.view());
   q.factor_H.swap(o.factor_H);
   q.factor_g.swap(o.factor_g);
   q.has_factor_sum = true;

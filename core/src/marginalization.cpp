@@ -8,6 +8,7 @@
 // journalled re-elimination), or keeps them.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -127,8 +128,10 @@ std::optional<Failure> BayesTreeSmoother::marginalize(UpdateResult& result) {
   for (auto [c, fi] : priors) {
     const Clique& q = cliques_[c];
     FactorSlot& s = factors_[fi];
+    s.newest_time = -std::numeric_limits<double>::infinity();
     for (int v : q.separator) {
       s.vars.push_back(v);
+      if (!vars_[v].is_static) s.newest_time = std::max(s.newest_time, vars_[v].time);
       vars_[v].factors.push_back(fi);
     }
     s.clique = q.parent;

@@ -94,7 +94,7 @@ bool BayesTreeSmoother::applyReweighting(UpdateStats& stats, double young_after)
   deferred_.reserve(reweight_queue_.size());
   for (int fi : reweight_queue_) {
     if (!factors_[fi].alive || !factors_[fi].reweight_queued) continue;
-    if (bounded && newestTime(factors_[fi]) < young_after) {
+    if (bounded && factors_[fi].newest_time < young_after) {
       deferred_.push_back(fi);  // stays queued
       continue;
     }
@@ -133,7 +133,7 @@ void BayesTreeSmoother::afterDeltaChange(int v, std::uint64_t checked, UpdateSta
         s.stamp == checked)
       continue;
     s.stamp = checked;
-    if (newestTime(s) < horizon) continue;
+    if (s.newest_time < horizon) continue;
     ++stats.weights_checked;
     // The residual at the estimate to first order from the factor's last
     // linearization: a trigger only (a re-weighted factor is relinearized
@@ -158,12 +158,5 @@ void BayesTreeSmoother::afterDeltaChange(int v, std::uint64_t checked, UpdateSta
   }
 }
 
-// The time of a factor's newest non-static variable (-inf for statics only).
-double BayesTreeSmoother::newestTime(const FactorSlot& s) const {
-  double t = -std::numeric_limits<double>::infinity();
-  for (int v : s.vars)
-    if (!vars_[v].is_static) t = std::max(t, vars_[v].time);
-  return t;
-}
 
 }  // namespace fixlag::bayes_tree

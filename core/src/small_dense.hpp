@@ -28,6 +28,31 @@ inline double dot(const double* a, const double* b, Eigen::Index n) {
   return (s0 + s1) + (s2 + s3);
 }
 
+// dst ← src and dst ← dst + src for blocks of the same shape, column by
+// column (every operand has contiguous columns). Eigen's assignment of a
+// block of a dynamic Map runs a generic scalar loop; a clique's copies and
+// its children's additions were a quarter of an update's instructions.
+template <class Dst, class Src>
+void copyBlock(Dst&& dst, const Src& src) {
+  const Eigen::Index rows = src.rows(), cols = src.cols();
+  if (rows == 0) return;
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    const double* s = &src.coeff(0, j);
+    double* d = &dst.coeffRef(0, j);
+    for (Eigen::Index i = 0; i < rows; ++i) d[i] = s[i];
+  }
+}
+template <class Dst, class Src>
+void addBlock(Dst&& dst, const Src& src) {
+  const Eigen::Index rows = src.rows(), cols = src.cols();
+  if (rows == 0) return;
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    const double* s = &src.coeff(0, j);
+    double* d = &dst.coeffRef(0, j);
+    for (Eigen::Index i = 0; i < rows; ++i) d[i] += s[i];
+  }
+}
+
 // R ← the upper Cholesky factor of the symmetric A (n × n; RᵀR = A), read
 // from A's upper triangle; R's strictly lower triangle is zeroed. False when
 // a pivot is not positive (or not finite): R is then unspecified.
