@@ -67,5 +67,26 @@ TEST(SmallDense, ForwardSubstitutionAndProductsMatchEigen) {
     }
 }
 
+// Block copies and additions between blocks of differently shaped maps (the
+// clique's H, a child's message) equal Eigen's own assignment exactly: the
+// same additions, element by element.
+TEST(SmallDense, BlockCopyAndAdditionMatchEigenExactly) {
+  std::srand(7);
+  for (int rows = 0; rows <= 9; ++rows)
+    for (int cols = 0; cols <= 9; ++cols) {
+      const Eigen::MatrixXd src = Eigen::MatrixXd::Random(rows + 4, cols + 3);
+      Eigen::MatrixXd dst = Eigen::MatrixXd::Random(rows + 5, cols + 2);
+      Eigen::MatrixXd expected = dst;
+      Eigen::Map<Eigen::MatrixXd> view(dst.data(), dst.rows(), dst.cols());
+      const Eigen::Map<const Eigen::MatrixXd> from(src.data(), src.rows(), src.cols());
+      detail::addBlock(view.block(2, 1, rows, cols), from.block(3, 2, rows, cols));
+      expected.block(2, 1, rows, cols) += src.block(3, 2, rows, cols);
+      ASSERT_EQ(dst, expected) << rows << " x " << cols << " addition";
+      detail::copyBlock(view.block(1, 0, rows, cols), from.block(0, 3, rows, cols));
+      expected.block(1, 0, rows, cols) = src.block(0, 3, rows, cols);
+      ASSERT_EQ(dst, expected) << rows << " x " << cols << " copy";
+    }
+}
+
 }  // namespace
 }  // namespace fixlag
