@@ -13,6 +13,9 @@ void addRinexModelOptions(CLI::App* cmd, gnss::RinexInput& input) {
                   "CODE code-bias file (.DCB), repeatable: P1-C1 (added to the GPS C/A ranges), P1-P2 (the GPS "
                   "single-frequency group delays instead of the broadcast TGD)")
       ->check(CLI::ExistingFile);
+  addTwoWordOption(cmd, "--estimate-p1c1", input.estimate_p1_c1, "on", "off",
+                   "RINEX: estimate the GPS satellites' P1-C1 biases from the file's own C1, P2 and carriers (a pass "
+                   "over the file first) and apply them as a P1-C1 --dcb file would be; for C1/P2 receivers");
   gnss::PseudorangeModelOptions& m = input.model;
   cmd->add_option("--systems", m.systems, "RINEX: systems to use, letters of G R E C J")->capture_default_str();
   cmd->add_option("--elevation-mask", m.elevation_mask_deg, "RINEX: leave out ranges below, degrees")
@@ -60,6 +63,10 @@ std::string conversionSummary(const gnss::RinexEpochSource& source) {
       << " epochs without a position fix, " << s.event_epochs << " event epochs";
   if (source.input().model.carrier_smoothing.enabled())
     out << "; carrier-smoothed " << s.carrier_smoothed << " ranges, " << s.carrier_restarts << " arcs restarted";
+  if (const gnss::CodeBiasEstimate* e = source.estimatedP1C1())
+    out << "; P1-C1 estimated for " << e->biases.satellites.size() << " satellites from " << e->ranges
+        << " geometry-free ranges in " << e->arcs << " arcs (fit RMS " << e->fit_rms_m << " m), applied to "
+        << s.code_bias_applied << " ranges";
   if (!source.input().dcb.empty())
     out << "; P1-C1 applied to " << s.code_bias_applied << " ranges, missing for " << s.code_bias_missing
         << "; P1-P2 group delays for " << s.group_delay_from_dcb;

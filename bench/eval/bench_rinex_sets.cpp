@@ -45,6 +45,7 @@ struct SetCase {
   std::optional<std::array<double, 3>> ecef;  ///< a station's coordinates
   std::string rtklib_summary, rtklib_prefix, rtklib_signal;  ///< rows of summary.txt: prefix and "_l1_" / "_if_"
   bool is_static = true;
+  bool dual_frequency = true;  ///< C1/P2 and both carriers (the P1-C1 estimation's input)
 };
 
 // A station's line of truth_ecef.txt: "NAME X Y Z # ...".
@@ -100,6 +101,7 @@ std::vector<SetCase> allCases(const std::vector<std::string>& sets) {
     c.rtklib_prefix = "spp_";
     c.rtklib_signal = "_l1_";
     c.is_static = false;
+    c.dual_frequency = false;
     cases.push_back(c);
   }
   if (want("geonet")) {
@@ -178,6 +180,7 @@ struct Settings {
   std::string wet_delay = "both";
   double carrier_smoothing_s = 0;  ///< Hatch window, s; 0: off
   bool divergence_free = false;
+  bool estimate_p1_c1 = false;
   bool verbose = false;
 };
 
@@ -196,6 +199,7 @@ Figures runOne(const SetCase& c, const std::string& problem, const std::string& 
   in.model.cn0_weighting_reference_dbhz = st.cn0_reference;
   in.model.carrier_smoothing.window_s = st.carrier_smoothing_s;
   in.model.carrier_smoothing.divergence_free = st.divergence_free;
+  in.estimate_p1_c1 = st.estimate_p1_c1 && c.dual_frequency;
   o.rinex = in;
   o.data_path = c.obs;
   o.problem = problem;
@@ -262,12 +266,13 @@ int main(int argc, char** argv) {
       }
       st.carrier_smoothing_s = *w;
     } else if (a == "--divergence-free" && has) st.divergence_free = std::string(argv[++i]) == "on";
+    else if (a == "--estimate-p1c1" && has) st.estimate_p1_c1 = std::string(argv[++i]) == "on";
     else if (a == "--verbose") st.verbose = true;
     else {
       std::fprintf(stderr,
                    "usage: %s [--sets a,b] [--kernels k1,k2] [--lag S] [--lag-epochs N] [--problem P] [--mask DEG] "
                    "[--cn0-mask DBHZ] [--cn0-weighting DBHZ] [--elevation-weighting on|off] [--wet-delay on|off|both] "
-                   "[--carrier-smoothing 600s] [--divergence-free on|off] [--verbose]\n",
+                   "[--carrier-smoothing 600s] [--divergence-free on|off] [--estimate-p1c1 on|off] [--verbose]\n",
                    argv[0]);
       return 2;
     }
@@ -278,10 +283,10 @@ int main(int argc, char** argv) {
   }
   DefaultKernelRegistry loaded = makeDefaultKernelRegistry();
   std::printf("problem %s, lag max(%.0f s, %d intervals), elevation mask %.0f deg, C/N0 mask %.0f dBHz, elevation "
-              "weighting %s, C/N0 weighting below %.0f dBHz, carrier smoothing %.0f s%s; errors m: 2D median / RMSE / p95 / max | 3D median / "
+              "weighting %s, C/N0 weighting below %.0f dBHz, carrier smoothing %.0f s%s%s; errors m: 2D median / RMSE / p95 / max | 3D median / "
               "RMSE / p95 / max | share of observation epochs solved\n\n",
               st.problem.c_str(), st.lag, st.lag_epochs, st.mask_deg, st.cn0_mask, st.elevation_weighting ? "on" : "off",
-              st.cn0_reference, st.carrier_smoothing_s, st.divergence_free ? " (divergence-free)" : "");
+              st.cn0_reference, st.carrier_smoothing_s, st.divergence_free ? " (divergence-free)" : "", st.estimate_p1_c1 ? ", P1-C1 estimated (dual-frequency sets)" : "");
   std::printf("| set | solution | 2D med / RMSE / p95 / max | 3D med / RMSE / p95 / max | solved |\n|---|---|---|---|---|\n");
   for (const SetCase& c : allCases(sets)) {
     const Figures fix = runOne(c, "spp", "cauchy", st, false, loaded.registry);

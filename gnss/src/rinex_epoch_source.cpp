@@ -13,6 +13,9 @@ Status RinexInput::validate() const {
   if (obs.empty()) return Status::invalidArgument("a RINEX observation file is needed (--obs FILE)");
   if (nav.empty() && sp3.empty())
     return Status::invalidArgument("RINEX observations need --nav FILE (broadcast) or --sp3 FILE (precise orbits)");
+  if (estimate_p1_c1) {
+    if (const Status s = p1_c1_estimation.validate(); !s.ok()) return s;
+  }
   return model.validate();
 }
 
@@ -22,6 +25,7 @@ struct RinexEpochSource::Impl {
   std::unique_ptr<PreciseEphemerides> precise;
   std::unique_ptr<io::RinexObsReader> reader;
   std::unique_ptr<RinexPseudoranges> converter;
+  std::optional<CodeBiasEstimate> estimated_p1_c1;
 };
 
 RinexEpochSource::RinexEpochSource(std::unique_ptr<Impl> impl, RinexInput input)
@@ -63,6 +67,26 @@ Result<std::unique_ptr<RinexEpochSource>> RinexEpochSource::open(const RinexInpu
   const io::IonosphereCoefficients* ionosphere = impl->broadcast.ionosphere("GPS");
   const SatelliteEphemerides& orbits =
       impl->precise ? static_cast<const SatelliteEphemerides&>(*impl->precise) : impl->broadcast;
+  if (input.estimate_p1_c1) {
+    if (model.p1_c1)
+      return Status::invalidArgument("P1-C1 biases: give either a P1-C1 --dcb file or their estimation, not both");
+    if (input.nav.empty())
+      return Status::invalidArgument("P1-C1 estimation needs a GPS navigation file (--nav) for the satellites' TGD");
+    const io::ObservationHeader& header = impl->reader->header();
+    if (!header.has_approx_position)
+      return Status::invalidArgument(input.obs + ": P1-C1 estimation needs the header's APPROX POSITION XYZ");
+    const Eigen::Vector3d receiver(header.approx_position[0], header.approx_position[1], header.approx_position[2]);
+    // A first pass over the file (its own reader: the stream above stays at the first epoch).
+    io::RinexObsReader pass(input.obs, io::ReaderOptions{.strict = input.strict});
+    if (!pass.ok()) return pass.status();
+    P1C1BiasEstimator estimator(orbits, impl->broadcast, pass.header(), receiver, input.p1_c1_estimation);
+    io::ObservationEpoch epoch;
+    while (pass.next(epoch) == io::ReadStatus::kOk) estimator.add(epoch);
+    Result<CodeBiasEstimate> estimate = estimator.estimate();
+    if (!estimate.ok()) return Status::invalidArgument(input.obs + ": " + estimate.status().message());
+    impl->estimated_p1_c1 = std::move(*estimate);
+    model.p1_c1 = &impl->estimated_p1_c1->biases;
+  }
   impl->converter = std::make_unique<RinexPseudoranges>(orbits, impl->reader->header(), model,
                                                         model.ionosphere ? ionosphere : nullptr, &impl->broadcast);
   auto source = std::unique_ptr<RinexEpochSource>(new RinexEpochSource(std::move(impl), input));
@@ -89,5 +113,8 @@ Status RinexEpochSource::status() const { return impl_->reader->status(); }
 const std::vector<io::Issue>& RinexEpochSource::issues() const { return impl_->reader->issues(); }
 long RinexEpochSource::issueCount() const { return impl_->reader->stats().issues; }
 const ConversionStats& RinexEpochSource::stats() const { return impl_->converter->stats(); }
+const CodeBiasEstimate* RinexEpochSource::estimatedP1C1() const {
+  return impl_->estimated_p1_c1 ? &*impl_->estimated_p1_c1 : nullptr;
+}
 
 }  // namespace fixlag::gnss

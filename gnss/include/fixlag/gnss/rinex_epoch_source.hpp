@@ -12,6 +12,7 @@
 
 #include "fixlag/common/records.hpp"
 #include "fixlag/common/status.hpp"
+#include "fixlag/gnss/code_bias_estimation.hpp"
 #include "fixlag/gnss/rinex_pseudoranges.hpp"
 #include "fixlag/io/data_reader.hpp"
 #include "fixlag/io/rinex_obs.hpp"
@@ -26,6 +27,14 @@ struct RinexInput {
   /// CODE bias files (.DCB), each used by its kind: P1-C1 (model.p1_c1),
   /// P1-P2 (model.p1_p2); at most one of each kind.
   std::vector<std::string> dcb;
+  /// Estimate the GPS satellites' P1-C1 biases from the observation file's
+  /// own C1, P2 and carriers (P1C1BiasEstimator, a pass over the file before
+  /// the ranges are modelled) and apply them as a P1-C1 file would be; for
+  /// C1/P2 receivers without the day's DCB file. Needs the header's
+  /// approximate position and a GPS navigation file (TGD); not with a P1-C1
+  /// `dcb` file.
+  bool estimate_p1_c1 = false;
+  CodeBiasEstimationOptions p1_c1_estimation;
   PseudorangeModelOptions model;
   bool strict = false;           ///< stop at the first bad line of the observation file
 
@@ -59,6 +68,8 @@ class RinexEpochSource {
   /// The model asked for the Klobuchar ionosphere but no navigation file carries GPS coefficients.
   bool ionosphereMissing() const { return ionosphere_missing_; }
   const RinexInput& input() const { return input_; }
+  /// The estimated P1-C1 biases (estimate_p1_c1); nullptr otherwise.
+  const CodeBiasEstimate* estimatedP1C1() const;
 
  private:
   struct Impl;
