@@ -180,7 +180,9 @@ struct Settings {
   std::string wet_delay = "both";
   double carrier_smoothing_s = 0;  ///< Hatch window, s; 0: off
   bool divergence_free = false;
-  bool estimate_p1_c1 = false;
+  /// P1-C1 estimated from the file (dual-frequency sets): "off", "if" (the
+  /// ionosphere-free rows only) or "all" (the L1 rows of those sets too).
+  std::string estimate_p1_c1 = "off";
   bool verbose = false;
 };
 
@@ -199,7 +201,8 @@ Figures runOne(const SetCase& c, const std::string& problem, const std::string& 
   in.model.cn0_weighting_reference_dbhz = st.cn0_reference;
   in.model.carrier_smoothing.window_s = st.carrier_smoothing_s;
   in.model.carrier_smoothing.divergence_free = st.divergence_free;
-  in.estimate_p1_c1 = st.estimate_p1_c1 && c.dual_frequency;
+  in.estimate_p1_c1 =
+      c.dual_frequency && (st.estimate_p1_c1 == "all" || (st.estimate_p1_c1 == "if" && c.ionosphere_free));
   o.rinex = in;
   o.data_path = c.obs;
   o.problem = problem;
@@ -266,16 +269,20 @@ int main(int argc, char** argv) {
       }
       st.carrier_smoothing_s = *w;
     } else if (a == "--divergence-free" && has) st.divergence_free = std::string(argv[++i]) == "on";
-    else if (a == "--estimate-p1c1" && has) st.estimate_p1_c1 = std::string(argv[++i]) == "on";
+    else if (a == "--estimate-p1c1" && has) st.estimate_p1_c1 = argv[++i];
     else if (a == "--verbose") st.verbose = true;
     else {
       std::fprintf(stderr,
                    "usage: %s [--sets a,b] [--kernels k1,k2] [--lag S] [--lag-epochs N] [--problem P] [--mask DEG] "
                    "[--cn0-mask DBHZ] [--cn0-weighting DBHZ] [--elevation-weighting on|off] [--wet-delay on|off|both] "
-                   "[--carrier-smoothing 600s] [--divergence-free on|off] [--estimate-p1c1 on|off] [--verbose]\n",
+                   "[--carrier-smoothing 600s] [--divergence-free on|off] [--estimate-p1c1 off|if|all] [--verbose]\n",
                    argv[0]);
       return 2;
     }
+  }
+  if (st.estimate_p1_c1 != "off" && st.estimate_p1_c1 != "if" && st.estimate_p1_c1 != "all") {
+    std::fprintf(stderr, "--estimate-p1c1: off, if or all; got '%s'\n", st.estimate_p1_c1.c_str());
+    return 2;
   }
   if (!std::filesystem::exists(kRinex)) {
     std::fprintf(stderr, "%s is absent\n", kRinex.c_str());
@@ -286,7 +293,7 @@ int main(int argc, char** argv) {
               "weighting %s, C/N0 weighting below %.0f dBHz, carrier smoothing %.0f s%s%s; errors m: 2D median / RMSE / p95 / max | 3D median / "
               "RMSE / p95 / max | share of observation epochs solved\n\n",
               st.problem.c_str(), st.lag, st.lag_epochs, st.mask_deg, st.cn0_mask, st.elevation_weighting ? "on" : "off",
-              st.cn0_reference, st.carrier_smoothing_s, st.divergence_free ? " (divergence-free)" : "", st.estimate_p1_c1 ? ", P1-C1 estimated (dual-frequency sets)" : "");
+              st.cn0_reference, st.carrier_smoothing_s, st.divergence_free ? " (divergence-free)" : "", st.estimate_p1_c1 == "all" ? ", P1-C1 estimated (dual-frequency sets)" : st.estimate_p1_c1 == "if" ? ", P1-C1 estimated (ionosphere-free rows)" : "");
   std::printf("| set | solution | 2D med / RMSE / p95 / max | 3D med / RMSE / p95 / max | solved |\n|---|---|---|---|---|\n");
   for (const SetCase& c : allCases(sets)) {
     const Figures fix = runOne(c, "spp", "cauchy", st, false, loaded.registry);
