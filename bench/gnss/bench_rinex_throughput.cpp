@@ -3,7 +3,8 @@
 // broadcast navigation, and modelling every range (satellite at
 // transmission, clock, group delay, Klobuchar, Saastamoinen, a robust fix
 // per epoch for the elevations). Target (issue 17): under 2 s for reading
-// and modelling. Prints the best of `--repeat` runs (default 3) per stage.
+// and modelling; and the same through RinexEpochSource, ionosphere-free,
+// with the P1-C1 estimation's extra pass over the file. Prints the best of `--repeat` runs (default 3) per stage.
 //   bench_rinex_throughput [OBS NAV] [--repeat N]
 #include <algorithm>
 #include <chrono>
@@ -13,6 +14,7 @@
 #include <filesystem>
 #include <string>
 
+#include "fixlag/gnss/rinex_epoch_source.hpp"
 #include "fixlag/gnss/rinex_pseudoranges.hpp"
 
 namespace {
@@ -33,7 +35,7 @@ int main(int argc, char** argv) {
     else if (positional == 0) obs = argv[i], ++positional;
     else nav = argv[i], ++positional;
   }
-  double best_read = 1e9, best_total = 1e9, best_nav = 1e9;
+  double best_read = 1e9, best_total = 1e9, best_nav = 1e9, best_estimated = 1e9;
   long epochs = 0, ranges = 0, satellites = 0;
   for (int r = 0; r < repeat; ++r) {
     const auto t0 = Clock::now();
@@ -70,6 +72,22 @@ int main(int argc, char** argv) {
     best_nav = std::min(best_nav, seconds(t0, t1));
     best_read = std::min(best_read, seconds(t1, t2));
     best_total = std::min(best_total, seconds(t0, t1) + seconds(t2, t3));
+    // The whole RINEX path, ionosphere-free, P1-C1 estimated first.
+    gnss::RinexInput input;
+    input.obs = obs;
+    input.nav = {nav};
+    input.model.ionosphere_free = true;
+    input.model.elevation_mask_deg = 5;
+    input.estimate_p1_c1 = true;
+    auto source = gnss::RinexEpochSource::open(input);
+    if (!source.ok()) {
+      std::fprintf(stderr, "%s\n", source.status().message().c_str());
+      return 1;
+    }
+    Epoch out;
+    while ((*source)->next(out) == io::ReadStatus::kOk) {
+    }
+    best_estimated = std::min(best_estimated, seconds(t3, Clock::now()));
   }
   std::printf("file: %s\n", obs.c_str());
   std::printf("epochs %ld, satellite records %ld, modelled ranges %ld\n", epochs, satellites, ranges);
@@ -78,5 +96,6 @@ int main(int argc, char** argv) {
   const double megabytes = static_cast<double>(std::filesystem::file_size(obs, ec)) / 1e6;
   std::printf("observations read only:           %.3f s (%.1f MB/s)\n", best_read, ec ? 0.0 : megabytes / best_read);
   std::printf("navigation + observations read and modelled: %.3f s (target < 2 s)\n", best_total);
+  std::printf("the same, ionosphere-free, P1-C1 estimated first (two passes): %.3f s\n", best_estimated);
   return 0;
 }
