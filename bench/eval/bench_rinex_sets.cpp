@@ -9,7 +9,7 @@
 //   bench_rinex_sets [--sets berlin,geonet,arl1,zimm] [--kernels l2,huber,cauchy,skew,dcs] [--lag S]
 //                    [--lag-epochs N] [--problem gnss-cv] [--mask DEG] [--cn0-mask DBHZ]
 //                    [--cn0-weighting DBHZ] [--elevation-weighting on|off] [--wet-delay on|off|both]
-//                    [--carrier-smoothing 600s] [--divergence-free on|off] [--verbose]
+//                    [--carrier-smoothing 600s] [--divergence-free on|off] [--estimate-p1c1 off|if|all] [--verbose]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -63,7 +63,7 @@ std::optional<std::array<double, 3>> stationTruth(const std::string& file, const
 
 struct RtklibRow {
   std::string name;
-  double avail = 0, h_median = 0, h_rmse = 0, s_median = 0, s_rmse = 0;
+  double avail = 0, h_median = 0, h_rmse = 0, h_p95 = 0, h_max = 0, s_median = 0, s_rmse = 0, s_p95 = 0, s_max = 0;
 };
 
 // The case with the smallest 3D median among the rows of `prefix` and `signal`.
@@ -76,9 +76,9 @@ std::optional<RtklibRow> bestRtklib(const std::string& file, const std::string& 
     RtklibRow r;
     long n_sol = 0, n_cmp = 0;
     std::string bar;
-    double h_mean = 0, h_p95 = 0, h_max = 0, s_mean = 0;
-    if (!(ss >> r.name >> n_sol >> n_cmp >> r.avail >> bar >> r.h_median >> h_mean >> r.h_rmse >> h_p95 >> h_max >>
-          bar >> r.s_median >> s_mean >> r.s_rmse))
+    double h_mean = 0, s_mean = 0;
+    if (!(ss >> r.name >> n_sol >> n_cmp >> r.avail >> bar >> r.h_median >> h_mean >> r.h_rmse >> r.h_p95 >> r.h_max >>
+          bar >> r.s_median >> s_mean >> r.s_rmse >> r.s_p95 >> r.s_max))
       continue;
     if (r.name.rfind(prefix, 0) != 0 || r.name.find(signal) == std::string::npos) continue;
     if (!best || r.s_median < best->s_median) best = r;
@@ -318,8 +318,9 @@ int main(int argc, char** argv) {
                   cell(best).c_str());
     }
     if (const auto r = bestRtklib(c.rtklib_summary, c.rtklib_prefix, c.rtklib_signal))
-      std::printf("| | RTKLIB best (%s) | %.2f / %.2f / - / - | %.2f / %.2f / - / - | %.1f %% |\n", r->name.c_str(),
-                  r->h_median, r->h_rmse, r->s_median, r->s_rmse, 100.0 * r->avail);
+      std::printf("| | RTKLIB best (%s) | %.2f / %.2f / %.2f / %.2f | %.2f / %.2f / %.2f / %.2f | %.1f %% |\n",
+                  r->name.c_str(), r->h_median, r->h_rmse, r->h_p95, r->h_max, r->s_median, r->s_rmse, r->s_p95,
+                  r->s_max, 100.0 * r->avail);
     std::fflush(stdout);
   }
   return 0;
