@@ -6,6 +6,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "fixlag/io/code_bias.hpp"
 #include "fixlag/io/sp3.hpp"
@@ -73,6 +75,59 @@ TEST(Sp3, VersionCReadsPositionsVelocitiesClocksAndFlags) {
   EXPECT_TRUE(e.satellites[2].has_position);
   EXPECT_FALSE(f.epochs[1].satellites[1].has_position);
   EXPECT_FALSE(f.epochs[1].satellites[0].has_velocity);
+}
+
+// SP3-d: more than 85 satellites (six '+' lines, the count in columns 4-6),
+// four systems, longer comment lines; one epoch of every satellite.
+TEST(Sp3, VersionDReadsMoreThan85SatellitesOfFourSystems) {
+  std::vector<std::string> ids;
+  for (const auto& [system, count] : {std::pair{'G', 32}, {'R', 24}, {'E', 30}, {'C', 15}})
+    for (int i = 1; i <= count; ++i) {
+      char id[16];
+      std::snprintf(id, sizeof id, "%c%02d", system, i);
+      ids.emplace_back(id);
+    }
+  ASSERT_EQ(ids.size(), 101u);
+  std::string text =
+      "#dP2021  1  1  0  0  0.00000000       1 ORBIT IGS14 FIT  COD\n"
+      "## 2138 432000.00000000   300.00000000 59215 0.0000000000000\n";
+  for (std::size_t line = 0; line * 17 < ids.size(); ++line) {
+    char head[16];
+    std::snprintf(head, sizeof head, line == 0 ? "+  %3zu   " : "+        ", ids.size());
+    std::string l = head;
+    for (std::size_t j = line * 17; j < line * 17 + 17; ++j) l += j < ids.size() ? ids[j] : "  0";
+    text += l + "\n";
+  }
+  for (std::size_t line = 0; line * 17 < ids.size(); ++line) text += "++         2  2  2  2  2  2  2  2  2  2  2  2  2  2  2  2  2\n";
+  text += "%c M  cc GPS ccc cccc cccc cccc cccc ccccc ccccc ccccc ccccc\n";
+  text += "%c cc cc ccc ccc cccc cccc cccc cccc ccccc ccccc ccccc ccccc\n";
+  for (int c = 0; c < 4; ++c) {
+    char comment[96];
+    std::snprintf(comment, sizeof comment, "/* SP3-d allows any number of comment lines of up to 80 characters: %d\n", c);
+    text += comment;
+  }
+  text += "*  2021  1  1  0  0  0.00000000\n";
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    char rec[96];
+    std::snprintf(rec, sizeof rec, "P%s %13.6f %13.6f %13.6f %13.6f\n", ids[k].c_str(), 15000.0 + k, -12000.5 - k,
+                  20000.25 + 0.5 * k, 100.0 + 0.125 * k);
+    text += rec;
+  }
+  text += "EOF\n";
+  const Result<Sp3File> loaded = loadSp3(writeTemp("d.sp3", text));
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  const Sp3File& f = *loaded;
+  EXPECT_EQ(f.version, 'd');
+  EXPECT_FALSE(f.has_velocities);
+  EXPECT_EQ(f.satellite_ids, ids);
+  EXPECT_TRUE(f.issues.empty()) << f.issues.front().toString();
+  ASSERT_EQ(f.epochs.size(), 1u);
+  ASSERT_EQ(f.epochs[0].satellites.size(), 101u);
+  const Sp3Satellite& last = f.epochs[0].satellites[100];
+  EXPECT_EQ(last.system, 'C');
+  EXPECT_DOUBLE_EQ(last.position[0], (15000.0 + 100) * 1e3);
+  EXPECT_DOUBLE_EQ(last.position[2], (20000.25 + 50) * 1e3);
+  EXPECT_DOUBLE_EQ(last.clock, (100.0 + 12.5) * 1e-6);
 }
 
 TEST(Sp3, BadRecordsAndTruncationAreReported) {
