@@ -66,7 +66,7 @@ std::string conversionSummary(const gnss::RinexEpochSource& source) {
   if (const gnss::CodeBiasEstimate* e = source.estimatedP1C1())
     out << "; P1-C1 estimated for " << e->biases.satellites.size() << " satellites from " << e->ranges
         << " geometry-free ranges in " << e->arcs << " arcs (fit RMS " << e->fit_rms_m << " m), applied to "
-        << s.code_bias_applied << " ranges";
+        << s.code_bias_applied << " ranges (" << s.code_bias_missing << " C/A ranges of satellites without an estimate left as they are)";
   if (!source.input().dcb.empty())
     out << "; P1-C1 applied to " << s.code_bias_applied << " ranges, missing for " << s.code_bias_missing
         << "; P1-P2 group delays for " << s.group_delay_from_dcb;
