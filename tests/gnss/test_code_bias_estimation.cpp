@@ -51,6 +51,15 @@ io::ObservationHeader rinex2Header() {
   return h;
 }
 
+// RINEX 3 spells the same observations C1C C2W L1C L2W, per system.
+io::ObservationHeader rinex3Header() {
+  io::ObservationHeader h;
+  h.version = 3.04;
+  h.system = 'M';
+  h.observation_types['G'] = {"C1C", "C2W", "L1C", "L2W"};
+  return h;
+}
+
 io::ObservationEpoch epochAt(double seconds_of_day) {
   io::ObservationEpoch e;
   const int s = static_cast<int>(seconds_of_day);
@@ -58,9 +67,11 @@ io::ObservationEpoch epochAt(double seconds_of_day) {
   return e;
 }
 
-TEST(CodeBiasEstimation, RecoversKnownBiasesUnderAKnownIonosphere) {
+class CodeBiasEstimationBothVersions : public ::testing::TestWithParam<int> {};
+
+TEST_P(CodeBiasEstimationBothVersions, RecoversKnownBiasesUnderAKnownIonosphere) {
   const CircularOrbits orbits;
-  const io::ObservationHeader header = rinex2Header();
+  const io::ObservationHeader header = GetParam() == 2 ? rinex2Header() : rinex3Header();
   const Eigen::Vector3d receiver = geodeticToEcef(Geodetic{35.0 * M_PI / 180, 139.6 * M_PI / 180, 50});
   const Geodetic geo = ecefToGeodetic(receiver);
   std::mt19937 rng(17);
@@ -118,10 +129,12 @@ TEST(CodeBiasEstimation, RecoversKnownBiasesUnderAKnownIonosphere) {
   // Code noise 0.42 m on C1 − P2 over arcs of 100+ epochs: a few cm; the
   // ionosphere's departure from the piecewise line adds about as much.
   EXPECT_LT(worst, 0.12) << "fit RMS " << est->fit_rms_m;
-  std::printf("%zu satellites, worst bias error %.3f m, fit RMS %.3f m\n", est->biases.satellites.size(), worst, est->fit_rms_m);
+  std::printf("RINEX %d: %zu satellites, worst bias error %.3f m, fit RMS %.3f m\n", GetParam(), est->biases.satellites.size(), worst, est->fit_rms_m);
   EXPECT_LT(est->fit_rms_m, 0.05);  // the levelled carrier has no code noise left
 
 }
+
+INSTANTIATE_TEST_SUITE_P(Rinex, CodeBiasEstimationBothVersions, ::testing::Values(2, 3));
 
 TEST(CodeBiasEstimation, TooFewSatellitesIsAClearError) {
   const CircularOrbits orbits;
