@@ -93,7 +93,8 @@ void P1C1BiasEstimator::add(const io::ObservationEpoch& epoch) {
     const double psi = M_PI / 2 - look.elevation - zenith;
     const double lat = std::asin(std::sin(geo.lat_rad) * std::cos(psi) +
                                  std::cos(geo.lat_rad) * std::sin(psi) * std::cos(look.azimuth));
-    const double lon = geo.lon_rad + std::asin(std::sin(psi) * std::sin(look.azimuth) / std::cos(lat));
+    const double lon =
+        geo.lon_rad + std::asin(std::clamp(std::sin(psi) * std::sin(look.azimuth) / std::cos(lat), -1.0, 1.0));
     Range r;
     r.t = t;
     r.prn = sat.prn;
@@ -104,6 +105,8 @@ void P1C1BiasEstimator::add(const io::ObservationEpoch& epoch) {
     r.mapping = 1.0 / std::cos(zenith);
     r.north = (lat - geo.lat_rad) * shell / 1e6;  // 1000 km
     r.east = (lon - geo.lon_rad) * std::cos(geo.lat_rad) * shell / 1e6;
+    if (!std::isfinite(r.code) || !std::isfinite(r.carrier) || !std::isfinite(r.north) || !std::isfinite(r.east))
+      continue;  // a value the reader let through that no fit can use
     ranges_.push_back(r);
   }
 }
