@@ -9,7 +9,7 @@
 //   bench_rinex_sets [--sets berlin,geonet,arl1,zimm] [--kernels l2,huber,cauchy,skew,dcs] [--lag S]
 //                    [--lag-epochs N] [--problem gnss-cv] [--mask DEG] [--cn0-mask DBHZ]
 //                    [--cn0-weighting DBHZ] [--elevation-weighting on|off] [--wet-delay on|off|both]
-//                    [--carrier-smoothing 600s] [--divergence-free on|off] [--verbose]
+//                    [--carrier-smoothing 600s] [--divergence-free on|off] [--estimate-p1c1 off|if|all] [--verbose]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -45,6 +45,7 @@ struct SetCase {
   std::optional<std::array<double, 3>> ecef;  ///< a station's coordinates
   std::string rtklib_summary, rtklib_prefix, rtklib_signal;  ///< rows of summary.txt: prefix and "_l1_" / "_if_"
   bool is_static = true;
+  bool dual_frequency = true;  ///< C1/P2 and both carriers (the P1-C1 estimation's input)
 };
 
 // A station's line of truth_ecef.txt: "NAME X Y Z # ...".
@@ -62,7 +63,7 @@ std::optional<std::array<double, 3>> stationTruth(const std::string& file, const
 
 struct RtklibRow {
   std::string name;
-  double avail = 0, h_median = 0, h_rmse = 0, s_median = 0, s_rmse = 0;
+  double avail = 0, h_median = 0, h_rmse = 0, h_p95 = 0, h_max = 0, s_median = 0, s_rmse = 0, s_p95 = 0, s_max = 0;
 };
 
 // The case with the smallest 3D median among the rows of `prefix` and `signal`.
@@ -75,9 +76,9 @@ std::optional<RtklibRow> bestRtklib(const std::string& file, const std::string& 
     RtklibRow r;
     long n_sol = 0, n_cmp = 0;
     std::string bar;
-    double h_mean = 0, h_p95 = 0, h_max = 0, s_mean = 0;
-    if (!(ss >> r.name >> n_sol >> n_cmp >> r.avail >> bar >> r.h_median >> h_mean >> r.h_rmse >> h_p95 >> h_max >>
-          bar >> r.s_median >> s_mean >> r.s_rmse))
+    double h_mean = 0, s_mean = 0;
+    if (!(ss >> r.name >> n_sol >> n_cmp >> r.avail >> bar >> r.h_median >> h_mean >> r.h_rmse >> r.h_p95 >> r.h_max >>
+          bar >> r.s_median >> s_mean >> r.s_rmse >> r.s_p95 >> r.s_max))
       continue;
     if (r.name.rfind(prefix, 0) != 0 || r.name.find(signal) == std::string::npos) continue;
     if (!best || r.s_median < best->s_median) best = r;
@@ -100,6 +101,7 @@ std::vector<SetCase> allCases(const std::vector<std::string>& sets) {
     c.rtklib_prefix = "spp_";
     c.rtklib_signal = "_l1_";
     c.is_static = false;
+    c.dual_frequency = false;
     cases.push_back(c);
   }
   if (want("geonet")) {
@@ -178,6 +180,9 @@ struct Settings {
   std::string wet_delay = "both";
   double carrier_smoothing_s = 0;  ///< Hatch window, s; 0: off
   bool divergence_free = false;
+  /// P1-C1 estimated from the file (dual-frequency sets): "off", "if" (the
+  /// ionosphere-free rows only) or "all" (the L1 rows of those sets too).
+  std::string estimate_p1_c1 = "off";
   bool verbose = false;
 };
 
@@ -196,6 +201,8 @@ Figures runOne(const SetCase& c, const std::string& problem, const std::string& 
   in.model.cn0_weighting_reference_dbhz = st.cn0_reference;
   in.model.carrier_smoothing.window_s = st.carrier_smoothing_s;
   in.model.carrier_smoothing.divergence_free = st.divergence_free;
+  in.estimate_p1_c1 =
+      c.dual_frequency && (st.estimate_p1_c1 == "all" || (st.estimate_p1_c1 == "if" && c.ionosphere_free));
   o.rinex = in;
   o.data_path = c.obs;
   o.problem = problem;
@@ -262,15 +269,20 @@ int main(int argc, char** argv) {
       }
       st.carrier_smoothing_s = *w;
     } else if (a == "--divergence-free" && has) st.divergence_free = std::string(argv[++i]) == "on";
+    else if (a == "--estimate-p1c1" && has) st.estimate_p1_c1 = argv[++i];
     else if (a == "--verbose") st.verbose = true;
     else {
       std::fprintf(stderr,
                    "usage: %s [--sets a,b] [--kernels k1,k2] [--lag S] [--lag-epochs N] [--problem P] [--mask DEG] "
                    "[--cn0-mask DBHZ] [--cn0-weighting DBHZ] [--elevation-weighting on|off] [--wet-delay on|off|both] "
-                   "[--carrier-smoothing 600s] [--divergence-free on|off] [--verbose]\n",
+                   "[--carrier-smoothing 600s] [--divergence-free on|off] [--estimate-p1c1 off|if|all] [--verbose]\n",
                    argv[0]);
       return 2;
     }
+  }
+  if (st.estimate_p1_c1 != "off" && st.estimate_p1_c1 != "if" && st.estimate_p1_c1 != "all") {
+    std::fprintf(stderr, "--estimate-p1c1: off, if or all; got '%s'\n", st.estimate_p1_c1.c_str());
+    return 2;
   }
   if (!std::filesystem::exists(kRinex)) {
     std::fprintf(stderr, "%s is absent\n", kRinex.c_str());
@@ -278,10 +290,10 @@ int main(int argc, char** argv) {
   }
   DefaultKernelRegistry loaded = makeDefaultKernelRegistry();
   std::printf("problem %s, lag max(%.0f s, %d intervals), elevation mask %.0f deg, C/N0 mask %.0f dBHz, elevation "
-              "weighting %s, C/N0 weighting below %.0f dBHz, carrier smoothing %.0f s%s; errors m: 2D median / RMSE / p95 / max | 3D median / "
+              "weighting %s, C/N0 weighting below %.0f dBHz, carrier smoothing %.0f s%s%s; errors m: 2D median / RMSE / p95 / max | 3D median / "
               "RMSE / p95 / max | share of observation epochs solved\n\n",
               st.problem.c_str(), st.lag, st.lag_epochs, st.mask_deg, st.cn0_mask, st.elevation_weighting ? "on" : "off",
-              st.cn0_reference, st.carrier_smoothing_s, st.divergence_free ? " (divergence-free)" : "");
+              st.cn0_reference, st.carrier_smoothing_s, st.divergence_free ? " (divergence-free)" : "", st.estimate_p1_c1 == "all" ? ", P1-C1 estimated (dual-frequency sets)" : st.estimate_p1_c1 == "if" ? ", P1-C1 estimated (ionosphere-free rows)" : "");
   std::printf("| set | solution | 2D med / RMSE / p95 / max | 3D med / RMSE / p95 / max | solved |\n|---|---|---|---|---|\n");
   for (const SetCase& c : allCases(sets)) {
     const Figures fix = runOne(c, "spp", "cauchy", st, false, loaded.registry);
@@ -306,8 +318,9 @@ int main(int argc, char** argv) {
                   cell(best).c_str());
     }
     if (const auto r = bestRtklib(c.rtklib_summary, c.rtklib_prefix, c.rtklib_signal))
-      std::printf("| | RTKLIB best (%s) | %.2f / %.2f / - / - | %.2f / %.2f / - / - | %.1f %% |\n", r->name.c_str(),
-                  r->h_median, r->h_rmse, r->s_median, r->s_rmse, 100.0 * r->avail);
+      std::printf("| | RTKLIB best (%s) | %.2f / %.2f / %.2f / %.2f | %.2f / %.2f / %.2f / %.2f | %.1f %% |\n",
+                  r->name.c_str(), r->h_median, r->h_rmse, r->h_p95, r->h_max, r->s_median, r->s_rmse, r->s_p95,
+                  r->s_max, 100.0 * r->avail);
     std::fflush(stdout);
   }
   return 0;
