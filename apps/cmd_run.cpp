@@ -209,6 +209,9 @@ void addRunCommand(CLI::App& app) {
   addTwoWordOption(cmd, "--correlated-errors", a->options.correlated_error_inflation, "on", "off",
                    "gnss-imu: inflate a pseudorange's variance where its satellite's innovations persist longer "
                    "than white noise does (multipath; docs/imu.md)");
+  addTwoWordOption(cmd, "--cn0-screen", a->options.cn0_screen, "on", "off",
+                   "gnss-imu: raise a pseudorange's variance by how far its C/N0 lies below that of a direct "
+                   "signal at its elevation, learned from the data (NLOS and multipath arrive weaker; docs/imu.md)");
   addTwoWordOption(cmd, "--standstill-vote", a->options.standstill_vote, "on", "off",
                    "gnss-imu: the first standstill votes on one position from all its pseudoranges (a one-sided "
                    "robust batch over its epochs, searched on a grid); where too few clean satellites agree on it, "

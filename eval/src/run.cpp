@@ -812,6 +812,7 @@ void runImpl(RunResult& result, const KernelRegistry& registry, const ProgressCa
     problem_options.imu.stream.use_sample_variances = opt.imu_sample_variances;
     problem_options.imu.lever_arm = Eigen::Vector3d(opt.lever_arm[0], opt.lever_arm[1], opt.lever_arm[2]);
     problem_options.imu.correlated_errors.enabled = opt.correlated_error_inflation;
+    problem_options.imu.cn0_screen.enabled = opt.cn0_screen;
     problem_options.imu.standstill_vote.enabled = opt.standstill_vote;
     problem_options.imu.heading_init = opt.heading_from_trajectory ? gnss::HeadingInit::kTrajectory : gnss::HeadingInit::kVelocity;
   }

@@ -27,6 +27,7 @@ namespace fixlag::gnss {
 Status ImuProblemOptions::validate() const {
   if (Status s = stream.noise.validate(); !s.ok()) return s;
   if (Status s = correlated_errors.validate(); !s.ok()) return s;
+  if (Status s = cn0_screen.validate(); !s.ok()) return s;
   const std::pair<const char*, double> positive[] = {
       {"zupt_window_s", zupt_window_s},
       {"zupt_force_scatter", zupt_force_scatter},
@@ -124,7 +125,7 @@ class GnssImuProblem final : public GnssProblemBase {
  public:
   explicit GnssImuProblem(const ProblemOptions& options)
       : GnssProblemBase(options, options.lock_in.fix_distance_m), imu_(options.imu), stream_(options.imu.stream),
-        correlated_(options.imu.correlated_errors), vote_(options.imu.standstill_vote),
+        correlated_(options.imu.correlated_errors), cn0_(options.imu.cn0_screen), vote_(options.imu.standstill_vote),
         track_heading_(options.imu.heading_init == HeadingInit::kTrajectory ||
                        (options.imu.standstill_vote.enabled && options.imu.standstill_vote.choose_heading)) {}
 
@@ -332,7 +333,8 @@ class GnssImuProblem final : public GnssProblemBase {
   /// The attitude the pseudoranges read, 0 without a lever arm.
   /// Per pseudorange of the epoch, the factor on its variance from the
   /// persistence of its satellite's innovations against the IMU prediction
-  /// (antenna position, predicted clock, known ISBs; CorrelatedErrorInflation).
+  /// (antenna position, predicted clock, known ISBs; CorrelatedErrorInflation)
+  /// times that of its C/N0 deficit (Cn0Screen).
   const std::vector<double>& correlatedErrorScales(const Epoch& epoch, const EpochPlan& plan,
                                                    const Eigen::Vector3d& antenna, double clock) {
     const std::vector<double> isb = knownIsbs(isbs_.keys, isbs_.values);
@@ -349,7 +351,11 @@ class GnssImuProblem final : public GnssProblemBase {
       innovations_.push_back(m.pseudorange - plan.clock_correction_m - predictPseudorange(s, antenna, clock, offset));
       variances_.push_back(m.variance);
     }
-    return correlated_.update(epoch.time, sat_ids_, innovations_, variances_);
+    const std::vector<double>& correlated = correlated_.update(epoch.time, sat_ids_, innovations_, variances_);
+    const std::vector<double>& weak = cn0_.update(epoch.pseudoranges);
+    scales_.assign(correlated.begin(), correlated.end());
+    for (std::size_t i = 0; i < scales_.size() && i < weak.size(); ++i) scales_[i] *= weak[i];
+    return scales_;
   }
 
   /// The standstill vote (standstill_vote.hpp), once, in the first
@@ -458,7 +464,8 @@ class GnssImuProblem final : public GnssProblemBase {
         std::make_shared<AttitudePriorFactor>(plan.attitude_key, R, Eigen::Vector3d(tilt, tilt, std::numbers::pi)));
     plan.clock_correction_m = clock_correction_;
     planFirstIsbs(epoch, plan, fix, isbs_);
-    if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout, leverArmKey(plan), leverArm(R, fix.position));
+    const std::vector<double>& weak = cn0_.update(epoch.pseudoranges);
+    if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout, leverArmKey(plan), leverArm(R, fix.position), &weak);
         !added.ok()) return refuse(plan, std::move(added));
     return plan;
   }
@@ -564,6 +571,8 @@ class GnssImuProblem final : public GnssProblemBase {
   double heading_time_ = std::numeric_limits<double>::infinity();
   IsbChain isbs_;
   CorrelatedErrorInflation correlated_;
+  Cn0Screen cn0_;
+  std::vector<double> scales_;
   StandstillVote vote_;
   bool vote_done_ = false, vote_pending_ = false, vote_accepted_ = false;
   /// The heading waits for trajectory matching after a standstill (the

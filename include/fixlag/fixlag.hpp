@@ -92,6 +92,7 @@
 #include "fixlag/gnss/broadcast_orbit.hpp"
 #include "fixlag/gnss/carrier_smoothing.hpp"
 #include "fixlag/gnss/clock_jump.hpp"
+#include "fixlag/gnss/cn0_screen.hpp"
 #include "fixlag/gnss/correlated_error_inflation.hpp"
 #include "fixlag/gnss/early_outlier_monitor.hpp"
 #include "fixlag/gnss/gnss_cv_problem.hpp"

@@ -360,6 +360,47 @@ TEST(RunImu, StandstillVoteChoosesTheHeadingRule) {
   EXPECT_LT(worst_six, 5.0);
 }
 
+// The C/N0 screen (gnss/cn0_screen.hpp) on the deep-urban drive, where 39 %
+// of the received lines are reflected: dcs, which locks onto NLOS lines
+// there without it (first 100 s: 2D median 11 m, p95 42 m), must meet the
+// issue's deep-urban targets with it, and do far worse without it.
+TEST(RunImu, Cn0ScreenHoldsTheDeepUrbanDrive) {
+  REQUIRE_SIM("deep-urban_s1_consumer");
+  const std::string prefix = simPrefix("deep-urban_s1_consumer");
+  RunOptions o = imuOptions(prefix, "dcs");
+  o.max_epochs = 1000;
+  const RunResult on = run(o, test::registry());
+  ASSERT_TRUE(on.ok) << on.error;
+  ASSERT_TRUE(on.filtered_errors.horizontal);
+  EXPECT_LE(on.filtered_errors.horizontal->median, 1.0);
+  EXPECT_LE(on.filtered_errors.horizontal->p95, 3.0);
+  EXPECT_LE(on.filtered_errors.horizontal->max, 10.0);
+  o.cn0_screen = false;
+  const RunResult off = run(o, test::registry());
+  ASSERT_TRUE(off.ok) << off.error;
+  ASSERT_TRUE(off.filtered_errors.horizontal);
+  EXPECT_GT(off.filtered_errors.horizontal->p95, 3.0 * on.filtered_errors.horizontal->p95);
+}
+
+// A deep-urban drive made here (FIXLAG_SIM; the seed 7, whose start
+// standstill settled 5-6 m off without the screen, p95 4.6 m with dcs):
+// the p95 of the best kernels under 3 m.
+TEST(RunImu, Cn0ScreenMeetsTheDeepUrbanP95OnANewDrive) {
+  const char* sim = std::getenv("FIXLAG_SIM");
+  if (!sim || !std::filesystem::exists(sim)) GTEST_SKIP() << "set FIXLAG_SIM to the gnss_ins_sim binary";
+  const std::string prefix = test::tempPath("imu_du7");
+  const std::string cmd = std::string(sim) + " --out-prefix " + prefix +
+                          " --seed 7 --duration 300 --scenario deep-urban > /dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  for (const char* kernel : {"cauchy", "dcs"}) {
+    const RunResult r = run(imuOptions(prefix, kernel), test::registry());
+    ASSERT_TRUE(r.ok) << r.error;
+    ASSERT_TRUE(r.filtered_errors.horizontal);
+    EXPECT_LE(r.filtered_errors.horizontal->p95, 3.0) << kernel;
+    EXPECT_LE(r.filtered_errors.horizontal->median, 1.0) << kernel;
+  }
+}
+
 // Faulty IMU data: a saturated sample, a duplicate and a time going back, a
 // 2 s gap in the samples, IMU data starting 2 s after the GNSS. No epoch may
 // fail because of them, and each is named.

@@ -112,6 +112,9 @@ struct RunOptions {
   bool imu_gap_epochs = true;
   /// Inflate the variance of pseudoranges whose innovations persist (gnss::CorrelatedErrorInflation).
   bool correlated_error_inflation = true;
+  /// gnss-imu: raise the variance of pseudoranges weaker than a direct
+  /// signal at their elevation (gnss::Cn0Screen).
+  bool cn0_screen = true;
   /// Initial heading after a standstill from trajectory matching
   /// (gnss::HeadingInit::kTrajectory); false: from the GNSS velocity.
   bool heading_from_trajectory = false;

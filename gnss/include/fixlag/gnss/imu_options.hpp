@@ -6,6 +6,7 @@
 
 #include "fixlag/common/status.hpp"
 #include "fixlag/factors/imu_stream.hpp"
+#include "fixlag/gnss/cn0_screen.hpp"
 #include "fixlag/gnss/correlated_error_inflation.hpp"
 #include "fixlag/gnss/heading_alignment.hpp"
 #include "fixlag/gnss/standstill_vote.hpp"
@@ -77,6 +78,11 @@ struct ImuProblemOptions {
   /// against the IMU prediction persist longer than white noise does
   /// (multipath): without it the covariance is optimistic (docs/imu.md).
   CorrelatedErrorOptions correlated_errors;
+
+  /// Pseudorange variances raised by how far a line's C/N0 lies below the
+  /// direct signal's at its elevation, learned from the data (cn0_screen.hpp):
+  /// reflected (NLOS) and multipath lines arrive weaker (docs/imu.md).
+  Cn0ScreenOptions cn0_screen;
 
   /// The first standstill (heading unknown) votes on one position from all
   /// its epochs' pseudoranges (standstill_vote.hpp); an accepted vote is a
