@@ -30,7 +30,9 @@ Cn0Screen::Cn0Screen(Cn0ScreenOptions options) : options_(options) {
 }
 
 int Cn0Screen::binOf(double elevation_deg) const {
-  return std::clamp(static_cast<int>(std::floor(elevation_deg / options_.bin_deg)), 0, bins_ - 1);
+  // Clamped as a double first: a cast of an out-of-range value is undefined.
+  const double b = std::clamp(std::floor(elevation_deg / options_.bin_deg), 0.0, static_cast<double>(bins_ - 1));
+  return static_cast<int>(b);
 }
 
 void Cn0Screen::refresh() {
@@ -81,7 +83,8 @@ const std::vector<double>& Cn0Screen::update(const std::vector<PseudorangeRecord
   for (const PseudorangeRecord& m : lines) {
     if (!(m.cn0_dbhz > 0) || !std::isfinite(m.cn0_dbhz) || !(m.elevation_deg > 0) || !std::isfinite(m.elevation_deg))
       continue;
-    const int cell = std::clamp(static_cast<int>(std::floor(m.cn0_dbhz / kCellDb + 0.5)), 0, kCells - 1);
+    const int cell =
+        static_cast<int>(std::clamp(std::floor(m.cn0_dbhz / kCellDb + 0.5), 0.0, static_cast<double>(kCells - 1)));
     const int b = binOf(m.elevation_deg);
     ++histograms_[b][cell];
     ++counts_[b];

@@ -146,6 +146,12 @@ TEST(Cn0Screen, LinesWithoutCn0OrElevationAreLeftAlone) {
   EXPECT_EQ(f[1], 1.0);
   EXPECT_NEAR(f[2], 1000.0, 1e-6);
 
+  // Out-of-range figures are binned at the ends, not cast out of range.
+  lines[0].cn0_dbhz = 1e300;
+  lines[1].elevation_deg = 1e300;
+  EXPECT_EQ(c.update(lines).size(), 3u);
+  EXPECT_TRUE(std::isfinite(c.expected(1e300)));
+
   Cn0ScreenOptions off;
   off.enabled = false;
   Cn0Screen none(off);
