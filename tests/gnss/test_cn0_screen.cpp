@@ -150,7 +150,8 @@ TEST(Cn0Screen, LinesWithoutCn0OrElevationAreLeftAlone) {
   lines[0].cn0_dbhz = 1e300;
   lines[1].elevation_deg = 1e300;
   EXPECT_EQ(c.update(lines).size(), 3u);
-  EXPECT_TRUE(std::isfinite(c.expected(1e300)));
+  EXPECT_TRUE(std::isfinite(c.expected(60.0)));
+  EXPECT_FALSE(std::isfinite(c.expected(1e300))) << "the top bin: nothing learned there, no template";
 
   Cn0ScreenOptions off;
   off.enabled = false;
