@@ -270,7 +270,7 @@ class GnssImuProblem final : public GnssProblemBase {
     if (!plan.imu_only) sampleGuardFix(epoch, plan);
     const Eigen::Vector3d lever = leverArm(R, x.segment<3>(imu_state::kPosition));
     const std::vector<double>& scales =
-        correlatedErrorScales(epoch, plan, x.segment<3>(imu_state::kPosition) + R * lever, x[imu_state::kClock]);
+        varianceScales(epoch, plan, x.segment<3>(imu_state::kPosition) + R * lever, x[imu_state::kClock]);
     if (Status added = addEpochPseudoranges(epoch, plan, isbs_, kRangeLayout, leverArmKey(plan), lever, &scales);
         !added.ok()) return refuse(plan, std::move(added));
     return plan;
@@ -335,8 +335,8 @@ class GnssImuProblem final : public GnssProblemBase {
   /// persistence of its satellite's innovations against the IMU prediction
   /// (antenna position, predicted clock, known ISBs; CorrelatedErrorInflation)
   /// times that of its C/N0 deficit (Cn0Screen).
-  const std::vector<double>& correlatedErrorScales(const Epoch& epoch, const EpochPlan& plan,
-                                                   const Eigen::Vector3d& antenna, double clock) {
+  const std::vector<double>& varianceScales(const Epoch& epoch, const EpochPlan& plan, const Eigen::Vector3d& antenna,
+                                            double clock) {
     const std::vector<double> isb = knownIsbs(isbs_.keys, isbs_.values);
     sat_ids_.clear();
     innovations_.clear();
